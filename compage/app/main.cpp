@@ -1,0 +1,241 @@
+// compage: list plugins, print a component's default configuration, validate and run systems.
+//
+// Exit codes: 0 success; 1 the system failed at run time (an instance failed, or did not
+// stop); 2 bad command line, bad configuration, or a component that failed to initialise.
+
+#include <CLI/CLI.hpp>
+
+#include <csignal>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "compage/component.hpp"
+#include "compage/config.hpp"
+#include "compage/error.hpp"
+#include "compage/registry.hpp"
+#include "compage/system.hpp"
+#include "signal_waiter.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int exit_ok = 0;
+constexpr int exit_runtime_failure = 1;
+constexpr int exit_bad_input = 2;
+
+struct PluginOptions {
+  std::vector<std::string> paths;
+  void add_to(CLI::App& app) {
+    app.add_option("-P,--plugin-path", paths,
+                   "directory to search for plugins first (repeatable); then COMPAGE_PLUGIN_PATH, "
+                   "then the lib/compage folder next to this program, then the install prefix");
+  }
+  std::vector<fs::path> search_path() const {
+    std::vector<fs::path> extra(paths.begin(), paths.end());
+    return compage::default_plugin_search_path(extra);
+  }
+};
+
+compage::ComponentRegistry& load_plugins(const PluginOptions& plugins, bool quiet_failures) {
+  auto& registry = compage::ComponentRegistry::global();
+  const auto report = registry.scan(plugins.search_path());
+  if (!quiet_failures) {
+    for (const auto& failure : report.failures) fmt::print(stderr, "compage: warning: {}\n", failure.message);
+  }
+  return registry;
+}
+
+void print_error(const std::string& message) { fmt::print(stderr, "compage: error: {}\n", message); }
+
+int command_list(const PluginOptions& plugins) {
+  auto& registry = compage::ComponentRegistry::global();
+  const auto search_path = plugins.search_path();
+  const auto report = registry.scan(search_path);
+  fmt::print("plugin search path:\n");
+  for (const auto& dir : search_path) {
+    std::error_code ec;
+    fmt::print("  {}{}\n", dir.string(), fs::is_directory(dir, ec) ? "" : "  (missing)");
+  }
+  const auto components = registry.components();
+  std::set<std::string> files;
+  for (const auto& c : components) files.insert(c.plugin.string());
+  for (const auto& file : files) {
+    fmt::print("\n{}\n", file.empty() ? std::string("(linked into compage)") : file);
+    for (const auto& c : components) {
+      if (c.plugin.string() != file) continue;
+      fmt::print("  {:<20} {:<12} {}\n", c.name, c.periodic ? "periodic" : "free-running", c.summary);
+    }
+  }
+  if (components.empty()) fmt::print("\nno components found\n");
+  for (const auto& failure : report.failures) fmt::print(stderr, "\ncompage: error: {}\n", failure.message);
+  return report.failures.empty() ? exit_ok : exit_runtime_failure;
+}
+
+int command_config(const PluginOptions& plugins, const std::string& name) {
+  auto& registry = load_plugins(plugins, true);
+  const auto components = registry.components();
+  std::vector<const compage::ComponentInfo*> selected;
+  for (const auto& c : components) {
+    if (c.name == name || c.plugin.stem().string() == name || c.plugin.filename().string() == name) {
+      selected.push_back(registry.find(c.name));
+    }
+  }
+  if (selected.empty()) {
+    std::vector<std::string> candidates = registry.names();
+    for (const auto& c : components) candidates.push_back(c.plugin.stem().string());
+    const std::string hint = compage::did_you_mean(name, candidates);
+    print_error(fmt::format("no component or plugin named '{}'{}; `compage list` shows what is available", name, hint));
+    for (const auto& failure : registry.failures()) fmt::print(stderr, "  note: {}\n", failure.message);
+    return exit_bad_input;
+  }
+  for (std::size_t i = 0; i < selected.size(); ++i) {
+    if (i != 0) fmt::print("\n");
+    fmt::print("{}", compage::default_section(*selected[i]));
+  }
+  return exit_ok;
+}
+
+struct RunOptions {
+  std::string file;
+  std::vector<std::string> overrides;
+  std::string log_level;
+  std::string duration;
+};
+
+compage::SystemConfig load(const PluginOptions& plugins, const RunOptions& options) {
+  auto& registry = load_plugins(plugins, true);
+  compage::ConfigOptions config_options;
+  if (!options.log_level.empty()) config_options.overrides.push_back("system.log_level=" + options.log_level);
+  if (!options.duration.empty()) config_options.overrides.push_back("system.duration=" + options.duration);
+  config_options.overrides.insert(config_options.overrides.end(), options.overrides.begin(), options.overrides.end());
+  return compage::load_system_config(options.file, registry, config_options);
+}
+
+int command_validate(const PluginOptions& plugins, const RunOptions& options) {
+  try {
+    const auto config = load(plugins, options);
+    fmt::print("{}: ok: system '{}' with {} instance{}\n", options.file, config.name, config.instances.size(),
+               config.instances.size() == 1 ? "" : "s");
+    for (const auto& instance : config.instances) {
+      fmt::print("  {:<24} {:<16} {}\n", instance.name, instance.component,
+                 instance.period.count() > 0
+                     ? fmt::format("every {}", compage::format_value(compage::Value(instance.period)))
+                     : std::string("free-running"));
+    }
+    return exit_ok;
+  } catch (const compage::Error& e) {
+    print_error(e.what());
+    return exit_bad_input;
+  }
+}
+
+int command_run(const PluginOptions& plugins, const RunOptions& options) {
+  compage::SystemConfig config;
+  try {
+    config = load(plugins, options);
+  } catch (const compage::Error& e) {
+    print_error(e.what());
+    return exit_bad_input;
+  }
+  if (config.instances.empty()) {
+    print_error(fmt::format("{}: no enabled instance to run", options.file));
+    return exit_bad_input;
+  }
+  compage::System* running = nullptr;
+  // Blocks SIGINT/SIGTERM before any instance thread exists, so only the waiter sees them.
+  compage::cli::SignalWaiter signals([&running](int sig) {
+    spdlog::info("received {}, stopping (send it again to exit at once)", sig == SIGINT ? "SIGINT" : "SIGTERM");
+    if (running != nullptr) running->request_stop();
+  });
+  compage::System system(config);
+  running = &system;
+  try {
+    system.start();
+  } catch (const compage::Error& e) {
+    running = nullptr;
+    print_error(e.what());
+    return exit_bad_input;
+  }
+  system.wait();
+  const auto report = system.stop();
+  running = nullptr;
+  for (const auto& name : report.failed) {
+    fmt::print(stderr, "compage: instance '{}' failed: {}\n", name, system.status(name).error);
+  }
+  for (const auto& name : report.not_stopped) {
+    fmt::print(stderr, "compage: instance '{}' did not stop (its loop ignores the stop request)\n", name);
+  }
+  if (!report.not_stopped.empty()) {
+    // A thread that would not stop is still running: leave without running static destructors.
+    std::fflush(nullptr);
+    std::_Exit(exit_runtime_failure);
+  }
+  return report.clean() ? exit_ok : exit_runtime_failure;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"compage: component manager. Loads components from plugins, configures and runs whole systems "
+               "described in one .ini file."};
+  app.set_version_flag("--version", std::string("compage ") + "0.1.0 (ABI " + std::to_string(COMPAGE_ABI_VERSION) + ")");
+  app.require_subcommand(1);
+
+  PluginOptions plugins;
+  RunOptions options;
+  std::string component;
+
+  auto* run = app.add_subcommand("run", "run a system until SIGINT/SIGTERM, its duration, or all instances are done");
+  run->add_option("file", options.file, "the system's .ini file")->required();
+  run->add_option("-s,--set", options.overrides, "override a key: instance.key=value or system.key=value (repeatable)");
+  run->add_option("-l,--log-level", options.log_level, "default log level: trace, debug, info, warn, error, critical, off");
+  run->add_option("-d,--duration", options.duration, "stop after this long (e.g. 10s, 500ms)");
+  plugins.add_to(*run);
+
+  auto* validate = app.add_subcommand("validate", "check a system's .ini file against the components' schemas, run nothing");
+  validate->add_option("file", options.file, "the system's .ini file")->required();
+  validate->add_option("-s,--set", options.overrides, "override a key, as for run (repeatable)");
+  plugins.add_to(*validate);
+
+  auto* list = app.add_subcommand("list", "list the plugins found and the components they hold");
+  plugins.add_to(*list);
+
+  auto* config = app.add_subcommand("config", "print the documented default section of a component (or of every component of a plugin)");
+  config->add_option("name", component, "component name, or plugin file name")->required();
+  plugins.add_to(*config);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    (void)app.exit(e);
+    return exit_bad_input;
+  }
+  try {
+    if (*run) return command_run(plugins, options);
+    if (*validate) return command_validate(plugins, options);
+    if (*list) return command_list(plugins);
+    if (*config) return command_config(plugins, component);
+  } catch (const compage::Error& e) {
+    print_error(e.what());
+    return exit_bad_input;
+  } catch (const std::exception& e) {
+    print_error(e.what());
+    return exit_runtime_failure;
+  }
+  return exit_bad_input;
+}

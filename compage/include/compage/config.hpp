@@ -1,0 +1,97 @@
+#pragma once
+/// @file config.hpp
+/// @brief A system described by an .ini file: parsed, validated, ready to run.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "compage/parameter.hpp"
+#include "compage/registry.hpp"
+
+namespace compage {
+
+/// @brief Where a setting came from: a file and line, or the command line (line 0).
+struct Origin {
+  std::string file;
+  int line = 0;
+  std::string describe() const;  ///< "system.ini:12" or "command line (--set)"
+};
+
+/// What happens to the system when an instance fails (throws from its loop).
+enum class FailurePolicy {
+  stop,      ///< stop the whole system (default)
+  continue_  ///< log, mark the instance failed, keep the others running
+};
+
+/// Scheduling policy of an instance's thread.
+enum class SchedPolicy { other, fifo, rr };
+
+/// @brief Thread settings of one instance.
+struct ThreadSettings {
+  std::vector<int> cpus;                  ///< affinity; empty = any CPU
+  SchedPolicy policy = SchedPolicy::other;
+  int priority = 0;                       ///< 1..99 for fifo/rr
+  bool mlock = false;                     ///< lock memory (process-wide) and prefault the stack
+};
+
+/// @brief One instance to run (a replica of a section).
+struct InstanceConfig {
+  std::string name;          ///< "relay", or "relay#0".."relay#N-1" when replicated
+  std::string section;       ///< the section's instance name ("relay")
+  std::string component;     ///< component type
+  std::size_t replica = 0;
+  std::size_t replicas = 1;
+  const ComponentInfo* info = nullptr;
+  ParameterSet parameters;
+  ThreadSettings thread;
+  Duration period{0};        ///< periodic components
+  FailurePolicy on_failure = FailurePolicy::stop;
+  std::string log_level;     ///< spdlog level name
+  Origin origin;             ///< the section header
+};
+
+/// @brief A whole validated system.
+struct SystemConfig {
+  std::string name = "compage";
+  std::string file;                      ///< the .ini it came from
+  std::string log_level = "info";
+  Duration stop_timeout = std::chrono::seconds(5);
+  Duration duration{0};                  ///< run time; 0 = until a signal or all done
+  bool strict_realtime = false;          ///< failing cpu/priority/mlock settings are errors
+  bool print_statistics = true;
+  std::vector<InstanceConfig> instances;
+};
+
+/// @brief Options of load_system_config().
+struct ConfigOptions {
+  /// `section.key=value` overrides (e.g. `proc.rate_hz=10`, `system.log_level=debug`),
+  /// applied as if they were in the file, validated like everything else.
+  std::vector<std::string> overrides;
+};
+
+/// @brief Reads, parses and validates an .ini file against the components in `registry`.
+/// @throws Error listing every problem found, each with file:line and key.
+SystemConfig load_system_config(const std::filesystem::path& file,
+                                const ComponentRegistry& registry,
+                                const ConfigOptions& options = {});
+
+/// @brief Same, from text in memory (`name` is used in messages).
+SystemConfig parse_system_config(std::string_view text, const std::string& name,
+                                 const ComponentRegistry& registry,
+                                 const ConfigOptions& options = {});
+
+/// @brief Keys every instance section accepts besides the component's own parameters.
+const Schema& builtin_instance_schema();
+/// @brief Keys only periodic instances accept (`rate_hz`, `period`).
+const Schema& periodic_schema();
+/// @brief Keys of the [system] section.
+const Schema& system_schema();
+
+/// @brief " (did you mean 'x'?)" when `word` looks like a typo of a candidate, else "".
+std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates);
+
+/// @brief The documented default section of a component, ready to paste into an .ini.
+std::string default_section(const ComponentInfo& component, const std::string& instance = "");
+
+}  // namespace compage

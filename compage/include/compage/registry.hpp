@@ -1,0 +1,87 @@
+#pragma once
+/// @file registry.hpp
+/// @brief Finding and loading component plugins.
+
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "compage/descriptor.hpp"
+#include "compage/parameter.hpp"
+
+namespace compage {
+
+/// @brief A component known to the registry.
+struct ComponentInfo {
+  std::string name;
+  std::string summary;
+  std::filesystem::path plugin;  ///< the .so it came from (empty: linked into the program)
+  bool periodic = false;
+  double default_rate_hz = 0;
+  const Schema* schema = nullptr;
+  const compage_component_descriptor* descriptor = nullptr;
+};
+
+/// @brief A plugin file that could not be loaded, and why.
+struct PluginFailure {
+  std::filesystem::path file;
+  std::string message;
+};
+
+/// @brief Result of scanning a search path.
+struct ScanReport {
+  std::vector<std::filesystem::path> loaded;
+  std::vector<PluginFailure> failures;
+};
+
+/// @brief The plugin search path, in order: `extra` (from --plugin-path), then
+/// `COMPAGE_PLUGIN_PATH` (colon-separated), then `<dir of the executable>/../lib/compage` (the
+/// build tree and an installed prefix alike), then the configured install directory.
+std::vector<std::filesystem::path> default_plugin_search_path(
+    const std::vector<std::filesystem::path>& extra = {});
+
+/// @brief Every component of this process: those linked in, and those of loaded plugins.
+///
+/// Plugins are opened with dlopen(RTLD_NOW | RTLD_LOCAL) and never closed, so component
+/// code stays valid for the life of the process.
+/// Thread-safety: all members are thread-safe.
+class ComponentRegistry {
+ public:
+  /// The process-wide registry (plugins register into it while they are loaded).
+  static ComponentRegistry& global();
+
+  /// @brief Loads one plugin file.
+  /// @throws Error naming the file: not found, dlopen failure (e.g. an undefined symbol),
+  /// another ABI version, no component inside, or a component name already taken.
+  void load(const std::filesystem::path& file);
+
+  /// @brief Loads every `*.so` in the directories, earlier directories shadowing files of the
+  /// same name in later ones. Failures are collected, not thrown.
+  ScanReport scan(const std::vector<std::filesystem::path>& directories);
+
+  /// nullptr when unknown.
+  const ComponentInfo* find(std::string_view name) const;
+  std::vector<ComponentInfo> components() const;
+  std::vector<std::string> names() const;
+  /// Failures of the last scan (to explain an unknown component).
+  std::vector<PluginFailure> failures() const;
+
+  /// Called by compage_register_component(); public for that reason only.
+  void add(const compage_component_descriptor* descriptor);
+
+ private:
+  ComponentRegistry() = default;
+  mutable std::recursive_mutex mutex_;
+  std::vector<std::unique_ptr<ComponentInfo>> components_;
+  std::vector<std::filesystem::path> loaded_files_;
+  std::vector<PluginFailure> failures_;
+  // Set while a plugin is being opened: where its registrations come from, and what failed.
+  std::filesystem::path loading_;
+  std::vector<std::string> loading_errors_;
+  std::size_t loading_count_ = 0;
+};
+
+}  // namespace compage

@@ -1,0 +1,92 @@
+#pragma once
+/// @file statistics.hpp
+/// @brief Timing statistics of a loop: period, execution time, lateness, jitter, overruns.
+
+#include <array>
+#include <cstdint>
+#include <mutex>
+#include <string>
+
+#include "compage/parameter.hpp"
+
+namespace compage {
+
+/// @brief Summary of a series of durations (all in nanoseconds).
+struct DurationSummary {
+  std::uint64_t count = 0;
+  double mean_ns = 0;
+  double stddev_ns = 0;
+  double p50_ns = 0;
+  double p99_ns = 0;
+  double max_ns = 0;
+};
+
+/// @brief A snapshot of one loop's statistics.
+///
+/// - `period`: time from the start of one iteration to the start of the next; its standard
+///   deviation is the loop's jitter.
+/// - `execution`: time spent inside one iteration.
+/// - `lateness`: how far after its deadline an iteration started (periodic loops only).
+/// - `overruns`: iterations that ended after the next deadline had passed; the loop then
+///   skips the missed deadlines instead of bursting to catch up.
+struct LoopStatistics {
+  std::uint64_t iterations = 0;
+  std::uint64_t overruns = 0;
+  Duration nominal_period{0};  ///< 0 for free-running loops
+  DurationSummary period;
+  DurationSummary execution;
+  DurationSummary lateness;
+};
+
+/// @brief One line, human-readable ("1000 it, period 1.000 ms ±4.1 us, ...").
+std::string format_statistics(const LoopStatistics& stats);
+
+/// @brief Allocation-free accumulator of durations: exact mean, deviation and maximum, and
+/// percentiles from a log-linear histogram (relative error below 1/64, about 1.6%).
+///
+/// Thread-safety: not thread-safe; LoopRecorder wraps it with a lock.
+class DurationHistogram {
+ public:
+  void add(std::int64_t nanoseconds) noexcept;
+  DurationSummary summary() const noexcept;
+  void reset() noexcept { *this = DurationHistogram{}; }
+
+ private:
+  static constexpr int sub_bits = 6;                 // 64 sub-buckets per power of two
+  static constexpr int sub_count = 1 << sub_bits;
+  static constexpr int bucket_count = (64 - sub_bits + 1) * sub_count;
+  static std::size_t index_of(std::uint64_t value) noexcept;
+  static double value_at(std::size_t index) noexcept;
+  double quantile(double q) const noexcept;
+  std::array<std::uint32_t, bucket_count> buckets_{};
+  std::uint64_t count_ = 0;
+  double mean_ = 0;
+  double m2_ = 0;  // Welford
+  std::int64_t max_ = 0;
+};
+
+/// @brief Records the iterations of one loop; the owning thread writes, any thread reads.
+///
+/// Thread-safety: all members are thread-safe (a short uncontended lock per iteration).
+class LoopRecorder {
+ public:
+  using Clock = std::chrono::steady_clock;
+  explicit LoopRecorder(Duration nominal_period = Duration{0}) : nominal_(nominal_period) {}
+  /// An iteration started at `start` (deadline `deadline`, or start itself for free loops)
+  /// and ended at `end`.
+  void record(Clock::time_point deadline, Clock::time_point start, Clock::time_point end) noexcept;
+  void count_overrun() noexcept;
+  LoopStatistics snapshot() const;
+
+ private:
+  mutable std::mutex mutex_;
+  Duration nominal_;
+  std::uint64_t iterations_ = 0;
+  std::uint64_t overruns_ = 0;
+  Clock::time_point last_start_{};
+  DurationHistogram period_;
+  DurationHistogram execution_;
+  DurationHistogram lateness_;
+};
+
+}  // namespace compage

@@ -1,0 +1,427 @@
+#include "compage/config.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <map>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "compage/error.hpp"
+#include "ini_document.hpp"
+#include "text.hpp"
+
+namespace compage {
+
+using namespace std::chrono_literals;
+
+std::string Origin::describe() const {
+  return line > 0 ? fmt::format("{}:{}", file, line) : std::string("command line (--set)");
+}
+
+namespace {
+
+int cpu_count() {
+  const long n = sysconf(_SC_NPROCESSORS_CONF);
+  return n > 0 ? static_cast<int>(n) : 1;
+}
+
+const std::vector<std::string> log_levels = {"trace", "debug", "info", "warn", "error", "critical", "off"};
+
+bool is_instance_name(std::string_view name) {
+  if (name.empty()) return false;
+  return std::all_of(name.begin(), name.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-';
+  });
+}
+
+// One key=value with where it came from; overrides from the command line carry their text.
+struct Setting {
+  std::string key;
+  std::string value;
+  int line = 0;
+  std::string override_text;
+};
+
+struct Section {
+  std::string name;
+  int line = 0;
+  std::vector<Setting> settings;
+};
+
+class Validator {
+ public:
+  Validator(std::string file, const ComponentRegistry& registry) : file_(std::move(file)), registry_(registry) {}
+
+  std::string where(const Setting& s) const {
+    return s.line > 0 ? fmt::format("{}:{}", file_, s.line) : fmt::format("command line (--set {})", s.override_text);
+  }
+  std::string where(const Section& s) const { return fmt::format("{}:{}", file_, s.line); }
+  void error(std::string message) { errors_.push_back(std::move(message)); }
+  const std::vector<std::string>& errors() const { return errors_; }
+
+  // Parses a key against a schema; reports and returns nullopt on failure.
+  std::optional<Value> parse(const Section& section, const Setting& s, const Parameter& p) {
+    try {
+      return p.parse(s.value);
+    } catch (const Error& e) {
+      error(fmt::format("{}: [{}] {}: {}", where(s), section.name, s.key, e.what()));
+      return std::nullopt;
+    }
+  }
+
+  void apply_overrides(std::vector<Section>& sections, const std::vector<std::string>& overrides) {
+    for (const auto& text : overrides) {
+      const auto eq = text.find('=');
+      const auto dot = text.find('.');
+      if (eq == std::string::npos || dot == std::string::npos || dot > eq || dot == 0 || dot + 1 == eq) {
+        error(fmt::format("command line: --set '{}' must look like instance.key=value (or system.key=value)", text));
+        continue;
+      }
+      const std::string target(detail::trim(std::string_view(text).substr(0, dot)));
+      const std::string key(detail::trim(std::string_view(text).substr(dot + 1, eq - dot - 1)));
+      const std::string value(detail::trim(std::string_view(text).substr(eq + 1)));
+      Section* found = nullptr;
+      std::vector<std::string> targets;
+      for (auto& section : sections) {
+        const auto colon = section.name.find(':');
+        const std::string instance = colon == std::string::npos ? section.name : section.name.substr(colon + 1);
+        targets.push_back(instance);
+        if (section.name == target || instance == target) found = &section;
+      }
+      if (found == nullptr && target == "system") {
+        sections.insert(sections.begin(), Section{"system", 0, {}});
+        found = &sections.front();
+      }
+      if (found == nullptr) {
+        error(fmt::format("command line: --set '{}': no instance '{}' in {}{}", text, target, file_,
+                          detail::did_you_mean(target, targets)));
+        continue;
+      }
+      auto it = std::find_if(found->settings.begin(), found->settings.end(),
+                             [&](const Setting& s) { return s.key == key; });
+      if (it != found->settings.end()) {
+        it->value = value;
+        it->line = 0;
+        it->override_text = text;
+      } else {
+        found->settings.push_back({key, value, 0, text});
+      }
+    }
+  }
+
+  void unknown_key(const Section& section, const Setting& s, const std::vector<const Schema*>& schemas,
+                   const std::string& extra = "") {
+    std::vector<std::string> known;
+    for (const auto* schema : schemas) {
+      for (const auto& p : *schema) known.push_back(p.name());
+    }
+    error(fmt::format("{}: [{}] unknown key '{}'{}{}", where(s), section.name, s.key,
+                      detail::did_you_mean(s.key, known), extra));
+  }
+
+  void read_system(const Section& section, SystemConfig& config) {
+    const Schema& schema = system_schema();
+    for (const auto& s : section.settings) {
+      const auto it = std::find_if(schema.begin(), schema.end(), [&](const Parameter& p) { return p.name() == s.key; });
+      if (it == schema.end()) {
+        unknown_key(section, s, {&schema});
+        continue;
+      }
+      const auto value = parse(section, s, *it);
+      if (!value) continue;
+      if (s.key == "name") config.name = std::get<std::string>(*value);
+      if (s.key == "log_level") config.log_level = std::get<std::string>(*value);
+      if (s.key == "stop_timeout") config.stop_timeout = std::get<Duration>(*value);
+      if (s.key == "duration") config.duration = std::get<Duration>(*value);
+      if (s.key == "strict_realtime") config.strict_realtime = std::get<bool>(*value);
+      if (s.key == "print_statistics") config.print_statistics = std::get<bool>(*value);
+      if (s.key == "on_failure") system_failure_ = std::get<std::string>(*value);
+    }
+  }
+
+  void read_instance(const Section& section, SystemConfig& config) {
+    const auto colon = section.name.find(':');
+    const std::string type = section.name.substr(0, colon);
+    const std::string instance = section.name.substr(colon + 1);
+    bool ok = true;
+    if (!is_instance_name(instance)) {
+      error(fmt::format("{}: [{}] instance name '{}' must be letters, digits, '_' or '-'", where(section),
+                        section.name, instance));
+      ok = false;
+    }
+    if (const auto previous = instance_lines_.find(instance); previous != instance_lines_.end()) {
+      error(fmt::format("{}: [{}] duplicate instance name '{}' (first defined at {}:{})", where(section),
+                        section.name, instance, file_, previous->second));
+      ok = false;
+    } else {
+      instance_lines_[instance] = section.line;
+    }
+    const ComponentInfo* info = registry_.find(type);
+    if (info == nullptr) {
+      std::string message = fmt::format("{}: [{}] unknown component '{}'{}", where(section), section.name, type,
+                                        detail::did_you_mean(type, registry_.names()));
+      if (registry_.names().empty()) message += "; no plugins were found (see `compage list`, --plugin-path)";
+      for (const auto& failure : registry_.failures()) {
+        message += fmt::format("\n  note: a plugin failed to load: {}", failure.message);
+      }
+      error(message);
+      return;  // its keys cannot be checked without a schema
+    }
+
+    InstanceConfig base;
+    base.section = instance;
+    base.component = type;
+    base.info = info;
+    base.origin = {file_, section.line};
+    base.log_level = config.log_level;
+    base.on_failure = system_failure_ == "continue" ? FailurePolicy::continue_ : FailurePolicy::stop;
+    bool enabled = true;
+    std::int64_t replicas = 1;
+    std::optional<Duration> period;
+    std::string sched = "other";
+    const Setting* priority_setting = nullptr;
+    const Setting* sched_setting = nullptr;
+
+    const Schema& builtins = builtin_instance_schema();
+    const Schema& periodic = periodic_schema();
+    const Schema& params = *info->schema;
+    std::set<std::string> given;
+    const auto find_in = [](const Schema& schema, const std::string& key) -> const Parameter* {
+      for (const auto& p : schema) {
+        if (p.name() == key) return &p;
+      }
+      return nullptr;
+    };
+
+    for (const auto& s : section.settings) {
+      given.insert(s.key);
+      if (const Parameter* p = find_in(params, s.key)) {
+        if (auto v = parse(section, s, *p)) base.parameters.set(s.key, std::move(*v));
+        else ok = false;
+        continue;
+      }
+      const Parameter* b = find_in(builtins, s.key);
+      if (b == nullptr && info->periodic) b = find_in(periodic, s.key);
+      if (b == nullptr) {
+        std::vector<const Schema*> schemas{&params, &builtins};
+        if (info->periodic) schemas.push_back(&periodic);
+        std::string extra;
+        if (!info->periodic && find_in(periodic, s.key) != nullptr) {
+          extra = fmt::format("; '{}' is free-running, only periodic components have a rate", type);
+        }
+        unknown_key(section, s, schemas, extra);
+        ok = false;
+        continue;
+      }
+      const auto v = parse(section, s, *b);
+      if (!v) {
+        ok = false;
+        continue;
+      }
+      if (s.key == "enabled") enabled = std::get<bool>(*v);
+      if (s.key == "replicas") replicas = std::get<std::int64_t>(*v);
+      if (s.key == "cpu") {
+        for (auto c : std::get<IntegerList>(*v)) base.thread.cpus.push_back(static_cast<int>(c));
+      }
+      if (s.key == "sched") {
+        sched = std::get<std::string>(*v);
+        sched_setting = &s;
+      }
+      if (s.key == "priority") {
+        base.thread.priority = static_cast<int>(std::get<std::int64_t>(*v));
+        priority_setting = &s;
+      }
+      if (s.key == "mlock") base.thread.mlock = std::get<bool>(*v);
+      if (s.key == "log_level") base.log_level = std::get<std::string>(*v);
+      if (s.key == "on_failure") {
+        base.on_failure = std::get<std::string>(*v) == "continue" ? FailurePolicy::continue_ : FailurePolicy::stop;
+      }
+      if (s.key == "rate_hz" || s.key == "period") {
+        if (period) {
+          error(fmt::format("{}: [{}] set either rate_hz or period, not both", where(s), section.name));
+          ok = false;
+        }
+        period = s.key == "period" ? std::get<Duration>(*v)
+                                   : Duration(static_cast<std::int64_t>(1e9 / std::get<double>(*v)));
+      }
+    }
+
+    for (const auto& p : params) {
+      if (given.count(p.name()) != 0) continue;
+      if (p.is_required()) {
+        error(fmt::format("{}: [{}] required key '{}' is missing ({}: {})", where(section), section.name, p.name(),
+                          p.constraint_summary(), p.description()));
+        ok = false;
+      } else {
+        base.parameters.set(p.name(), p.default_value());
+      }
+    }
+    base.thread.policy = sched == "fifo" ? SchedPolicy::fifo : sched == "rr" ? SchedPolicy::rr : SchedPolicy::other;
+    if (base.thread.policy != SchedPolicy::other && base.thread.priority == 0) {
+      error(fmt::format("{}: [{}] sched = {} needs a priority between 1 and 99", where(*sched_setting),
+                        section.name, sched));
+      ok = false;
+    }
+    if (base.thread.policy == SchedPolicy::other && base.thread.priority != 0) {
+      error(fmt::format("{}: [{}] priority needs sched = fifo or rr (sched = other has no priority)",
+                        where(*priority_setting), section.name));
+      ok = false;
+    }
+    if (info->periodic) {
+      if (!period && info->default_rate_hz > 0) {
+        period = Duration(static_cast<std::int64_t>(1e9 / info->default_rate_hz));
+      }
+      if (!period) {
+        error(fmt::format("{}: [{}] periodic component '{}' needs rate_hz or period", where(section),
+                          section.name, type));
+        ok = false;
+      } else if (period->count() <= 0) {
+        error(fmt::format("{}: [{}] the period must be longer than 0", where(section), section.name));
+        ok = false;
+      } else {
+        base.period = *period;
+      }
+    }
+    if (!ok || !enabled) return;
+    const auto count = static_cast<std::size_t>(replicas);
+    for (std::size_t i = 0; i < count; ++i) {
+      InstanceConfig instance_config = base;
+      instance_config.replica = i;
+      instance_config.replicas = count;
+      instance_config.name = count > 1 ? fmt::format("{}#{}", instance, i) : instance;
+      config.instances.push_back(std::move(instance_config));
+    }
+  }
+
+  SystemConfig build(std::vector<Section> sections, const ConfigOptions& options) {
+    SystemConfig config;
+    config.file = file_;
+    {
+      auto stem = std::filesystem::path(file_).stem().string();
+      if (!stem.empty()) config.name = stem;
+    }
+    apply_overrides(sections, options.overrides);
+    // [system] first: its log level and failure policy are the instances' defaults.
+    for (const auto& section : sections) {
+      if (section.name == "system") read_system(section, config);
+    }
+    for (const auto& section : sections) {
+      if (section.name == "system") continue;
+      const auto colon = section.name.find(':');
+      if (colon == std::string::npos || colon == 0) {
+        error(fmt::format("{}: unknown section [{}]: expected [system] or [component:instance]{}", where(section),
+                          section.name, detail::did_you_mean(section.name, {"system"})));
+        continue;
+      }
+      read_instance(section, config);
+    }
+    if (!errors_.empty()) throw Error(detail::join(errors_, "\n"));
+    return config;
+  }
+
+ private:
+  std::string file_;
+  const ComponentRegistry& registry_;
+  std::vector<std::string> errors_;
+  std::map<std::string, int> instance_lines_;
+  std::string system_failure_ = "stop";
+};
+
+std::vector<Section> to_sections(const detail::IniDocument& document) {
+  std::vector<Section> out;
+  for (const auto& s : document.sections) {
+    Section section{s.name, s.line, {}};
+    for (const auto& e : s.entries) section.settings.push_back({e.key, e.value, e.line, {}});
+    out.push_back(std::move(section));
+  }
+  return out;
+}
+
+}  // namespace
+
+const Schema& builtin_instance_schema() {
+  static const Schema schema = [] {
+    const double last_cpu = cpu_count() - 1;
+    return Schema{
+        Parameter::boolean("enabled", true, "false skips this section (still validated)"),
+        Parameter::integer("replicas", 1, "number of instances, named <instance>#0..N-1 when above 1").range(1, 1024),
+        Parameter::integers("cpu", {}, "CPU affinity of the instance's thread; empty = any CPU").range(0, last_cpu),
+        Parameter::string("sched", "other", "scheduling policy of the thread").choices({"other", "fifo", "rr"}),
+        Parameter::integer("priority", 0, "real-time priority for sched = fifo/rr").range(0, 99),
+        Parameter::boolean("mlock", false, "lock the process's memory (mlockall) and prefault this thread's stack"),
+        Parameter::string("log_level", "info", "log level of this instance (default: the system's)").choices(log_levels),
+        Parameter::string("on_failure", "stop", "when this instance fails: stop the system or continue without it")
+            .choices({"stop", "continue"}),
+    };
+  }();
+  return schema;
+}
+
+const Schema& periodic_schema() {
+  static const Schema schema{
+      Parameter::real("rate_hz", 0, "loop rate in Hz (or set period)").range(1e-6, 1e6),
+      Parameter::duration("period", Duration{0}, "loop period (or set rate_hz)").range(1e-9, 1e6),
+  };
+  return schema;
+}
+
+const Schema& system_schema() {
+  static const Schema schema{
+      Parameter::string("name", "", "name of the system (default: the file's name)"),
+      Parameter::string("log_level", "info", "default log level of every instance").choices(log_levels),
+      Parameter::duration("stop_timeout", 5s, "time every instance together gets to stop").range(0, 3600),
+      Parameter::duration("duration", Duration{0}, "stop after this long; 0 = until a signal or all done").min(0),
+      Parameter::boolean("strict_realtime", false, "cpu/sched/mlock settings that cannot be applied are errors, not warnings"),
+      Parameter::boolean("print_statistics", true, "print each instance's loop statistics at shutdown"),
+      Parameter::string("on_failure", "stop", "default of every instance's on_failure").choices({"stop", "continue"}),
+  };
+  return schema;
+}
+
+SystemConfig parse_system_config(std::string_view text, const std::string& name, const ComponentRegistry& registry,
+                                 const ConfigOptions& options) {
+  const auto document = detail::parse_ini(text, name);
+  return Validator(name, registry).build(to_sections(document), options);
+}
+
+SystemConfig load_system_config(const std::filesystem::path& file, const ComponentRegistry& registry,
+                                const ConfigOptions& options) {
+  const auto document = detail::read_ini_file(file);
+  return Validator(file.string(), registry).build(to_sections(document), options);
+}
+
+std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates) {
+  return detail::did_you_mean(word, candidates);
+}
+
+std::string default_section(const ComponentInfo& component, const std::string& instance) {
+  std::string out;
+  out += fmt::format("; {} - {}\n", component.name, component.summary);
+  if (!component.plugin.empty()) out += fmt::format("; plugin: {}\n", component.plugin.string());
+  out += fmt::format("; {} component\n", component.periodic ? "periodic" : "free-running");
+  out += fmt::format("[{}:{}]\n", component.name, instance.empty() ? component.name : instance);
+  const auto describe = [&out](const Parameter& p, bool commented) {
+    out += fmt::format("; {} ({})\n", p.description(), p.constraint_summary());
+    const std::string value = format_value(p.default_value());
+    out += fmt::format("{}{} ={}{}\n", commented ? ";" : "", p.name(), value.empty() ? "" : " ", value);
+  };
+  if (component.periodic) {
+    if (component.default_rate_hz > 0) {
+      out += fmt::format("; loop rate in Hz (or set period); default {}\n", component.default_rate_hz);
+      out += fmt::format("rate_hz = {}\n", format_value(component.default_rate_hz));
+    } else {
+      out += "; loop rate in Hz (or set period = 10ms); required\n";
+      out += "rate_hz = 10\n";
+    }
+  }
+  if (!component.schema->empty()) out += "\n; parameters\n";
+  for (const auto& p : *component.schema) describe(p, false);
+  out += "\n; built-in keys of every instance (defaults shown)\n";
+  for (const auto& p : builtin_instance_schema()) describe(p, true);
+  return out;
+}
+
+}  // namespace compage

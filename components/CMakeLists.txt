@@ -1,0 +1,1 @@
+# Component plugins shipped with compage.
