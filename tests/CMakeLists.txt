@@ -1,1 +1,15 @@
-# Tests: see tests/README.md
+# Test suite. Every test is registered with ctest, has a TIMEOUT, and can run in parallel
+# with the others (no fixed names, ports or files). Labels: `core` tests also run under
+# AddressSanitizer+UBSan and ThreadSanitizer (scripts/test).
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_subdirectory(compage)
+add_subdirectory(icom)
+
+# Documentation generated from the code must match it.
+add_test(NAME docs_reference
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:compage_cli>;reference"
+          -DDOC=${PROJECT_SOURCE_DIR}/docs/configuration.md "-DNAME=compage reference"
+          -P ${PROJECT_SOURCE_DIR}/cmake/CheckDocBlock.cmake)
+set_tests_properties(docs_reference PROPERTIES TIMEOUT 30 LABELS docs)

@@ -37,7 +37,8 @@ struct PluginOptions {
   void add_to(CLI::App& app) {
     app.add_option("-P,--plugin-path", paths,
                    "directory to search for plugins first (repeatable); then COMPAGE_PLUGIN_PATH, "
-                   "then the lib/compage folder next to this program, then the install prefix");
+                   "then the lib/compage folder next to this program, then the install prefix")
+        ->allow_extra_args(false);
   }
   std::vector<fs::path> search_path() const {
     std::vector<fs::path> extra(paths.begin(), paths.end());
@@ -100,6 +101,21 @@ int command_config(const PluginOptions& plugins, const std::string& name) {
   for (std::size_t i = 0; i < selected.size(); ++i) {
     if (i != 0) fmt::print("\n");
     fmt::print("{}", compage::default_section(*selected[i]));
+  }
+  return exit_ok;
+}
+
+int command_reference(const PluginOptions& plugins, bool with_components) {
+  fmt::print("### [system]\n\n{}\n", compage::markdown_table(compage::system_schema()));
+  fmt::print("### Every instance section `[component:instance]`\n\n{}\n",
+             compage::markdown_table(compage::builtin_instance_schema()));
+  fmt::print("### Periodic instances only\n\n{}", compage::markdown_table(compage::periodic_schema()));
+  if (with_components) {
+    auto& registry = load_plugins(plugins, true);
+    for (const auto& c : registry.components()) {
+      fmt::print("\n### `{}` ({}) - {}\n\n", c.name, c.periodic ? "periodic" : "free-running", c.summary);
+      fmt::print("{}", c.schema->empty() ? std::string("No parameters.\n") : compage::markdown_table(*c.schema));
+    }
   }
   return exit_ok;
 }
@@ -196,14 +212,15 @@ int main(int argc, char** argv) {
 
   auto* run = app.add_subcommand("run", "run a system until SIGINT/SIGTERM, its duration, or all instances are done");
   run->add_option("file", options.file, "the system's .ini file")->required();
-  run->add_option("-s,--set", options.overrides, "override a key: instance.key=value or system.key=value (repeatable)");
+  run->add_option("-s,--set", options.overrides, "override a key: instance.key=value or system.key=value (repeatable)")
+      ->allow_extra_args(false);
   run->add_option("-l,--log-level", options.log_level, "default log level: trace, debug, info, warn, error, critical, off");
   run->add_option("-d,--duration", options.duration, "stop after this long (e.g. 10s, 500ms)");
   plugins.add_to(*run);
 
   auto* validate = app.add_subcommand("validate", "check a system's .ini file against the components' schemas, run nothing");
   validate->add_option("file", options.file, "the system's .ini file")->required();
-  validate->add_option("-s,--set", options.overrides, "override a key, as for run (repeatable)");
+  validate->add_option("-s,--set", options.overrides, "override a key, as for run (repeatable)")->allow_extra_args(false);
   plugins.add_to(*validate);
 
   auto* list = app.add_subcommand("list", "list the plugins found and the components they hold");
@@ -212,6 +229,11 @@ int main(int argc, char** argv) {
   auto* config = app.add_subcommand("config", "print the documented default section of a component (or of every component of a plugin)");
   config->add_option("name", component, "component name, or plugin file name")->required();
   plugins.add_to(*config);
+
+  bool with_components = false;
+  auto* reference = app.add_subcommand("reference", "print the configuration reference (Markdown) of the built-in keys");
+  reference->add_flag("--components", with_components, "also every loaded component's parameters");
+  plugins.add_to(*reference);
 
   try {
     app.parse(argc, argv);
@@ -230,6 +252,7 @@ int main(int argc, char** argv) {
     if (*validate) return command_validate(plugins, options);
     if (*list) return command_list(plugins);
     if (*config) return command_config(plugins, component);
+    if (*reference) return command_reference(plugins, with_components);
   } catch (const compage::Error& e) {
     print_error(e.what());
     return exit_bad_input;

@@ -224,7 +224,14 @@ class Validator {
       if (s.key == "enabled") enabled = std::get<bool>(*v);
       if (s.key == "replicas") replicas = std::get<std::int64_t>(*v);
       if (s.key == "cpu") {
-        for (auto c : std::get<IntegerList>(*v)) base.thread.cpus.push_back(static_cast<int>(c));
+        for (auto c : std::get<IntegerList>(*v)) {
+          if (c >= cpu_count()) {
+            error(fmt::format("{}: [{}] cpu: CPU {} does not exist on this machine (CPUs 0-{})", where(s),
+                              section.name, c, cpu_count() - 1));
+            ok = false;
+          }
+          base.thread.cpus.push_back(static_cast<int>(c));
+        }
       }
       if (s.key == "sched") {
         sched = std::get<std::string>(*v);
@@ -344,11 +351,11 @@ std::vector<Section> to_sections(const detail::IniDocument& document) {
 
 const Schema& builtin_instance_schema() {
   static const Schema schema = [] {
-    const double last_cpu = cpu_count() - 1;
     return Schema{
         Parameter::boolean("enabled", true, "false skips this section (still validated)"),
-        Parameter::integer("replicas", 1, "number of instances, named <instance>#0..N-1 when above 1").range(1, 1024),
-        Parameter::integers("cpu", {}, "CPU affinity of the instance's thread; empty = any CPU").range(0, last_cpu),
+        Parameter::integer("replicas", 1, "number of instances, named NAME#0 .. NAME#N-1 when above 1").range(1, 1024),
+        Parameter::integers("cpu", {}, "CPU affinity of the instance's thread (CPUs of this machine); empty = any CPU")
+            .range(0, 1023),
         Parameter::string("sched", "other", "scheduling policy of the thread").choices({"other", "fifo", "rr"}),
         Parameter::integer("priority", 0, "real-time priority for sched = fifo/rr").range(0, 99),
         Parameter::boolean("mlock", false, "lock the process's memory (mlockall) and prefault this thread's stack"),
@@ -391,6 +398,16 @@ SystemConfig load_system_config(const std::filesystem::path& file, const Compone
                                 const ConfigOptions& options) {
   const auto document = detail::read_ini_file(file);
   return Validator(file.string(), registry).build(to_sections(document), options);
+}
+
+std::string markdown_table(const Schema& schema) {
+  std::string out = "| key | type | default | description |\n|---|---|---|---|\n";
+  for (const auto& p : schema) {
+    const std::string value = format_value(p.default_value());
+    out += fmt::format("| `{}` | {} | {} | {} |\n", p.name(), p.constraint_summary(),
+                       value.empty() ? std::string("(empty)") : "`" + value + "`", p.description());
+  }
+  return out;
 }
 
 std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates) {

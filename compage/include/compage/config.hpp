@@ -88,6 +88,10 @@ const Schema& periodic_schema();
 /// @brief Keys of the [system] section.
 const Schema& system_schema();
 
+/// @brief A Markdown table of a schema (key, type and constraints, default, description), as
+/// used by `compage reference` and docs/configuration.md.
+std::string markdown_table(const Schema& schema);
+
 /// @brief " (did you mean 'x'?)" when `word` looks like a typo of a candidate, else "".
 std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates);
 
