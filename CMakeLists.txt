@@ -34,8 +34,8 @@ pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 
 include(CompageComponent)    # compage_add_component()
 
+add_subdirectory(icom)       # usable on its own; compage builds on it
 add_subdirectory(compage)
-# icom arrives with its own issue
 if(COMPAGE_BUILD_COMPONENTS)
   add_subdirectory(components)
 endif()

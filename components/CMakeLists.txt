@@ -1,1 +1,2 @@
-# Component plugins shipped with compage.
+# Component plugins shipped with compage; each lands in <build>/lib/compage/<name>.so.
+add_subdirectory(demo)

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <mutex>
 #include <set>
 #include <string>
 #include <vector>
@@ -166,24 +167,39 @@ int command_run(const PluginOptions& plugins, const RunOptions& options) {
     print_error(fmt::format("{}: no enabled instance to run", options.file));
     return exit_bad_input;
   }
+  // The waiter thread and this one share `running` under a lock: a signal that arrives before
+  // the system exists is remembered rather than lost, and one that arrives while the system
+  // is destroyed never reaches it.
+  std::mutex running_mutex;
   compage::System* running = nullptr;
+  bool stop_signalled = false;
+  const auto set_running = [&](compage::System* system) {
+    const std::scoped_lock lock(running_mutex);
+    running = system;
+    if (running != nullptr && stop_signalled) running->request_stop();
+  };
   // Blocks SIGINT/SIGTERM before any instance thread exists, so only the waiter sees them.
-  compage::cli::SignalWaiter signals([&running](int sig) {
-    spdlog::info("received {}, stopping (send it again to exit at once)", sig == SIGINT ? "SIGINT" : "SIGTERM");
+  compage::cli::SignalWaiter signals([&](int sig) {
+    // Diagnostics go to stderr, like the system's log.
+    fmt::print(stderr, "compage: received {}, stopping (send it again to exit at once)\n",
+               sig == SIGINT ? "SIGINT" : "SIGTERM");
+    std::fflush(stderr);
+    const std::scoped_lock lock(running_mutex);
+    stop_signalled = true;
     if (running != nullptr) running->request_stop();
   });
   compage::System system(config);
-  running = &system;
+  set_running(&system);
   try {
     system.start();
   } catch (const compage::Error& e) {
-    running = nullptr;
+    set_running(nullptr);
     print_error(e.what());
     return exit_bad_input;
   }
   system.wait();
   const auto report = system.stop();
-  running = nullptr;
+  set_running(nullptr);
   for (const auto& name : report.failed) {
     fmt::print(stderr, "compage: instance '{}' failed: {}\n", name, system.status(name).error);
   }

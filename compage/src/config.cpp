@@ -9,6 +9,8 @@
 
 #include <fmt/format.h>
 
+#include <icom/error.hpp>
+
 #include "compage/error.hpp"
 #include "ini_document.hpp"
 #include "text.hpp"
@@ -35,6 +37,40 @@ bool is_instance_name(std::string_view name) {
   return std::all_of(name.begin(), name.end(), [](char c) {
     return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-';
   });
+}
+
+bool is_topic_name(std::string_view name) {
+  if (name.empty() || name.size() > 200) return false;
+  return std::all_of(name.begin(), name.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-' || c == '/' || c == '.';
+  });
+}
+
+icom::Pattern pattern_of(PortKind kind) {
+  switch (kind) {
+    case PortKind::publisher:
+    case PortKind::subscriber: return icom::Pattern::pub_sub;
+    case PortKind::pusher:
+    case PortKind::puller: return icom::Pattern::push_pull;
+    case PortKind::requester:
+    case PortKind::replier: return icom::Pattern::req_rep;
+  }
+  return icom::Pattern::pub_sub;
+}
+
+std::vector<std::string> icom_option_keys() {
+  std::vector<std::string> keys;
+  std::string current;
+  for (const char c : icom::option_keys()) {
+    if (c == ',' || c == ' ') {
+      if (!current.empty()) keys.push_back(current);
+      current.clear();
+    } else {
+      current += c;
+    }
+  }
+  if (!current.empty()) keys.push_back(current);
+  return keys;
 }
 
 // One key=value with where it came from; overrides from the command line carry their text.
@@ -142,6 +178,159 @@ class Validator {
     }
   }
 
+  // `in.PORT`, `out.PORT` (the topic) and `wait.PORT` (the endpoint's wait strategy).
+  bool read_port_key(const Section& section, const Setting& s, const std::string& prefix, const std::string& name,
+                     const ComponentInfo& info, InstanceConfig& base) {
+    const Port* port = nullptr;
+    std::vector<std::string> names;
+    for (const auto& p : *info.ports) {
+      names.push_back(p.name);
+      if (p.name == name) port = &p;
+    }
+    if (port == nullptr) {
+      std::vector<std::string> listed;
+      for (const auto& p : *info.ports) listed.push_back(fmt::format("{} ({})", p.name, to_string(p.kind)));
+      error(fmt::format("{}: [{}] {}: component '{}' has no port '{}'{}; its ports: {}", where(s), section.name,
+                        s.key, info.name, name, detail::did_you_mean(name, names),
+                        listed.empty() ? std::string("none") : detail::join(listed, ", ")));
+      return false;
+    }
+    if (prefix == "wait") {
+      try {
+        base.waits[name] = icom::parse_wait_strategy(detail::trim(s.value));
+      } catch (const icom::Error& e) {
+        error(fmt::format("{}: [{}] {}: {}", where(s), section.name, s.key, e.what()));
+        return false;
+      }
+      return true;
+    }
+    if ((prefix == "out") != is_output(port->kind)) {
+      error(fmt::format("{}: [{}] {}: port '{}' is {} {}; wire it with {}.{}", where(s), section.name, s.key, name,
+                        is_output(port->kind) ? "an output," : "an input,", to_string(port->kind),
+                        is_output(port->kind) ? "out" : "in", name));
+      return false;
+    }
+    const std::string topic(detail::trim(s.value));
+    if (!is_topic_name(topic)) {
+      error(fmt::format("{}: [{}] {}: '{}' is not a topic name (letters, digits, '/', '_', '-', '.')", where(s),
+                        section.name, s.key, topic));
+      return false;
+    }
+    base.wiring[name] = topic;
+    wired_lines_[section.name + "\n" + name] = where(s);
+    return true;
+  }
+
+  std::string where_wired(const Section& section, const std::string& port) const {
+    const auto it = wired_lines_.find(section.name + "\n" + port);
+    return it != wired_lines_.end() ? it->second : where(section) + " (default topic)";
+  }
+
+  void read_topic(const Section& section) {
+    const std::string name = section.name.substr(section.name.find(':') + 1);
+    if (!is_topic_name(name)) {
+      error(fmt::format("{}: [{}] '{}' is not a topic name (letters, digits, '/', '_', '-', '.')", where(section),
+                        section.name, name));
+      return;
+    }
+    TopicSection& topic = topic_sections_[name];
+    topic.line = section.line;
+    topic.config.name = name;
+    topic.config.options.name = name;
+    topic.config.origin = {file_, section.line};
+    std::vector<std::string> known;
+    for (const auto& p : topic_schema()) known.push_back(p.name());
+    for (const auto& key : icom_option_keys()) known.push_back(key);
+    for (const auto& s : section.settings) {
+      if (s.key == "external") {
+        if (const auto v = parse(section, s, topic_schema().front())) topic.config.external = std::get<bool>(*v);
+        continue;
+      }
+      if (std::find(known.begin(), known.end(), s.key) == known.end()) {
+        error(fmt::format("{}: [{}] unknown key '{}'{}; topic keys: {}", where(s), section.name, s.key,
+                          detail::did_you_mean(s.key, known), detail::join(known, ", ")));
+        continue;
+      }
+      try {
+        icom::set_option(topic.config.options, s.key, s.value);
+        if (s.key == "transport") topic.transport_line = s.line;
+      } catch (const icom::Error& e) {
+        error(fmt::format("{}: [{}] {}: {}", where(s), section.name, s.key, e.what()));
+      }
+    }
+  }
+
+  // Every topic: one pattern, one message type, a writer for every reader, a transport that
+  // can reach all its endpoints.
+  void check_topics(SystemConfig& config) {
+    for (const auto& [name, uses] : topic_uses_) {
+      TopicConfig topic;
+      if (const auto it = topic_sections_.find(name); it != topic_sections_.end()) {
+        topic = it->second.config;
+      } else {
+        topic.name = name;
+        topic.options.name = name;
+        topic.origin = {file_, 0};
+      }
+      const std::string section_text = topic_sections_.count(name) != 0
+                                           ? fmt::format("[topic:{}] ({}:{})", name, file_, topic.origin.line)
+                                           : fmt::format("topic '{}'", name);
+      const auto describe = [](const TopicUse& u) {
+        return fmt::format("{} '{}' of [{}] ({})", to_string(u.kind), u.port, u.section, u.where);
+      };
+      bool consistent = true;
+      for (const auto& u : uses) {
+        if (pattern_of(u.kind) != pattern_of(uses.front().kind)) {
+          error(fmt::format("{}: mixes patterns: {} and {}", section_text, describe(uses.front()), describe(u)));
+          consistent = false;
+          break;
+        }
+      }
+      for (const auto& u : uses) {
+        if (consistent && u.type != uses.front().type) {
+          error(fmt::format("{}: carries two message types: '{}' from {} and '{}' from {}", section_text,
+                            uses.front().type, describe(uses.front()), u.type, describe(u)));
+          consistent = false;
+        }
+      }
+      const bool has_writer = std::any_of(uses.begin(), uses.end(), [](const TopicUse& u) { return is_output(u.kind); });
+      const bool has_reader = std::any_of(uses.begin(), uses.end(), [](const TopicUse& u) { return !is_output(u.kind); });
+      if (consistent && !has_writer && !topic.external) {
+        const auto& reader = *std::find_if(uses.begin(), uses.end(), [](const TopicUse& u) { return !is_output(u.kind); });
+        error(fmt::format("{}: {} has no {} in this system; if another process provides it, add "
+                          "[topic:{}] with external = true",
+                          section_text, describe(reader),
+                          reader.kind == PortKind::replier ? "requester" : "publisher or pusher", name));
+      }
+      if (consistent && uses.front().kind == PortKind::requester && !has_reader && !topic.external) {
+        error(fmt::format("{}: {} has no replier in this system; if another process replies, add "
+                          "[topic:{}] with external = true",
+                          section_text, describe(uses.front()), name));
+      }
+      if (topic.options.transport == icom::Transport::automatic) {
+        topic.options.transport = topic.external ? icom::Transport::shm : icom::Transport::inproc;
+      }
+      if (topic.options.transport == icom::Transport::inproc && topic.external) {
+        error(fmt::format("{}: transport = inproc cannot reach endpoints outside this process (external = true); "
+                          "use shm or auto", section_text));
+      }
+      topic.options.pattern = pattern_of(uses.front().kind);
+      try {
+        topic.options.validate();
+      } catch (const icom::Error& e) {
+        error(fmt::format("{}: {}", section_text, e.what()));
+      }
+      config.topics.push_back(std::move(topic));
+    }
+    for (const auto& [name, section] : topic_sections_) {
+      if (topic_uses_.count(name) != 0 || disabled_topic_uses_.count(name) != 0) continue;
+      std::vector<std::string> used;
+      for (const auto& [topic_name, uses] : topic_uses_) used.push_back(topic_name);
+      error(fmt::format("{}:{}: [topic:{}] no port is wired to this topic{}", file_, section.line, name,
+                        detail::did_you_mean(name, used)));
+    }
+  }
+
   void read_instance(const Section& section, SystemConfig& config) {
     const auto colon = section.name.find(':');
     const std::string type = section.name.substr(0, colon);
@@ -189,6 +378,7 @@ class Validator {
     const Schema& periodic = periodic_schema();
     const Schema& params = *info->schema;
     std::set<std::string> given;
+    std::set<std::string> invalid;  // given but refused: already reported, no follow-up errors
     const auto find_in = [](const Schema& schema, const std::string& key) -> const Parameter* {
       for (const auto& p : schema) {
         if (p.name() == key) return &p;
@@ -198,6 +388,13 @@ class Validator {
 
     for (const auto& s : section.settings) {
       given.insert(s.key);
+      if (const auto dot = s.key.find('.'); dot != std::string::npos) {
+        const std::string prefix = s.key.substr(0, dot);
+        if (prefix == "in" || prefix == "out" || prefix == "wait") {
+          if (!read_port_key(section, s, prefix, s.key.substr(dot + 1), *info, base)) ok = false;
+          continue;
+        }
+      }
       if (const Parameter* p = find_in(params, s.key)) {
         if (auto v = parse(section, s, *p)) base.parameters.set(s.key, std::move(*v));
         else ok = false;
@@ -218,6 +415,7 @@ class Validator {
       }
       const auto v = parse(section, s, *b);
       if (!v) {
+        invalid.insert(s.key);
         ok = false;
         continue;
       }
@@ -267,7 +465,7 @@ class Validator {
       }
     }
     base.thread.policy = sched == "fifo" ? SchedPolicy::fifo : sched == "rr" ? SchedPolicy::rr : SchedPolicy::other;
-    if (base.thread.policy != SchedPolicy::other && base.thread.priority == 0) {
+    if (base.thread.policy != SchedPolicy::other && base.thread.priority == 0 && invalid.count("priority") == 0) {
       error(fmt::format("{}: [{}] sched = {} needs a priority between 1 and 99", where(*sched_setting),
                         section.name, sched));
       ok = false;
@@ -281,7 +479,9 @@ class Validator {
       if (!period && info->default_rate_hz > 0) {
         period = Duration(static_cast<std::int64_t>(1e9 / info->default_rate_hz));
       }
-      if (!period) {
+      if (!period && (invalid.count("rate_hz") != 0 || invalid.count("period") != 0)) {
+        ok = false;  // the bad rate_hz or period is reported already
+      } else if (!period) {
         error(fmt::format("{}: [{}] periodic component '{}' needs rate_hz or period", where(section),
                           section.name, type));
         ok = false;
@@ -291,6 +491,22 @@ class Validator {
       } else {
         base.period = *period;
       }
+    }
+    for (const auto& port : *info->ports) {
+      if (base.wiring.count(port.name) != 0) continue;
+      if (is_output(port.kind)) {
+        base.wiring[port.name] = instance + "/" + port.name;
+      } else {
+        error(fmt::format("{}: [{}] input '{}' ({} of {}) is not connected: add in.{} = TOPIC", where(section),
+                          section.name, port.name, to_string(port.kind), port.type, port.name));
+        ok = false;
+      }
+    }
+    for (const auto& port : *info->ports) {
+      const auto wired = base.wiring.find(port.name);
+      if (wired == base.wiring.end()) continue;
+      auto& uses = enabled ? topic_uses_[wired->second] : disabled_topic_uses_[wired->second];
+      uses.push_back({section.name, port.name, port.kind, port.type, where_wired(section, port.name)});
     }
     if (!ok || !enabled) return;
     const auto count = static_cast<std::size_t>(replicas);
@@ -317,14 +533,19 @@ class Validator {
     }
     for (const auto& section : sections) {
       if (section.name == "system") continue;
+      if (section.name.rfind("topic:", 0) == 0) {
+        read_topic(section);
+        continue;
+      }
       const auto colon = section.name.find(':');
       if (colon == std::string::npos || colon == 0) {
         error(fmt::format("{}: unknown section [{}]: expected [system] or [component:instance]{}", where(section),
                           section.name, detail::did_you_mean(section.name, {"system"})));
         continue;
       }
-      read_instance(section, config);
+      if (section.name.rfind("topic:", 0) != 0) read_instance(section, config);
     }
+    check_topics(config);
     if (!errors_.empty()) throw Error(detail::join(errors_, "\n"));
     return config;
   }
@@ -335,6 +556,23 @@ class Validator {
   std::vector<std::string> errors_;
   std::map<std::string, int> instance_lines_;
   std::string system_failure_ = "stop";
+
+  struct TopicUse {
+    std::string section;
+    std::string port;
+    PortKind kind;
+    std::string type;
+    std::string where;
+  };
+  struct TopicSection {
+    TopicConfig config;
+    int line = 0;
+    int transport_line = 0;
+  };
+  std::map<std::string, std::vector<TopicUse>> topic_uses_;
+  std::map<std::string, std::vector<TopicUse>> disabled_topic_uses_;
+  std::map<std::string, TopicSection> topic_sections_;
+  std::map<std::string, std::string> wired_lines_;
 };
 
 std::vector<Section> to_sections(const detail::IniDocument& document) {
@@ -373,6 +611,37 @@ const Schema& periodic_schema() {
       Parameter::duration("period", Duration{0}, "loop period (or set rate_hz)").range(1e-9, 1e6),
   };
   return schema;
+}
+
+const Schema& topic_schema() {
+  static const Schema schema{
+      Parameter::boolean("external", false,
+                         "endpoints outside this .ini file (another compage process or icom program) use this topic"),
+  };
+  return schema;
+}
+
+const TopicConfig* SystemConfig::topic(std::string_view topic_name) const {
+  for (const auto& t : topics) {
+    if (t.name == topic_name) return &t;
+  }
+  return nullptr;
+}
+
+const char* to_string(PortKind kind) noexcept {
+  switch (kind) {
+    case PortKind::publisher: return "publisher";
+    case PortKind::subscriber: return "subscriber";
+    case PortKind::pusher: return "pusher";
+    case PortKind::puller: return "puller";
+    case PortKind::requester: return "requester";
+    case PortKind::replier: return "replier";
+  }
+  return "?";
+}
+
+bool is_output(PortKind kind) noexcept {
+  return kind == PortKind::publisher || kind == PortKind::pusher || kind == PortKind::requester;
 }
 
 const Schema& system_schema() {
@@ -414,14 +683,53 @@ std::string did_you_mean(std::string_view word, const std::vector<std::string>& 
   return detail::did_you_mean(word, candidates);
 }
 
+namespace {
+// Comment lines of a default section, wrapped so that every line stays well below the
+// longest line the .ini reader accepts: the section must read back as printed.
+std::string comment(std::string_view text) {
+  constexpr std::size_t width = 100;
+  std::string out;
+  std::string line = ";";
+  const auto flush = [&] {
+    out += line + "\n";
+    line = ";";
+  };
+  std::size_t begin = 0;
+  while (begin < text.size()) {
+    std::size_t end = text.find(' ', begin);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view word = text.substr(begin, end - begin);
+    begin = end + 1;
+    if (word.empty()) continue;
+    if (line.size() > 1 && line.size() + 1 + word.size() > width) flush();
+    while (word.size() + 2 > width) {  // a single word longer than a line: split it
+      if (line.size() > 1) flush();
+      line += " " + std::string(word.substr(0, width - 2));
+      word.remove_prefix(width - 2);
+      flush();
+    }
+    if (!word.empty()) line += " " + std::string(word);
+  }
+  if (line.size() > 1 || out.empty()) flush();
+  return out;
+}
+}  // namespace
+
 std::string default_section(const ComponentInfo& component, const std::string& instance) {
   std::string out;
-  out += fmt::format("; {} - {}\n", component.name, component.summary);
-  if (!component.plugin.empty()) out += fmt::format("; plugin: {}\n", component.plugin.string());
+  out += comment(fmt::format("{} - {}", component.name, component.summary));
+  if (!component.plugin.empty()) out += comment(fmt::format("plugin: {}", component.plugin.string()));
   out += fmt::format("; {} component\n", component.periodic ? "periodic" : "free-running");
-  out += fmt::format("[{}:{}]\n", component.name, instance.empty() ? component.name : instance);
+  std::string instance_name = instance.empty() ? component.name : instance;
+  // The default instance name is shortened where `[component:instance]` would be longer than
+  // the longest section name the reader accepts: the section must read back as printed.
+  if (instance.empty() && component.name.size() * 2 + 1 > detail::max_ini_name &&
+      component.name.size() + 2 <= detail::max_ini_name) {
+    instance_name.resize(detail::max_ini_name - component.name.size() - 1);
+  }
+  out += fmt::format("[{}:{}]\n", component.name, instance_name);
   const auto describe = [&out](const Parameter& p, bool commented) {
-    out += fmt::format("; {} ({})\n", p.description(), p.constraint_summary());
+    out += comment(fmt::format("{} ({})", p.description(), p.constraint_summary()));
     const std::string value = format_value(p.default_value());
     out += fmt::format("{}{} ={}{}\n", commented ? ";" : "", p.name(), value.empty() ? "" : " ", value);
   };
@@ -432,6 +740,16 @@ std::string default_section(const ComponentInfo& component, const std::string& i
     } else {
       out += "; loop rate in Hz (or set period = 10ms); required\n";
       out += "rate_hz = 10\n";
+    }
+  }
+  if (!component.ports->empty()) out += "\n; ports (outputs default to the topic INSTANCE/PORT; inputs must be wired)\n";
+  for (const auto& port : *component.ports) {
+    out += comment(fmt::format("{} of {}{}{}", to_string(port.kind), port.type, port.description.empty() ? "" : ": ",
+                               port.description));
+    if (is_output(port.kind)) {
+      out += fmt::format("out.{} = {}/{}\n", port.name, instance.empty() ? component.name : instance, port.name);
+    } else {
+      out += fmt::format(";in.{} = TOPIC\n", port.name);
     }
   }
   if (!component.schema->empty()) out += "\n; parameters\n";

@@ -1,4 +1,8 @@
 #include "compage/component.hpp"
+
+#include <fmt/format.h>
+
+#include "compage/error.hpp"
 #include "instance_core.hpp"
 
 namespace compage {
@@ -16,6 +20,33 @@ LoopStatistics Context::statistics() const { return core_->recorder().snapshot()
 LoopRecorder& Context::recorder() const noexcept { return core_->recorder(); }
 void Context::request_stop() noexcept { core_->request_stop(); }
 void Context::request_system_stop() noexcept { core_->request_system_stop(); }
+
+icom::Domain& Context::domain() const noexcept { return core_->domain(); }
+
+icom::TopicOptions Context::topic_options(std::string_view port, PortKind kind, std::string_view type) const {
+  const InstanceConfig& instance = core_->config();
+  const Port* declared = nullptr;
+  for (const auto& p : *instance.info->ports) {
+    if (p.name == port) declared = &p;
+  }
+  if (declared == nullptr) {
+    throw Error(fmt::format("[{}] component '{}' opens port '{}', which its ports() does not declare", instance.name,
+                            instance.component, port));
+  }
+  if (declared->kind != kind || declared->type != type) {
+    throw Error(fmt::format("[{}] port '{}' is declared as {} of '{}' but opened as {} of '{}'", instance.name, port,
+                            to_string(declared->kind), declared->type, to_string(kind), type));
+  }
+  const auto wired = instance.wiring.find(port);
+  if (wired == instance.wiring.end()) {
+    throw Error(fmt::format("[{}] port '{}' is not wired to a topic", instance.name, port));
+  }
+  const TopicConfig* topic = core_->system().topic(wired->second);
+  if (topic == nullptr) throw Error(fmt::format("[{}] topic '{}' of port '{}' is unknown", instance.name, wired->second, port));
+  icom::TopicOptions options = topic->options;
+  if (const auto wait = instance.waits.find(port); wait != instance.waits.end()) options.wait = wait->second;
+  return options;
+}
 
 bool Context::sleep_until(Clock::time_point deadline) const { return core_->sleep_until(deadline); }
 bool Context::sleep_for(Duration duration) const { return core_->sleep_until(Clock::now() + duration); }

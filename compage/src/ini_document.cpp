@@ -81,6 +81,10 @@ struct Parser {
                                    name, line, key));
       return;
     }
+    if (key.empty()) {
+      errors.push_back(fmt::format("{}:{}: syntax error: the key before '=' is missing", name, line));
+      return;
+    }
     IniSection& current = document.sections.back();
     const std::string_view raw = lines[static_cast<std::size_t>(line - 1)];
     const bool continuation = !raw.empty() && (raw.front() == ' ' || raw.front() == '\t') &&
@@ -118,6 +122,8 @@ IniDocument parse_ini(std::string_view text, const std::string& name) {
   parser.name = name;
   parser.document.file = name;
 
+  // A UTF-8 byte order mark (as some editors write) is not part of the first line.
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
   if (text.size() > max_file_size) {
     throw Error(fmt::format("{}: {} bytes is too large for a configuration file (limit {} bytes)", name,
                             text.size(), max_file_size));

@@ -7,6 +7,7 @@
 #include <mutex>
 #include <stop_token>
 
+#include <icom/domain.hpp>
 #include <spdlog/logger.h>
 
 #include "compage/config.hpp"
@@ -16,9 +17,17 @@ namespace compage::detail {
 
 class InstanceCore {
  public:
-  InstanceCore(const InstanceConfig& config, std::shared_ptr<spdlog::logger> logger,
-               std::function<void()> on_system_stop)
-      : config_(config), logger_(std::move(logger)), recorder_(config.period), on_system_stop_(std::move(on_system_stop)) {}
+  InstanceCore(const InstanceConfig& config, const SystemConfig& system, icom::Domain& domain,
+               std::shared_ptr<spdlog::logger> logger, std::function<void()> on_system_stop)
+      : config_(config),
+        system_(system),
+        domain_(domain),
+        logger_(std::move(logger)),
+        recorder_(config.period),
+        on_system_stop_(std::move(on_system_stop)) {}
+
+  const SystemConfig& system() const noexcept { return system_; }
+  icom::Domain& domain() const noexcept { return domain_; }
 
   const InstanceConfig& config() const noexcept { return config_; }
   spdlog::logger& log() const noexcept { return *logger_; }
@@ -40,6 +49,8 @@ class InstanceCore {
 
  private:
   const InstanceConfig& config_;
+  const SystemConfig& system_;
+  icom::Domain& domain_;
   std::shared_ptr<spdlog::logger> logger_;
   std::stop_source stop_;
   LoopRecorder recorder_;

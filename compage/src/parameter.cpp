@@ -1,5 +1,6 @@
 #include "compage/parameter.hpp"
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -117,7 +118,8 @@ Duration parse_duration(std::string_view text) {
     throw Error(fmt::format("'{}': unknown unit '{}' (units: ns, us, ms, s, min, h)", text, unit));
   }
   const double ns = amount * scale;
-  if (ns > static_cast<double>(std::numeric_limits<std::int64_t>::max())) {
+  // The int64 maximum is not a double: it rounds up to 2^63, which must be refused too.
+  if (ns >= static_cast<double>(std::numeric_limits<std::int64_t>::max())) {
     throw Error(fmt::format("'{}' is too long a duration", text));
   }
   return Duration(static_cast<std::int64_t>(std::llround(ns)));
@@ -161,8 +163,11 @@ std::string format_duration(Duration d) {
 }
 
 std::string format_string(const std::string& s) {
-  const bool needs_quotes = s.empty() || s.front() == ' ' || s.back() == ' ' ||
-                            s.find(';') != std::string::npos || s.find('#') == 0;
+  // Quoted when reading it back would otherwise trim it or strip quotes of its own.
+  const auto is_space = [](char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; };
+  const bool needs_quotes = s.empty() || is_space(s.front()) || is_space(s.back()) ||
+                            s.find(';') != std::string::npos || s.find('#') == 0 ||
+                            (s.size() >= 2 && s.front() == '"' && s.back() == '"');
   return needs_quotes ? "\"" + s + "\"" : s;
 }
 

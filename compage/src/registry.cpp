@@ -99,7 +99,7 @@ void ComponentRegistry::add(const compage_component_descriptor* d) {
                                           d->name == nullptr ? "" : d->name));
     return;
   }
-  if (d->schema == nullptr || d->create == nullptr || d->destroy == nullptr) {
+  if (d->schema == nullptr || d->ports == nullptr || d->create == nullptr || d->destroy == nullptr) {
     loading_errors_.push_back(fmt::format("component '{}' has an incomplete descriptor", d->name));
     return;
   }
@@ -111,6 +111,20 @@ void ComponentRegistry::add(const compage_component_descriptor* d) {
       return;
     }
   }
+  const auto* ports = static_cast<const Ports*>(d->ports());
+  for (std::size_t i = 0; i < ports->size(); ++i) {
+    const Port& port = (*ports)[i];
+    if (!is_identifier(port.name.c_str())) {
+      loading_errors_.push_back(fmt::format("component '{}': port name '{}' is not an identifier", d->name, port.name));
+      return;
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if ((*ports)[j].name == port.name) {
+        loading_errors_.push_back(fmt::format("component '{}' declares port '{}' twice", d->name, port.name));
+        return;
+      }
+    }
+  }
   auto info = std::make_unique<ComponentInfo>();
   info->name = d->name;
   info->summary = d->summary == nullptr ? "" : d->summary;
@@ -118,6 +132,7 @@ void ComponentRegistry::add(const compage_component_descriptor* d) {
   info->periodic = d->periodic != 0;
   info->default_rate_hz = d->default_rate_hz;
   info->schema = static_cast<const Schema*>(d->schema());
+  info->ports = ports;
   info->descriptor = d;
   components_.push_back(std::move(info));
   ++loading_count_;

@@ -1,6 +1,7 @@
 #include "compage/system.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <atomic>
 #include <condition_variable>
 #include <mutex>
@@ -40,6 +41,15 @@ std::string describe_exception(std::exception_ptr ep) {
   }
 }
 
+// Shared-memory segments are scoped by this name: keep what icom accepts.
+std::string domain_name(const std::string& system) {
+  std::string out;
+  for (const char c : system) {
+    out += std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '.' || c == '_' || c == '-' ? c : '_';
+  }
+  return out.empty() ? std::string("compage") : out;
+}
+
 spdlog::level::level_enum level_of(const std::string& name) {
   return name == "warn" ? spdlog::level::warn : spdlog::level::from_str(name);
 }
@@ -49,8 +59,9 @@ struct System::Impl {
   // One instance and its thread. The manager and the thread hand over through `mutex`/`cv`:
   // the thread constructs, waits for `run` or `destroy`, runs, waits for `destroy`.
   struct Instance {
-    Instance(const InstanceConfig& config, std::shared_ptr<spdlog::logger> logger, std::function<void()> system_stop)
-        : core(config, std::move(logger), std::move(system_stop)), context(core) {}
+    Instance(const InstanceConfig& config, const SystemConfig& system, icom::Domain& domain,
+             std::shared_ptr<spdlog::logger> logger, std::function<void()> system_stop)
+        : core(config, system, domain, std::move(logger), std::move(system_stop)), context(core) {}
     enum class Command { none, run, destroy };
     detail::InstanceCore core;
     Context context;
@@ -69,6 +80,7 @@ struct System::Impl {
   };
 
   SystemConfig config;
+  std::unique_ptr<icom::Domain> domain;  // outlives every instance (declared before them)
   spdlog::sink_ptr sink;
   std::shared_ptr<spdlog::logger> log;
   std::vector<std::unique_ptr<Instance>> instances;
@@ -90,6 +102,7 @@ struct System::Impl {
     }
     cv.notify_all();
     for (auto& instance : instances) instance->core.request_stop();
+    domain->shutdown();  // wakes every loop blocked in a receive or a blocking publish
   }
 
   void thread_main(Instance& inst) {
@@ -214,12 +227,14 @@ System::System(SystemConfig config, spdlog::sink_ptr sink) : impl_(std::make_uni
   impl_->log = std::make_shared<spdlog::logger>(impl_->config.name, impl_->sink);
   impl_->log->set_level(level_of(impl_->config.log_level));
   impl_->log->flush_on(spdlog::level::warn);
+  impl_->domain = std::make_unique<icom::Domain>(domain_name(impl_->config.name), icom::Transport::shm);
   for (const auto& instance : impl_->config.instances) {
     auto logger = std::make_shared<spdlog::logger>(instance.name, impl_->sink);
     logger->set_level(level_of(instance.log_level));
     logger->flush_on(spdlog::level::warn);
     impl_->instances.push_back(
-        std::make_unique<Impl::Instance>(instance, std::move(logger), [impl = impl_.get()] { impl->request_stop(); }));
+        std::make_unique<Impl::Instance>(instance, impl_->config, *impl_->domain, std::move(logger),
+                                         [impl = impl_.get()] { impl->request_stop(); }));
   }
 }
 

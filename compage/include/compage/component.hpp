@@ -28,8 +28,11 @@
 
 #include <spdlog/logger.h>
 
+#include <icom/domain.hpp>
+
 #include "compage/descriptor.hpp"
 #include "compage/parameter.hpp"
+#include "compage/port.hpp"
 #include "compage/statistics.hpp"
 
 namespace compage {
@@ -64,6 +67,43 @@ class Context {
   T param(std::string_view name) const {
     return parameters().get<T>(name);
   }
+
+  /// @name Endpoints
+  /// The endpoint of a declared port, wired to the topic the .ini names for it
+  /// (`out.NAME = topic` / `in.NAME = topic`) with that topic's options.
+  /// @throws Error if the port is not declared with this kind and type (a component bug),
+  /// icom::Error if the topic cannot be opened.
+  /// @{
+  template <class T>
+  icom::Publisher<T> publisher(std::string_view port) const {
+    return domain().publisher<T>(topic_options(port, PortKind::publisher, Port::publisher<T>("").type));
+  }
+  template <class T>
+  icom::Subscriber<T> subscriber(std::string_view port) const {
+    return domain().subscriber<T>(topic_options(port, PortKind::subscriber, Port::subscriber<T>("").type));
+  }
+  template <class T>
+  icom::Pusher<T> pusher(std::string_view port) const {
+    return domain().pusher<T>(topic_options(port, PortKind::pusher, Port::pusher<T>("").type));
+  }
+  template <class T>
+  icom::Puller<T> puller(std::string_view port) const {
+    return domain().puller<T>(topic_options(port, PortKind::puller, Port::puller<T>("").type));
+  }
+  template <class Req, class Rep>
+  icom::Requester<Req, Rep> requester(std::string_view port) const {
+    return domain().requester<Req, Rep>(
+        topic_options(port, PortKind::requester, Port::request_reply_type<Req, Rep>()));
+  }
+  template <class Req, class Rep>
+  icom::Replier<Req, Rep> replier(std::string_view port) const {
+    return domain().replier<Req, Rep>(topic_options(port, PortKind::replier, Port::request_reply_type<Req, Rep>()));
+  }
+  /// @}
+  /// The system's icom domain (for topics not declared as ports, e.g. dynamic ones).
+  icom::Domain& domain() const noexcept;
+  /// @brief The options of the topic a port is wired to (what the endpoint functions use).
+  icom::TopicOptions topic_options(std::string_view port, PortKind kind, std::string_view type) const;
 
   /// The instance's logger (named after the instance).
   spdlog::logger& log() const noexcept;
@@ -163,6 +203,18 @@ const void* schema_of() {
 }
 
 template <class T>
+const void* ports_of() {
+  static const Ports ports = [] {
+    if constexpr (requires { { T::ports() } -> std::convertible_to<Ports>; }) {
+      return Ports(T::ports());
+    } else {
+      return Ports{};
+    }
+  }();
+  return &ports;
+}
+
+template <class T>
 constexpr double default_rate_of() {
   if constexpr (requires { T::default_rate_hz; }) {
     return static_cast<double>(T::default_rate_hz);
@@ -189,6 +241,7 @@ constexpr compage_component_descriptor make_descriptor(const char* name, const c
                                       std::is_base_of_v<PeriodicComponent, T> ? 1 : 0,
                                       default_rate_of<T>(),
                                       &schema_of<T>,
+                                      &ports_of<T>,
                                       &create_component<T>,
                                       &destroy_component};
 }
@@ -209,7 +262,8 @@ struct Registrar {
 /// @param summary one line shown by `compage list`
 ///
 /// Exports the plain C symbol `compage_component_<id>`. Optional static members of Class:
-/// `Schema parameters()` (the declared parameters) and `default_rate_hz` (periodic only).
+/// `Schema parameters()` (the declared parameters), `Ports ports()` (the declared endpoints)
+/// and `default_rate_hz` (periodic only).
 #define COMPAGE_COMPONENT(id, Class, summary)                                               \
   extern "C" __attribute__((visibility("default")))                                        \
   const compage_component_descriptor compage_component_##id =                               \

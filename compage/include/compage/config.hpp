@@ -3,8 +3,11 @@
 /// @brief A system described by an .ini file: parsed, validated, ready to run.
 
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
+
+#include <icom/topic_options.hpp>
 
 #include "compage/parameter.hpp"
 #include "compage/registry.hpp"
@@ -49,6 +52,19 @@ struct InstanceConfig {
   FailurePolicy on_failure = FailurePolicy::stop;
   std::string log_level;     ///< spdlog level name
   Origin origin;             ///< the section header
+  /// Port name -> topic name, from `in.NAME` / `out.NAME` (outputs left unwired default to
+  /// the topic `<section>/<port>`).
+  std::map<std::string, std::string, std::less<>> wiring;
+  /// Port name -> wait strategy, from `wait.NAME`.
+  std::map<std::string, icom::WaitStrategy, std::less<>> waits;
+};
+
+/// @brief A topic: its icom options, from a `[topic:NAME]` section or the defaults.
+struct TopicConfig {
+  std::string name;
+  icom::TopicOptions options;  ///< transport resolved: `auto` is inproc, or shm when external
+  bool external = false;       ///< endpoints outside this .ini (another process) share it
+  Origin origin;               ///< the section, or the first port wired to it
 };
 
 /// @brief A whole validated system.
@@ -61,6 +77,9 @@ struct SystemConfig {
   bool strict_realtime = false;          ///< failing cpu/priority/mlock settings are errors
   bool print_statistics = true;
   std::vector<InstanceConfig> instances;
+  std::vector<TopicConfig> topics;       ///< every topic a port is wired to
+  /// @brief nullptr when no port uses `name`.
+  const TopicConfig* topic(std::string_view name) const;
 };
 
 /// @brief Options of load_system_config().
@@ -85,6 +104,8 @@ SystemConfig parse_system_config(std::string_view text, const std::string& name,
 const Schema& builtin_instance_schema();
 /// @brief Keys only periodic instances accept (`rate_hz`, `period`).
 const Schema& periodic_schema();
+/// @brief Keys of a [topic:NAME] section that compage adds to icom's (`external`).
+const Schema& topic_schema();
 /// @brief Keys of the [system] section.
 const Schema& system_schema();
 

@@ -11,7 +11,7 @@
 /// Bumped whenever the descriptor, Component, Context or any type they expose changes
 /// incompatibly. A test may define it to build a deliberately mismatched plugin.
 #ifndef COMPAGE_ABI_VERSION
-#define COMPAGE_ABI_VERSION 1
+#define COMPAGE_ABI_VERSION 2
 #endif
 
 extern "C" {
@@ -25,6 +25,7 @@ struct compage_component_descriptor {
   int periodic;                   ///< 1: step() is called at a rate; 0: run() is free-running
   double default_rate_hz;         ///< periodic components: default rate, 0 = must be configured
   const void* (*schema)();        ///< returns const compage::Schema*
+  const void* (*ports)();         ///< returns const compage::Ports*
   void* (*create)(void* context);  ///< compage::Context* -> new compage::Component*
   void (*destroy)(void* component);
 };

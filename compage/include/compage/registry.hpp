@@ -11,6 +11,7 @@
 
 #include "compage/descriptor.hpp"
 #include "compage/parameter.hpp"
+#include "compage/port.hpp"
 
 namespace compage {
 
@@ -22,6 +23,7 @@ struct ComponentInfo {
   bool periodic = false;
   double default_rate_hz = 0;
   const Schema* schema = nullptr;
+  const Ports* ports = nullptr;
   const compage_component_descriptor* descriptor = nullptr;
 };
 

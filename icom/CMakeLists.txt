@@ -1,0 +1,34 @@
+# icom: typed PUSH-PULL, PUB-SUB and REQ-REP over inproc, shm (and later DDS) transports.
+# Usable on its own: depends on Threads only.
+add_library(icom SHARED
+  src/channel.cpp
+  src/channel_transport.cpp
+  src/domain.cpp
+  src/inproc_transport.cpp
+  src/process_identity.cpp
+  src/result.cpp
+  src/shm_segment.cpp
+  src/shm_transport.cpp
+  src/topic_options.cpp
+  src/wait.cpp
+)
+add_library(icom::icom ALIAS icom)
+target_include_directories(icom PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(icom PUBLIC Threads::Threads PRIVATE rt)
+target_compile_features(icom PUBLIC cxx_std_20)
+set_target_properties(icom PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+  EXPORT_NAME icom)
+compage_target_warnings(icom)
+
+install(TARGETS icom EXPORT compageTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/icom DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+# One minimal program per pattern; built in every configuration so they stay compiling.
+foreach(example pub_sub push_pull req_rep)
+  add_executable(icom_example_${example} examples/${example}.cpp)
+  target_link_libraries(icom_example_${example} PRIVATE icom::icom)
+  compage_target_warnings(icom_example_${example})
+endforeach()

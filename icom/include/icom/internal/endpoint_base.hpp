@@ -1,0 +1,134 @@
+#pragma once
+/// @file endpoint_base.hpp
+/// @brief Internal: what writers (Publisher, Pusher) and readers (Subscriber, Puller) share.
+
+#include <chrono>
+#include <cstring>
+#include <memory>
+#include <span>
+#include <type_traits>
+#include <utility>
+
+#include "icom/frame.hpp"
+#include "icom/internal/topic_transport.hpp"
+#include "icom/loan.hpp"
+#include "icom/message_traits.hpp"
+#include "icom/sample.hpp"
+
+namespace icom {
+class Domain;
+}
+
+namespace icom::internal {
+
+/// Holds the transport and offers what every endpoint has.
+class EndpointBase {
+ public:
+  /// Wakes this endpoint's blocked calls; they, and later ones, return Errc::stopped.
+  void close() noexcept {
+    if (transport_) transport_->close();
+  }
+  bool closed() const noexcept { return !transport_ || transport_->closed(); }
+  EndpointStatistics statistics() const noexcept {
+    return transport_ ? transport_->statistics() : EndpointStatistics{};
+  }
+  /// The topic's options as this endpoint uses them (transport resolved, pattern set).
+  const TopicOptions& options() const noexcept { return transport_->options(); }
+  const std::string& topic() const noexcept { return transport_->options().name; }
+  explicit operator bool() const noexcept { return transport_ != nullptr; }
+
+ protected:
+  EndpointBase() noexcept = default;
+  explicit EndpointBase(std::shared_ptr<TopicTransport> transport) noexcept : transport_(std::move(transport)) {}
+  std::shared_ptr<TopicTransport> transport_;
+};
+
+/// Loans and publishes on lane 0 (Publisher, Pusher).
+template <class T>
+class WriterEndpoint : public EndpointBase {
+  static_assert(Message<T>, "icom messages are icom::Frame or trivially copyable structs");
+  static constexpr bool is_frame = std::is_same_v<T, Frame>;
+
+ public:
+  /// @brief Loans a slot to fill in place (waits up to block_timeout under Policy::block).
+  Result<Loan<T>> loan() noexcept
+    requires(!is_frame)
+  {
+    return wrap(loan_slot(sizeof(T)));
+  }
+  /// @brief Loans a frame with room for `payload_bytes` (Errc::too_large above max_payload).
+  Result<Loan<Frame>> loan(std::size_t payload_bytes) noexcept
+    requires(is_frame)
+  {
+    if (payload_bytes > max_frame_payload()) return Result<Loan<Frame>>(Errc::too_large, topic());
+    return wrap(loan_slot(sizeof(FrameHeader) + payload_bytes));
+  }
+  /// @brief Publishes a loan without copying it. The loan is consumed in every case.
+  Result<void> publish(Loan<T>&& loan) noexcept {
+    auto handle = std::move(loan.handle_);
+    return handle.publish();
+  }
+  /// @brief Copies `value` into a slot and publishes it.
+  Result<void> publish(const T& value) noexcept
+    requires(!is_frame)
+  {
+    auto slot = loan();
+    if (!slot) return Result<void>(slot.error());
+    std::memcpy(static_cast<void*>(slot->get()), &value, sizeof(T));
+    return publish(std::move(*slot));
+  }
+  /// @brief Copies a header and payload into a slot and publishes it.
+  Result<void> publish(const FrameHeader& header, std::span<const std::byte> payload) noexcept
+    requires(is_frame)
+  {
+    auto slot = loan(payload.size());
+    if (!slot) return Result<void>(slot.error());
+    slot->header() = header;
+    slot->header().payload_size = payload.size();
+    if (!payload.empty()) std::memcpy(slot->payload().data(), payload.data(), payload.size());
+    return publish(std::move(*slot));
+  }
+
+ protected:
+  using EndpointBase::EndpointBase;
+  WriterEndpoint() noexcept = default;
+
+ private:
+  std::size_t max_frame_payload() const noexcept { return transport_ ? options().max_payload : 0; }
+  Result<SlotView> loan_slot(std::size_t bytes) noexcept {
+    if (!transport_) return Result<SlotView>(Errc::closed);
+    return transport_->loan(Lane::primary, bytes);
+  }
+  Result<Loan<T>> wrap(Result<SlotView> slot) noexcept {
+    if (!slot) return Result<Loan<T>>(slot.error());
+    return Loan<T>(LoanHandle(transport_, *slot));
+  }
+};
+
+/// Receives on lane 0 (Subscriber, Puller).
+template <class T>
+class ReaderEndpoint : public EndpointBase {
+  static_assert(Message<T>, "icom messages are icom::Frame or trivially copyable structs");
+
+ public:
+  /// @brief Waits up to `timeout` for the next message (Errc::timeout, Errc::stopped).
+  Result<Sample<T>> receive(std::chrono::nanoseconds timeout) noexcept {
+    return receive_until(deadline_after(timeout));
+  }
+  /// @brief Takes a message if one is there, without waiting (Errc::timeout if none).
+  Result<Sample<T>> try_receive() noexcept { return receive_until(Clock::time_point::min()); }
+
+ protected:
+  using EndpointBase::EndpointBase;
+  ReaderEndpoint() noexcept = default;
+
+ private:
+  Result<Sample<T>> receive_until(Clock::time_point deadline) noexcept {
+    if (!transport_) return Result<Sample<T>>(Errc::closed);
+    auto slot = transport_->receive(Lane::primary, 0, deadline);
+    if (!slot) return Result<Sample<T>>(slot.error());
+    return Sample<T>(SampleHandle(transport_, *slot));
+  }
+};
+
+}  // namespace icom::internal

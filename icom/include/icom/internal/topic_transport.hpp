@@ -1,0 +1,93 @@
+#pragma once
+/// @file topic_transport.hpp
+/// @brief Internal: the untyped interface every transport implements (inproc, shm, later
+/// DDS). Endpoints, loans and samples are thin typed wrappers around it.
+///
+/// Not part of the stable API: included by the public headers because the endpoint
+/// templates call it.
+
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "icom/result.hpp"
+#include "icom/statistics.hpp"
+#include "icom/topic_options.hpp"
+
+namespace icom::internal {
+
+using Clock = std::chrono::steady_clock;
+
+/// A topic has one lane (PUB-SUB, PUSH-PULL) or two (REQ-REP: requests, then replies).
+enum class Lane : std::uint32_t { primary = 0, reply = 1 };
+
+/// What an endpoint is; the transport needs it for the pattern's bookkeeping.
+enum class Role : std::uint32_t { writer = 1, subscriber = 2, puller = 3, requester = 4, replier = 5 };
+
+/// The message type(s) of a topic as the transport sees them: a name and message sizes.
+struct TopicSpec {
+  std::string identity;                 ///< type name(s), e.g. "Pose" or "Query -> Answer"
+  std::size_t message_size[2] = {0, 0}; ///< largest message per lane, bytes
+  bool frame = false;                   ///< lane 0 carries FrameHeader + payload
+};
+
+/// A slot owned by one endpoint: loaned for writing, or received for reading.
+struct SlotView {
+  std::byte* data = nullptr;   ///< message bytes, 64-byte aligned
+  std::size_t capacity = 0;    ///< bytes available at data
+  std::size_t size = 0;        ///< bytes of the message
+  std::uint64_t sequence = 0;  ///< per-lane publish order, from 1
+  std::int64_t publish_time_ns = 0;  ///< CLOCK_MONOTONIC at publish
+  std::uint64_t correlation = 0;     ///< REQ-REP: pairs a reply with its request
+  std::uint64_t origin = 0;          ///< REQ-REP: the requester's return address
+  std::uint64_t skipped = 0;         ///< reader: messages skipped to reach this one
+  std::uint64_t dropped = 0;         ///< writer: queued messages pushed out to make room
+  std::uint32_t lane = 0;
+  std::uint32_t index = 0;           ///< the transport's handle of the slot
+};
+
+/// @brief The untyped transport of one endpoint on one topic.
+///
+/// Thread-safety: close(), closed() and statistics() are thread-safe; the rest is called by
+/// the owning endpoint's thread and by its loans and samples (release/discard may run on
+/// any thread, never concurrently for the same slot).
+class TopicTransport {
+ public:
+  virtual ~TopicTransport() = default;
+  TopicTransport() = default;
+  TopicTransport(const TopicTransport&) = delete;
+  TopicTransport& operator=(const TopicTransport&) = delete;
+
+  virtual const TopicOptions& options() const noexcept = 0;
+
+  /// A writable slot of `size` bytes (waits up to block_timeout under Policy::block).
+  virtual Result<SlotView> loan(Lane lane, std::size_t size) noexcept = 0;
+  /// Publishes a loaned slot (requests: stamps origin and correlation into `slot`).
+  /// Consumes the loan whether or not it succeeds.
+  virtual Result<void> publish(SlotView& slot) noexcept = 0;
+  /// Gives back an unpublished loan.
+  virtual void discard(SlotView& slot) noexcept = 0;
+  /// The next message for this endpoint; on Lane::reply only the one carrying
+  /// `correlation`. A deadline in the past polls once.
+  virtual Result<SlotView> receive(Lane lane, std::uint64_t correlation, Clock::time_point deadline) noexcept = 0;
+  /// Gives back a received slot.
+  virtual void release(SlotView& slot) noexcept = 0;
+  /// A requester that gave up on `correlation`: takes back its request if still queued.
+  virtual void withdraw(std::uint64_t correlation) noexcept = 0;
+
+  /// Wakes every wait of this endpoint; later calls return Errc::stopped.
+  virtual void close() noexcept = 0;
+  virtual bool closed() const noexcept = 0;
+  virtual EndpointStatistics statistics() const noexcept = 0;
+};
+
+/// Deadline `timeout` from now, saturating instead of overflowing.
+inline Clock::time_point deadline_after(std::chrono::nanoseconds timeout) noexcept {
+  const auto now = Clock::now();
+  if (timeout <= std::chrono::nanoseconds::zero()) return now;
+  if (timeout >= Clock::time_point::max() - now) return Clock::time_point::max();
+  return now + std::chrono::duration_cast<Clock::duration>(timeout);
+}
+
+}  // namespace icom::internal

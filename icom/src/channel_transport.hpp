@@ -1,0 +1,54 @@
+#pragma once
+// ChannelTransport: TopicTransport over a Channel, the zero-copy slot protocol. The inproc
+// and shm transports are this, constructed over different memory.
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string_view>
+
+#include "channel.hpp"
+#include "channel_memory.hpp"
+#include "icom/internal/topic_transport.hpp"
+
+namespace icom::internal {
+
+class ChannelTransport : public TopicTransport {
+ public:
+  // Takes over `participant`, already joined to the channel in `memory`.
+  ChannelTransport(std::shared_ptr<ChannelMemory> memory, TopicOptions options, std::uint32_t participant,
+                   bool cross_process, std::string_view what);
+  ~ChannelTransport() override;
+
+  const TopicOptions& options() const noexcept override { return options_; }
+  Result<SlotView> loan(Lane lane, std::size_t size) noexcept override;
+  Result<void> publish(SlotView& slot) noexcept override;
+  void discard(SlotView& slot) noexcept override;
+  Result<SlotView> receive(Lane lane, std::uint64_t correlation, Clock::time_point deadline) noexcept override;
+  void release(SlotView& slot) noexcept override;
+  void withdraw(std::uint64_t correlation) noexcept override;
+  void close() noexcept override;
+  bool closed() const noexcept override { return closed_.load(std::memory_order_acquire); }
+  EndpointStatistics statistics() const noexcept override;
+
+ private:
+  WaitContext wait_until(Clock::time_point deadline) const noexcept { return {deadline, options_.wait, &closed_}; }
+  void count(std::atomic<std::uint64_t>& counter, std::uint64_t amount = 1) noexcept {
+    counter.fetch_add(amount, std::memory_order_relaxed);
+  }
+  void count_error(const ErrorInfo& error) noexcept;
+
+  std::shared_ptr<ChannelMemory> memory_;
+  TopicOptions options_;
+  Channel channel_;
+  std::uint32_t participant_;
+  std::atomic<bool> closed_{false};
+  std::atomic<std::uint64_t> messages_{0};
+  std::atomic<std::uint64_t> bytes_{0};
+  std::atomic<std::uint64_t> skipped_{0};
+  std::atomic<std::uint64_t> dropped_{0};
+  std::atomic<std::uint64_t> timeouts_{0};
+  std::atomic<std::uint64_t> would_block_{0};
+};
+
+}  // namespace icom::internal

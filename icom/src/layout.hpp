@@ -1,0 +1,139 @@
+#pragma once
+// The memory layout of one topic, byte for byte what every participant maps: a header, a
+// participant table, a hold matrix and one or two lanes of slots. The inproc transport puts
+// the same layout on the heap, so both zero-copy transports run the same protocol (channel.cpp).
+//
+//   SegmentHeader | ParticipantRecord × P | holds[P][lanes][slots] (uint32) |
+//   lane 0: LaneHeader, (SlotHeader + message) × slots | lane 1 (REQ-REP replies) ...
+//
+// Only the header's geometry is trusted, and only after validation, and it is copied into
+// process-local memory (Geometry) at attach: nothing read later from the segment can make
+// us index outside it.
+
+#include <pthread.h>
+
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+namespace icom::internal {
+
+inline constexpr std::uint64_t segment_magic = 0x314745534d4f4349ULL;  // "ICOMSEG1"
+inline constexpr std::uint32_t layout_version = 1;
+inline constexpr std::size_t identity_capacity = 128;
+inline constexpr std::uint32_t max_lanes = 2;
+inline constexpr std::size_t cache_line = 64;
+
+// Bounds on what a header may claim; larger values are treated as corruption.
+inline constexpr std::uint32_t max_depth = 1024;
+inline constexpr std::uint32_t max_slot_count = 4096;
+inline constexpr std::uint32_t max_participant_count = 1024;
+inline constexpr std::uint64_t max_message_bytes = 1ULL << 36;
+
+enum class SlotState : std::uint32_t {
+  free = 0,     // nobody uses it
+  loaned = 1,   // a writer fills it (owner)
+  queued = 2,   // published, waiting in the queue (readers may also hold it)
+  retired = 3,  // out of the queue, still held by readers; free when the last lets go
+};
+
+enum class ParticipantState : std::uint32_t { free = 0, active = 1 };
+
+static_assert(std::atomic<std::uint32_t>::is_always_lock_free && sizeof(std::atomic<std::uint32_t>) == 4);
+static_assert(std::atomic<std::uint64_t>::is_always_lock_free && sizeof(std::atomic<std::uint64_t>) == 8);
+
+struct alignas(cache_line) SegmentHeader {
+  std::atomic<std::uint64_t> magic;  // stored last by the creator (release): the segment is ready
+  std::uint32_t version;
+  std::uint32_t layout_hash;
+  std::uint64_t total_size;
+  std::uint32_t pattern;
+  std::uint32_t policy;
+  std::uint32_t depth;
+  std::uint32_t slot_count;
+  std::uint32_t participant_capacity;
+  std::uint32_t lane_count;
+  std::uint32_t frame;
+  std::uint32_t reserved;
+  std::uint64_t message_size[max_lanes];
+  std::uint64_t identity_hash;
+  char identity[identity_capacity];
+  std::atomic<std::uint32_t> closing;  // set (under the lock) by whoever unlinks the segment
+  std::uint32_t reserved2;
+  std::uint64_t incarnations;          // participants ever joined; under the lock
+  pthread_mutex_t mutex;               // robust, process-shared
+};
+
+struct alignas(cache_line) ParticipantRecord {
+  std::uint32_t state;  // ParticipantState
+  std::uint32_t role;
+  std::int32_t pid;
+  std::uint32_t reserved;
+  std::uint64_t start_time;   // /proc/<pid>/stat starttime: tells a reused pid apart
+  std::uint64_t incarnation;  // unique per join; high half of REQ-REP correlation ids
+  std::uint64_t cursor;       // PUB-SUB subscriber: next sequence wanted (0: anything queued)
+  std::uint64_t requests;     // REQ-REP requester: low half of correlation ids
+};
+
+struct alignas(cache_line) LaneHeader {
+  std::atomic<std::uint32_t> published;  // futex word: +1 per publish (readers wait on it)
+  std::atomic<std::uint32_t> published_waiters;
+  std::atomic<std::uint32_t> released;   // futex word: +1 when a slot or queue room frees up
+  std::atomic<std::uint32_t> released_waiters;
+  std::uint64_t last_sequence;           // under the lock
+};
+
+struct alignas(cache_line) SlotHeader {
+  std::uint32_t state;    // SlotState
+  std::uint32_t owner;    // participant that loaned it (state loaned)
+  std::uint32_t holders;  // sum of the hold matrix' column for this slot
+  std::uint32_t peer;     // REQ-REP: requester of a request / destination of a reply
+  std::uint64_t sequence;
+  std::uint64_t size;
+  std::uint64_t correlation;
+  std::int64_t publish_time_ns;
+};
+
+inline constexpr std::uint32_t layout_hash =
+    static_cast<std::uint32_t>(sizeof(SegmentHeader) * 1000003u + sizeof(ParticipantRecord) * 10007u +
+                               sizeof(LaneHeader) * 101u + sizeof(SlotHeader) + (sizeof(pthread_mutex_t) << 20));
+
+// The shape of a topic, process-local. derive() computes the offsets.
+struct Geometry {
+  std::uint32_t pattern = 0;
+  std::uint32_t policy = 0;
+  std::uint32_t depth = 0;
+  std::uint32_t slot_count = 0;
+  std::uint32_t participant_capacity = 0;
+  std::uint32_t lane_count = 0;
+  bool frame = false;
+  std::uint64_t message_size[max_lanes] = {0, 0};
+
+  std::size_t participants_offset = 0;
+  std::size_t holds_offset = 0;
+  std::size_t lane_offset[max_lanes] = {0, 0};
+  std::size_t slot_stride[max_lanes] = {0, 0};
+  std::size_t total_size = 0;
+
+  // Computes the offsets; false when a count or size is outside its bounds.
+  bool derive() noexcept;
+  // Empty when `other` describes the same topic shape, else what differs, for a message.
+  std::string mismatch(const Geometry& other) const;
+};
+
+constexpr std::size_t round_up(std::size_t value, std::size_t alignment) noexcept {
+  return (value + alignment - 1) / alignment * alignment;
+}
+
+// FNV-1a, for identities and names.
+constexpr std::uint64_t fnv1a(const char* data, std::size_t size) noexcept {
+  std::uint64_t hash = 0xcbf29ce484222325ULL;
+  for (std::size_t i = 0; i < size; ++i) {
+    hash ^= static_cast<unsigned char>(data[i]);
+    hash *= 0x100000001b3ULL;
+  }
+  return hash;
+}
+
+}  // namespace icom::internal

@@ -1,0 +1,38 @@
+# compage tests: unit tests and integration tests as separate programs, test plugins built
+# into test-only directories, and an out-of-tree consumer of the installed package.
+#
+# Every test has a ctest TIMEOUT, works in a temporary directory of its own and can run in
+# parallel with the others. `core` tests also run under ASan+UBSan and TSan.
+
+add_subdirectory(plugins)   # sets COMPAGE_TEST_PLUGIN_DEFINITIONS
+
+function(compage_test_program name)
+  add_executable(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/support")
+  target_link_libraries(${name} PRIVATE compage::compage GTest::gmock GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE ${COMPAGE_TEST_PLUGIN_DEFINITIONS})
+  add_dependencies(${name} compage_test_plugins)
+  compage_target_warnings(${name})
+endfunction()
+
+compage_test_program(compage_unit_tests
+  unit/config_test.cpp
+  unit/parameter_test.cpp
+  unit/statistics_test.cpp)
+gtest_discover_tests(compage_unit_tests
+  TEST_PREFIX "compage.unit."
+  DISCOVERY_MODE PRE_TEST
+  PROPERTIES TIMEOUT 60 LABELS "core;compage")
+
+compage_test_program(compage_integration_tests
+  integration/cli_test.cpp
+  integration/loader_test.cpp
+  integration/system_test.cpp)
+target_compile_definitions(compage_integration_tests PRIVATE COMPAGE_TEST_CLI="$<TARGET_FILE:compage_cli>")
+add_dependencies(compage_integration_tests compage_cli)
+gtest_discover_tests(compage_integration_tests
+  TEST_PREFIX "compage.integration."
+  DISCOVERY_MODE PRE_TEST
+  PROPERTIES TIMEOUT 60 LABELS "core;compage")
+
+add_subdirectory(consumer)

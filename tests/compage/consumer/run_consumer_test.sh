@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# Out-of-tree consumer test: installs the compage build into a temporary prefix, builds the
+# project in project/ against it with find_package(compage), installs its plugin into the
+# same prefix, and runs it with the installed `compage` (which must find the plugin by
+# itself: no --plugin-path, no COMPAGE_PLUGIN_PATH).
+#
+# usage: run_consumer_test.sh BUILD_DIR PROJECT_DIR CMAKE GENERATOR CXX_COMPILER [CXX_FLAGS]
+set -euo pipefail
+
+build_dir=$1
+project_dir=$2
+cmake=$3
+generator=$4
+cxx=$5
+cxx_flags=${6:-}
+
+work=$(mktemp -d "${TMPDIR:-/tmp}/compage-consumer-XXXXXX")
+trap 'rm -rf "$work"' EXIT
+prefix=$work/prefix
+unset COMPAGE_PLUGIN_PATH
+
+step() { echo "== $*"; }
+fail() { echo "FAIL: $*" >&2; exit 1; }
+# Runs a command with its output in $work/<name>.log, shown only when it fails.
+quiet() {
+  local name=$1
+  shift
+  if ! "$@" > "$work/$name.log" 2>&1; then
+    cat "$work/$name.log" >&2
+    fail "$name: $*"
+  fi
+}
+
+step "install $build_dir into $prefix"
+quiet install "$cmake" --install "$build_dir" --prefix "$prefix"
+test -x "$prefix/bin/compage" || fail "no $prefix/bin/compage"
+test -f "$prefix/include/compage/component.hpp" || fail "headers not installed"
+
+step "configure and build the consumer against the installed package"
+quiet configure "$cmake" -S "$project_dir" -B "$work/build" -G "$generator" \
+  -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_CXX_FLAGS="$cxx_flags" \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo
+quiet build "$cmake" --build "$work/build"
+quiet install-consumer "$cmake" --install "$work/build" --prefix "$prefix"
+plugin=$(find "$prefix" -name hello.so -path '*/compage/*' | head -n 1)
+test -n "$plugin" || fail "hello.so was not installed into the prefix's plugin directory"
+echo "plugin: $plugin"
+
+step "compage list finds the installed plugin"
+"$prefix/bin/compage" list > "$work/list.out" 2>&1 || { cat "$work/list.out"; fail "compage list"; }
+grep -Eq 'hello +periodic +greets at a fixed rate' "$work/list.out" || { cat "$work/list.out"; fail "hello not listed"; }
+
+step "compage config hello | compage validate"
+"$prefix/bin/compage" config hello > "$work/hello-default.ini"
+"$prefix/bin/compage" validate "$work/hello-default.ini" > "$work/validate.out" 2>&1 \
+  || { cat "$work/hello-default.ini" "$work/validate.out"; fail "the default section does not validate"; }
+
+step "compage run hello.ini --duration 1s"
+status=0
+timeout 60 "$prefix/bin/compage" run "$project_dir/hello.ini" --duration 1s > "$work/run.out" 2> "$work/run.err" || status=$?
+cat "$work/run.err"
+[ "$status" -eq 0 ] || fail "compage run exited with $status"
+grep -q '\[greeter\] \[info\] hello from outside the tree #1$' "$work/run.err" || fail "no first greeting"
+grep -q '\[greeter\] \[info\] hello from outside the tree #5$' "$work/run.err" || fail "fewer than 5 greetings in 1 s at 20 Hz"
+grep -Eq "\[greeter\] \[info\] said 'hello from outside the tree' [0-9]+ times" "$work/run.err" || fail "the destructor did not run"
+grep -q 'greeter: [0-9]* iterations' "$work/run.err" || fail "no statistics at shutdown"
+echo "consumer test passed"
