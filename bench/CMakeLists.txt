@@ -3,3 +3,16 @@
 add_executable(bench_loop_jitter loop_jitter.cpp)
 target_link_libraries(bench_loop_jitter PRIVATE compage::compage)
 compage_target_warnings(bench_loop_jitter)
+
+add_library(bench_floors STATIC handoff_floor.cpp)
+target_include_directories(bench_floors PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(bench_floors PUBLIC Threads::Threads)
+compage_target_warnings(bench_floors)
+
+add_executable(bench_icom icom_latency.cpp)
+target_link_libraries(bench_icom PRIVATE icom::icom bench_floors fmt::fmt)
+compage_target_warnings(bench_icom)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/iceoryx/CMakeLists.txt)
+  add_subdirectory(iceoryx)   # the iceoryx peer, built when Debian's iceoryx is installed
+endif()

@@ -96,8 +96,8 @@ void print(const Row& row, const compage::LoopStatistics& floor) {
   const auto& p = row.stats.period;
   const double us = 1e-3;
   fmt::print("| {:<42} | {:>7} | {:>9.3f} | {:>8.2f} | {:>8.2f} | {:>8.2f} | {:>8.2f} | {:>6.2f} | {:>5} |\n",
-             row.name, row.stats.iterations, p.mean_ns * 1e-6, p.stddev_ns * us, p.p99_ns * 1e-6 * 1e3,
-             p.max_ns * 1e-6 * 1e3, row.stats.lateness.p99_ns * us,
+             row.name, row.stats.iterations, p.mean_ns * 1e-6, p.stddev_ns * us, row.stats.deviation.p99_ns * us,
+             row.stats.deviation.max_ns * us, row.stats.lateness.p99_ns * us,
              floor.period.stddev_ns > 0 ? p.stddev_ns / floor.period.stddev_ns : 0.0, row.stats.overruns);
 }
 
@@ -115,7 +115,7 @@ int main(int argc, char** argv) {
   const int cpu = static_cast<int>(std::thread::hardware_concurrency()) - 1;
   fmt::print("{} Hz loop, {} s per scenario, {} CPUs\n\n", rate, seconds, std::thread::hardware_concurrency());
   fmt::print("| {:<42} | {:>7} | {:>9} | {:>8} | {:>8} | {:>8} | {:>8} | {:>6} | {:>5} |\n", "scenario", "iter",
-             "period ms", "sd us", "p99 us", "max us", "late p99", "sd/flr", "overr");
+             "period ms", "sd us", "|dev| p99", "|dev| max", "late p99", "sd/flr", "overr");
   fmt::print("|{:-<44}|{:-<9}|{:-<11}|{:-<10}|{:-<10}|{:-<10}|{:-<10}|{:-<8}|{:-<7}|\n", "", "", "", "", "", "", "", "", "");
   for (const bool realtime : {false, true}) {
     const auto floor = raw_loop(seconds, rate, realtime, cpu);
@@ -123,7 +123,8 @@ int main(int argc, char** argv) {
     print({"floor: raw clock_nanosleep" + suffix, floor}, floor);
     print({"compage periodic" + suffix, compage_loop(seconds, rate, realtime, cpu)}, floor);
   }
-  fmt::print("\nsd = standard deviation of the period (the jitter); late = start after deadline;\n"
+  fmt::print("\nsd = standard deviation of the period (the jitter); |dev| = |period - nominal| in us;\n"
+             "late = start after deadline, in us;\n"
              "sd/flr = compage's jitter over the raw floor's in the same run.\n");
   return 0;
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdlib>
 
 #include <fmt/format.h>
 
@@ -64,7 +65,11 @@ DurationSummary DurationHistogram::summary() const noexcept {
 
 void LoopRecorder::record(Clock::time_point deadline, Clock::time_point start, Clock::time_point end) noexcept {
   const std::scoped_lock lock(mutex_);
-  if (iterations_ > 0) period_.add((start - last_start_).count());
+  if (iterations_ > 0) {
+    const std::int64_t period = (start - last_start_).count();
+    period_.add(period);
+    if (nominal_.count() > 0) deviation_.add(std::abs(period - nominal_.count()));
+  }
   execution_.add((end - start).count());
   if (nominal_.count() > 0) lateness_.add((start - deadline).count());
   last_start_ = start;
@@ -83,6 +88,7 @@ LoopStatistics LoopRecorder::snapshot() const {
   s.overruns = overruns_;
   s.nominal_period = nominal_;
   s.period = period_.summary();
+  s.deviation = deviation_.summary();
   s.execution = execution_.summary();
   s.lateness = lateness_.summary();
   return s;
@@ -101,9 +107,11 @@ std::string format_statistics(const LoopStatistics& s) {
   if (s.iterations == 0) return "no iterations";
   std::string out = fmt::format("{} iterations", s.iterations);
   if (s.period.count > 0) {
-    out += fmt::format(", period mean {} p50 {} p99 {} max {}, jitter (sd) {}", human(s.period.mean_ns),
-                       human(s.period.p50_ns), human(s.period.p99_ns), human(s.period.max_ns),
+    out += fmt::format(", period mean {} max {}, jitter (sd) {}", human(s.period.mean_ns), human(s.period.max_ns),
                        human(s.period.stddev_ns));
+    if (s.deviation.count > 0) {
+      out += fmt::format(", |period - nominal| p50 {} p99 {}", human(s.deviation.p50_ns), human(s.deviation.p99_ns));
+    }
   }
   out += fmt::format(", exec mean {} p99 {} max {}", human(s.execution.mean_ns), human(s.execution.p99_ns),
                      human(s.execution.max_ns));

@@ -25,6 +25,8 @@ struct DurationSummary {
 ///
 /// - `period`: time from the start of one iteration to the start of the next; its standard
 ///   deviation is the loop's jitter.
+/// - `deviation`: |period - nominal period| (periodic loops only): the jitter's distribution,
+///   with the histogram's resolution relative to the deviation, not to the period.
 /// - `execution`: time spent inside one iteration.
 /// - `lateness`: how far after its deadline an iteration started (periodic loops only).
 /// - `overruns`: iterations that ended after the next deadline had passed; the loop then
@@ -34,6 +36,7 @@ struct LoopStatistics {
   std::uint64_t overruns = 0;
   Duration nominal_period{0};  ///< 0 for free-running loops
   DurationSummary period;
+  DurationSummary deviation;
   DurationSummary execution;
   DurationSummary lateness;
 };
@@ -85,6 +88,7 @@ class LoopRecorder {
   std::uint64_t overruns_ = 0;
   Clock::time_point last_start_{};
   DurationHistogram period_;
+  DurationHistogram deviation_;
   DurationHistogram execution_;
   DurationHistogram lateness_;
 };

@@ -1,0 +1,322 @@
+// icom one-way latency and throughput, next to floors measured in the same run:
+// a raw two-thread / two-process index hand-off (futex and busy-poll), memcpy of the payload
+// (what a deep copy costs), and iceoryx (bench_iceoryx, when built) at the same payloads.
+//
+//   build/bin/bench_icom [iterations per cell, default 2000] [--no-iceoryx]
+//
+// Latency is measured ping-pong (a small reply before the next message), so nothing queues:
+// the sender stamps CLOCK_MONOTONIC into the frame header, the receiver subtracts it. Sender on
+// CPU 0, receiver on the last CPU.
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <string>
+#include <thread>
+#include <tuple>
+#include <vector>
+
+#include <fmt/format.h>
+#include <icom/icom.hpp>
+
+#include "handoff_floor.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+
+constexpr std::array<std::size_t, 5> payloads{64, 4096, 65536, 1572864, 9437184};
+
+struct Pong {
+  std::uint64_t sequence = 0;
+};
+
+std::int64_t now_ns() { return std::chrono::steady_clock::now().time_since_epoch().count(); }
+int last_cpu() { return std::max(0, static_cast<int>(std::thread::hardware_concurrency()) - 1); }
+
+icom::TopicOptions topic(const std::string& name, icom::Transport transport, icom::WaitStrategy wait,
+                         std::size_t max_payload) {
+  icom::TopicOptions options;
+  options.name = name;
+  options.transport = transport;
+  options.wait = wait;
+  options.max_payload = max_payload;
+  options.depth = 2;
+  options.policy = icom::Policy::keep_latest;
+  return options;
+}
+
+// The receiving side: answers every ping with a pong, records ping latencies.
+std::vector<std::int64_t> echo(icom::Domain& domain, icom::Transport transport, icom::WaitStrategy wait,
+                               std::size_t payload, int total) {
+  auto ping = domain.subscriber<icom::Frame>(topic("bench/ping", transport, wait, payload));
+  auto pong = domain.publisher<Pong>(topic("bench/pong", transport, wait, 64));
+  std::vector<std::int64_t> latencies;
+  latencies.reserve(static_cast<std::size_t>(total));
+  // Announce readiness until the first ping shows up (the sender may attach later).
+  while (true) {
+    (void)pong.publish(Pong{0});
+    auto sample = ping.receive(2ms);
+    if (!sample) continue;
+    latencies.push_back(now_ns() - sample->header().timestamp_ns);
+    (void)pong.publish(Pong{sample->header().sequence});
+    break;
+  }
+  while (static_cast<int>(latencies.size()) < total) {
+    auto sample = ping.receive(5s);
+    if (!sample) break;
+    const auto latency = now_ns() - sample->header().timestamp_ns;
+    const auto sequence = sample->header().sequence;
+    sample->release();
+    latencies.push_back(latency);
+    (void)pong.publish(Pong{sequence});
+  }
+  return latencies;
+}
+
+// The sending side: one ping at a time, each after the previous one's pong.
+bool ping(icom::Domain& domain, icom::Transport transport, icom::WaitStrategy wait, std::size_t payload, int total) {
+  auto pong = domain.subscriber<Pong>(topic("bench/pong", transport, wait, 64));
+  auto out = domain.publisher<icom::Frame>(topic("bench/ping", transport, wait, payload));
+  // Wait for the receiver's readiness.
+  const auto give_up = std::chrono::steady_clock::now() + 10s;
+  while (true) {
+    if (auto ready = pong.receive(10ms); ready && ready->get()->sequence == 0) break;
+    if (std::chrono::steady_clock::now() > give_up) return false;
+  }
+  for (int i = 1; i <= total; ++i) {
+    auto loan = out.loan(payload);
+    if (!loan) return false;
+    loan->header().sequence = static_cast<std::uint64_t>(i);
+    loan->header().timestamp_ns = now_ns();
+    if (!out.publish(std::move(*loan))) return false;
+    while (true) {
+      auto reply = pong.receive(5s);
+      if (!reply) return false;
+      if (reply->get()->sequence == static_cast<std::uint64_t>(i)) break;
+    }
+  }
+  return true;
+}
+
+bench::Latency drop_warmup(std::vector<std::int64_t> samples, std::size_t warmup) {
+  if (samples.size() > warmup) samples.erase(samples.begin(), samples.begin() + static_cast<long>(warmup));
+  return bench::summarise(std::move(samples));
+}
+
+constexpr int warmup = 100;
+
+bench::Latency inproc_latency(icom::WaitStrategy wait, std::size_t payload, int iterations) {
+  icom::Domain domain(fmt::format("bench-{}", getpid()), icom::Transport::inproc);
+  std::vector<std::int64_t> latencies;
+  std::thread receiver([&] {
+    bench::pin_to_cpu(last_cpu());
+    latencies = echo(domain, icom::Transport::inproc, wait, payload, iterations + warmup);
+  });
+  bench::pin_to_cpu(0);
+  const bool ok = ping(domain, icom::Transport::inproc, wait, payload, iterations + warmup);
+  receiver.join();
+  if (!ok) fmt::print(stderr, "inproc run failed\n");
+  return drop_warmup(std::move(latencies), warmup);
+}
+
+bench::Latency shm_latency(icom::WaitStrategy wait, std::size_t payload, int iterations) {
+  const std::string system = fmt::format("bench-{}-{}", getpid(), payload);
+  const int total = iterations + warmup;
+  int fds[2];
+  if (pipe(fds) != 0) return {};
+  const pid_t child = fork();
+  if (child == 0) {
+    close(fds[0]);
+    bench::pin_to_cpu(last_cpu());
+    std::vector<std::int64_t> latencies;
+    {
+      icom::Domain domain(system, icom::Transport::shm);
+      latencies = echo(domain, icom::Transport::shm, wait, payload, total);
+    }
+    const auto bytes = latencies.size() * sizeof(std::int64_t);
+    std::size_t written = 0;
+    while (written < bytes) {
+      const auto n = write(fds[1], reinterpret_cast<const char*>(latencies.data()) + written, bytes - written);
+      if (n <= 0) break;
+      written += static_cast<std::size_t>(n);
+    }
+    _exit(0);
+  }
+  close(fds[1]);
+  bench::pin_to_cpu(0);
+  bool ok = false;
+  {
+    icom::Domain domain(system, icom::Transport::shm);
+    ok = ping(domain, icom::Transport::shm, wait, payload, total);
+  }
+  std::vector<std::int64_t> latencies(static_cast<std::size_t>(total));
+  std::size_t got = 0;
+  const auto bytes = latencies.size() * sizeof(std::int64_t);
+  while (got < bytes) {
+    const auto n = read(fds[0], reinterpret_cast<char*>(latencies.data()) + got, bytes - got);
+    if (n <= 0) break;
+    got += static_cast<std::size_t>(n);
+  }
+  close(fds[0]);
+  int status = 0;
+  waitpid(child, &status, 0);
+  latencies.resize(got / sizeof(std::int64_t));
+  if (!ok) fmt::print(stderr, "shm run failed\n");
+  return drop_warmup(std::move(latencies), warmup);
+}
+
+// Throughput: the writer streams frames under Policy::block (it waits for a free slot), the
+// reader takes them as they come; messages per second over `count` frames.
+double throughput(icom::Transport transport, std::size_t payload, int count) {
+  icom::Domain domain(fmt::format("bench-tp-{}", getpid()), transport);
+  auto options = topic("bench/stream", transport, icom::WaitStrategy::spin_then_block, payload);
+  options.policy = icom::Policy::block;
+  options.block_timeout = 5s;
+  auto in = domain.subscriber<icom::Frame>(options);
+  auto out = domain.publisher<icom::Frame>(options);
+  int received = 0;
+  std::thread reader([&] {
+    bench::pin_to_cpu(last_cpu());
+    while (received < count) {
+      auto sample = in.receive(5s);
+      if (!sample) break;
+      ++received;
+    }
+  });
+  bench::pin_to_cpu(0);
+  const auto start = std::chrono::steady_clock::now();
+  for (int i = 0; i < count; ++i) {
+    auto loan = out.loan(payload);
+    if (!loan) break;
+    loan->header().sequence = static_cast<std::uint64_t>(i);
+    if (!out.publish(std::move(*loan))) break;
+  }
+  reader.join();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return received / seconds;
+}
+
+std::string size_name(std::size_t bytes) {
+  if (bytes >= (1u << 20)) return fmt::format("{:.1f} MB", static_cast<double>(bytes) / 1e6);
+  if (bytes >= 1024) return fmt::format("{} KiB", bytes / 1024);
+  return fmt::format("{} B", bytes);
+}
+
+std::string us(double ns) { return fmt::format("{:.2f}", ns / 1e3); }
+
+// iceoryx peer figures from bench_iceoryx (same directory), keyed by (mode, payload).
+std::map<std::pair<std::string, std::size_t>, bench::Latency> run_iceoryx(const std::string& self, int iterations) {
+  std::map<std::pair<std::string, std::size_t>, bench::Latency> out;
+  const std::string dir = self.substr(0, self.find_last_of('/') + 1);
+  const std::string exe = dir + "bench_iceoryx";
+  if (access(exe.c_str(), X_OK) != 0) {
+    fmt::print(stderr, "bench_iceoryx not built: no iceoryx figures\n");
+    return out;
+  }
+  const std::string command = fmt::format("{} --iterations {} --mode both", exe, iterations);
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return out;
+  char line[512];
+  while (std::fgets(line, sizeof line, pipe) != nullptr) {
+    char mode[32];
+    unsigned long long payload = 0, samples = 0;
+    double median = 0, p99 = 0;
+    if (std::sscanf(line, "iceoryx %31s %llu %lf %lf %llu", mode, &payload, &median, &p99, &samples) == 5) {
+      out[{mode, static_cast<std::size_t>(payload)}] = {samples, median, p99};
+    }
+  }
+  if (pclose(pipe) != 0) fmt::print(stderr, "bench_iceoryx failed; its figures may be incomplete\n");
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int iterations = 2000;
+  bool iceoryx = true;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--no-iceoryx") == 0) {
+      iceoryx = false;
+    } else {
+      iterations = std::atoi(argv[i]);
+    }
+  }
+  if (iterations < 10) {
+    fmt::print(stderr, "usage: {} [iterations >= 10] [--no-iceoryx]\n", argv[0]);
+    return 2;
+  }
+  // The shm runs fork: measure them first, while this process has no other thread.
+  using W = icom::WaitStrategy;
+  const std::array<std::pair<W, const char*>, 3> waits{
+      {{W::block, "block"}, {W::spin_then_block, "spin_then_block"}, {W::busy_poll, "busy_poll"}}};
+  std::map<std::tuple<int, int, std::size_t>, bench::Latency> results;  // (transport, wait, payload)
+  for (std::size_t w = 0; w < waits.size(); ++w) {
+    for (const auto payload : payloads) results[{1, static_cast<int>(w), payload}] = shm_latency(waits[w].first, payload, iterations);
+  }
+  const auto process_futex = bench::process_handoff(bench::Wake::futex, iterations);
+  const auto process_spin = bench::process_handoff(bench::Wake::spin, iterations * 5);
+  std::map<std::pair<std::string, std::size_t>, bench::Latency> iox;
+  if (iceoryx) iox = run_iceoryx(argv[0], iterations);
+  for (std::size_t w = 0; w < waits.size(); ++w) {
+    for (const auto payload : payloads) results[{0, static_cast<int>(w), payload}] = inproc_latency(waits[w].first, payload, iterations);
+  }
+  const auto thread_futex = bench::thread_handoff(bench::Wake::futex, iterations);
+  const auto thread_spin = bench::thread_handoff(bench::Wake::spin, iterations * 5);
+
+  fmt::print("## Floors (index hand-off, one-way, ping-pong; {} CPUs)\n\n", std::thread::hardware_concurrency());
+  fmt::print("| floor | median us | p99 us |\n|---|---|---|\n");
+  fmt::print("| two threads, futex | {} | {} |\n", us(thread_futex.median_ns), us(thread_futex.p99_ns));
+  fmt::print("| two threads, busy-poll | {} | {} |\n", us(thread_spin.median_ns), us(thread_spin.p99_ns));
+  fmt::print("| two processes, futex | {} | {} |\n", us(process_futex.median_ns), us(process_futex.p99_ns));
+  fmt::print("| two processes, busy-poll | {} | {} |\n", us(process_spin.median_ns), us(process_spin.p99_ns));
+  fmt::print("\n## memcpy of the payload (cold): what a deep copy costs\n\n| payload | median us | p99 us |\n|---|---|---|\n");
+  for (const auto payload : payloads) {
+    const auto m = bench::memcpy_cost(payload, std::max(50, iterations / 10));
+    fmt::print("| {} | {} | {} |\n", size_name(payload), us(m.median_ns), us(m.p99_ns));
+  }
+
+  fmt::print("\n## icom one-way latency (median / p99 us) and ratios\n\n");
+  fmt::print("x64B = median over the 64 B median (payload independence); xfloor = median over the floor's\n"
+             "median (block: futex floor; busy_poll: busy-poll floor; spin_then_block: futex floor).\n\n");
+  fmt::print("| transport | wait | payload | median | p99 | x64B | xfloor | iceoryx median | icom/iceoryx |\n");
+  fmt::print("|---|---|---|---|---|---|---|---|---|\n");
+  for (int t = 0; t < 2; ++t) {
+    for (std::size_t w = 0; w < waits.size(); ++w) {
+      const auto& base = results[{t, static_cast<int>(w), payloads.front()}];
+      const auto& floor = waits[w].first == W::busy_poll ? (t == 0 ? thread_spin : process_spin)
+                                                         : (t == 0 ? thread_futex : process_futex);
+      for (const auto payload : payloads) {
+        const auto& r = results[{t, static_cast<int>(w), payload}];
+        std::string peer = "-", ratio = "-";
+        const char* mode = waits[w].first == W::busy_poll ? "polling" : waits[w].first == W::block ? "waitset" : "";
+        if (t == 1 && *mode != '\0') {
+          if (const auto it = iox.find({mode, payload}); it != iox.end() && it->second.median_ns > 0) {
+            peer = us(it->second.median_ns);
+            ratio = fmt::format("{:.2f}", r.median_ns / it->second.median_ns);
+          }
+        }
+        fmt::print("| {} | {} | {} | {} | {} | {:.2f} | {:.2f} | {} | {} |\n", t == 0 ? "inproc" : "shm", waits[w].second,
+                   size_name(payload), us(r.median_ns), us(r.p99_ns), base.median_ns > 0 ? r.median_ns / base.median_ns : 0,
+                   floor.median_ns > 0 ? r.median_ns / floor.median_ns : 0, peer, ratio);
+      }
+    }
+  }
+
+  fmt::print("\n## icom throughput (policy block, depth 2, frames streamed as fast as they are taken)\n\n");
+  fmt::print("| transport | payload | frames/s | payload GB/s (not copied) |\n|---|---|---|---|\n");
+  for (const auto transport : {icom::Transport::inproc}) {
+    for (const auto payload : payloads) {
+      const double rate = throughput(transport, payload, std::max(1000, iterations * 5));
+      fmt::print("| {} | {} | {:.0f} | {:.1f} |\n", icom::to_string(transport), size_name(payload), rate,
+                 rate * static_cast<double>(payload) / 1e9);
+    }
+  }
+  return 0;
+}
