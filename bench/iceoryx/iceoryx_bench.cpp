@@ -76,6 +76,10 @@ constexpr auto kMessageTimeout = 10s;   // one ping or pong
 constexpr auto kChildTermTimeout = 5s;  // SIGTERM -> SIGKILL for the benchmark processes
 
 volatile sig_atomic_t g_stop = 0;
+// A benchmark process died without deregistering. iceoryx 2.0's RouDi asserts (aborts) when it
+// shuts down with such a process still registered, so give its monitoring time to drop it.
+bool g_child_died = false;
+constexpr auto kRoudiMonitorDelay = 2500ms;  // > RouDi's keep-alive timeout (1.5 s)
 extern "C" void on_signal(int) { g_stop = 1; }
 
 enum class Mode { waitset, polling };
@@ -237,6 +241,8 @@ class Roudi {
     { std::ofstream(config_) << toml.str(); }
     note("RouDi config " + config_ + ": user segment mempools " + std::to_string(total >> 20) + " MiB");
 
+    log_fd_ = open(log_.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (log_fd_ < 0) { note("cannot create " + log_ + ": " + std::strerror(errno)); return false; }
     const pid_t parent = getpid();
     pid_ = fork();
     if (pid_ < 0) { note(std::string("fork failed: ") + std::strerror(errno)); return false; }
@@ -244,10 +250,9 @@ class Roudi {
       setpgid(0, 0);                         // a terminal's Ctrl-C reaches us, not RouDi: we stop it
       prctl(PR_SET_PDEATHSIG, SIGTERM);      // and it goes when we die, even by SIGKILL
       if (getppid() != parent) _exit(127);
-      const int log = open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
       const int null = open("/dev/null", O_RDONLY | O_CLOEXEC);
-      if (log < 0 || null < 0) _exit(127);
-      dup2(null, 0); dup2(log, 1); dup2(log, 2);
+      if (null < 0) _exit(127);
+      dup2(null, 0); dup2(log_fd_, 1); dup2(log_fd_, 2);
       signal(SIGPIPE, SIG_DFL);
       sigset_t none; sigemptyset(&none); sigprocmask(SIG_SETMASK, &none, nullptr);
       // -k: RouDi's SIGTERM->SIGKILL delay for clients still registered at its shutdown.
@@ -259,8 +264,7 @@ class Roudi {
     // Ready when it says so in its log; a clear error if it exits or takes too long.
     const auto deadline = Clock::now() + kRoudiStartTimeout;
     for (;;) {
-      std::ifstream in(log_);
-      const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      const std::string text = log_text();
       if (text.find(kRoudiReady) != std::string::npos) break;
       int status = 0;
       if (waitpid(pid_, &status, WNOHANG) == pid_) {
@@ -276,13 +280,22 @@ class Roudi {
       std::this_thread::sleep_for(10ms);
     }
     note("iox-roudi ready (pid " + std::to_string(pid_) + ")");
+    remove_dir();  // RouDi has read its config; its log lives on through log_fd_
     return true;
   }
 
-  // SIGTERM, wait, SIGKILL; after a SIGKILL (or if RouDi left anything) remove what it owns. Only
-  // ever called for a RouDi we started after checking that no other one was running.
+  std::string log_text() const {
+    std::string text;
+    char buf[4096];
+    ssize_t r;
+    for (off_t off = 0; (r = pread(log_fd_, buf, sizeof buf, off)) > 0; off += r) text.append(buf, static_cast<std::size_t>(r));
+    return text;
+  }
+
+  // SIGTERM, wait, SIGKILL; then remove whatever RouDi left (nothing after a clean exit; after a
+  // SIGKILL or a crash its segments, socket and locks). Only ever for a RouDi we started after
+  // checking that no other one was running.
   void stop() {
-    bool killed = false;
     if (pid_ > 0) {
       kill(pid_, SIGTERM);
       const auto deadline = Clock::now() + kRoudiStopTimeout;
@@ -293,34 +306,36 @@ class Roudi {
         note("iox-roudi did not stop after SIGTERM, sending SIGKILL");
         kill(pid_, SIGKILL);
         waitpid(pid_, &status, 0);
-        killed = true;
       } else if (r == pid_ && !(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
-        note("iox-roudi exited with status " + std::to_string(status));
+        note("iox-roudi exited with wait status " + std::to_string(status) + "; its output:\n" + log_text());
       }
       pid_ = -1;
       std::vector<std::string> left;
       for (const std::string& seg : {std::string(kMgmtSegment), user_segment_name()})
         if (!seg.empty() && exists("/dev/shm/" + seg)) { left.push_back("/dev/shm/" + seg); shm_unlink(seg.c_str()); }
-      if (killed) {
-        for (const char* f : {kRoudiSocket, kRoudiLocks[0], kRoudiLocks[1]})
-          if (exists(f)) { left.push_back(f); unlink(f); }
-      }
+      for (const char* f : {kRoudiSocket, kRoudiLocks[0], kRoudiLocks[1]})  // gone after a clean exit
+        if (exists(f)) { left.push_back(f); unlink(f); }
       if (!left.empty()) {
         std::string l;
         for (const auto& s : left) l += " " + s;
         note("removed what RouDi left behind:" + l);
       }
     }
-    if (!dir_.empty()) {
-      unlink(config_.c_str());
-      unlink(log_.c_str());
-      rmdir(dir_.c_str());
-      dir_.clear();
-    }
+    remove_dir();
+    if (log_fd_ >= 0) { close(log_fd_); log_fd_ = -1; }
+  }
+
+  void remove_dir() {
+    if (dir_.empty()) return;
+    unlink(config_.c_str());
+    unlink(log_.c_str());
+    rmdir(dir_.c_str());
+    dir_.clear();
   }
 
  private:
   pid_t pid_ = -1;
+  int log_fd_ = -1;
   std::string dir_, config_, log_;
 };
 
@@ -360,7 +375,7 @@ bool wait_until(Pred ready, const char* what) {
 const void* receive(iox::popo::UntypedSubscriber& sub, iox::popo::WaitSet<>* ws, const char* what) {
   const auto deadline = Clock::now() + kMessageTimeout;
   for (std::uint32_t spins = 1;; ++spins) {
-    if (ws) ws->timedWait(iox::units::Duration::fromMilliseconds(100));
+    if (ws) ws->timedWait(iox::units::Duration::fromMilliseconds(100));  // returns at once while HAS_DATA
     auto taken = sub.take();
     if (!taken.has_error()) return taken.value();
     if (taken.get_error() != iox::popo::ChunkReceiveResult::NO_CHUNK_AVAILABLE) {
@@ -527,6 +542,7 @@ void terminate_children(std::vector<pid_t>& pids) {
     if (pids.empty()) break;
     if (Clock::now() > deadline) {
       for (pid_t p : pids) { kill(p, SIGKILL); waitpid(p, nullptr, 0); }
+      g_child_died = true;
       pids.clear();
       break;
     }
@@ -586,6 +602,7 @@ bool run_mode(const Options& o, Mode mode) {
     for (auto it = pids.begin(); it != pids.end();) {
       int status = 0;
       if (waitpid(*it, &status, WNOHANG) != *it) { ++it; continue; }
+      if (WIFSIGNALED(status)) g_child_died = true;
       if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
         note(std::string(*it == tx ? "sender" : "receiver") + " failed (wait status " + std::to_string(status) + ")");
         ok = false;
@@ -604,7 +621,8 @@ bool run_mode(const Options& o, Mode mode) {
     close(fds[0]);
   }
   for (const auto& rt : runtimes)  // a child killed before it could deregister leaves its socket
-    if (exists("/tmp/" + rt)) unlink(("/tmp/" + rt).c_str());
+    for (const std::string& f : {"/tmp/" + rt, "/tmp/" + rt + ".lock"})
+      if (exists(f)) { note("removing " + f + " left by a killed child"); unlink(f.c_str()); }
   if (!ok) return false;
 
   std::vector<Summary> results;
@@ -675,6 +693,10 @@ int main(int argc, char** argv) {
              std::to_string(o.warmup) + " warm-up + " + std::to_string(o.iterations) + ") round trips");
         if (!run_mode(o, m)) { rc = 1; break; }
       }
+    }
+    if (g_child_died) {
+      note("a benchmark process was killed; letting RouDi notice before stopping it");
+      std::this_thread::sleep_for(kRoudiMonitorDelay);
     }
     roudi.stop();
   }

@@ -1,0 +1,96 @@
+// Topic options: parsing from configuration strings and validation.
+
+#include <gtest/gtest.h>
+
+#include "icom/icom.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+
+TEST(TopicOptions, ParsesEnumerations) {
+  EXPECT_EQ(icom::parse_transport("shm"), icom::Transport::shm);
+  EXPECT_EQ(icom::parse_transport(" auto "), icom::Transport::automatic);
+  EXPECT_EQ(icom::parse_policy("block"), icom::Policy::block);
+  EXPECT_EQ(icom::parse_wait_strategy("busy_poll"), icom::WaitStrategy::busy_poll);
+  EXPECT_EQ(icom::parse_pattern("push_pull"), icom::Pattern::push_pull);
+  EXPECT_EQ(icom::to_string(icom::Transport::automatic), "auto");
+}
+
+TEST(TopicOptions, BadValueNamesItAndTheAllowedOnes) {
+  try {
+    (void)icom::parse_transport("tcp");
+    FAIL() << "no exception";
+  } catch (const icom::Error& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find("'tcp'"), std::string::npos) << message;
+    EXPECT_NE(message.find("inproc, shm, dds, auto"), std::string::npos) << message;
+  }
+}
+
+TEST(TopicOptions, ParsesSizesAndDurations) {
+  EXPECT_EQ(icom::parse_size("4096"), 4096u);
+  EXPECT_EQ(icom::parse_size("64KiB"), 65536u);
+  EXPECT_EQ(icom::parse_size("1.5 MB"), 1'500'000u);
+  EXPECT_EQ(icom::parse_size("2MiB"), 2u << 20);
+  EXPECT_THROW((void)icom::parse_size("12 parsecs"), icom::Error);
+  EXPECT_THROW((void)icom::parse_size("-1"), icom::Error);
+  EXPECT_EQ(icom::parse_duration("250ms"), 250ms);
+  EXPECT_EQ(icom::parse_duration("2s"), 2s);
+  EXPECT_EQ(icom::parse_duration("0"), 0s);
+  EXPECT_THROW((void)icom::parse_duration("5"), icom::Error);
+}
+
+TEST(TopicOptions, SetOptionByKey) {
+  icom::TopicOptions options{.name = "stereo/raw"};
+  icom::set_option(options, "transport", "shm");
+  icom::set_option(options, "depth", "3");
+  icom::set_option(options, "policy", "block");
+  icom::set_option(options, "max_payload", "9MiB");
+  icom::set_option(options, "wait", "spin_then_block");
+  icom::set_option(options, "block_timeout", "20ms");
+  EXPECT_EQ(options.transport, icom::Transport::shm);
+  EXPECT_EQ(options.depth, 3u);
+  EXPECT_EQ(options.policy, icom::Policy::block);
+  EXPECT_EQ(options.max_payload, 9u << 20);
+  EXPECT_EQ(options.wait, icom::WaitStrategy::spin_then_block);
+  EXPECT_EQ(options.block_timeout, 20ms);
+  try {
+    icom::set_option(options, "colour", "blue");
+    FAIL() << "no exception";
+  } catch (const icom::Error& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find("stereo/raw"), std::string::npos) << message;
+    EXPECT_NE(message.find("colour"), std::string::npos) << message;
+  }
+  EXPECT_THROW(icom::set_option(options, "depth", "two"), icom::Error);
+}
+
+TEST(TopicOptions, ValidateRejectsOutOfRange) {
+  EXPECT_THROW((icom::TopicOptions{.name = ""}.validate()), icom::Error);
+  EXPECT_THROW((icom::TopicOptions{.name = "a", .depth = 0}.validate()), icom::Error);
+  EXPECT_NO_THROW((icom::TopicOptions{.name = "a"}.validate()));
+}
+
+TEST(Result, HoldsValueOrError) {
+  icom::Result<int> good(7);
+  ASSERT_TRUE(good);
+  EXPECT_EQ(*good, 7);
+  icom::Result<int> bad(icom::Errc::timeout, "cam/raw");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error(), icom::Errc::timeout);
+  EXPECT_EQ(bad.error().message(), "topic 'cam/raw': timed out");
+  icom::Result<void> done;
+  EXPECT_TRUE(done.ok());
+}
+
+struct Unnamed {
+  int a;
+};
+
+TEST(MessageTraits, DefaultNameComesFromTheCompiler) {
+  EXPECT_EQ(icom::MessageTraits<Unnamed>::name, "{anonymous}::Unnamed");
+  EXPECT_EQ(icom::MessageTraits<icom::Frame>::name, "icom::Frame");
+}
+
+}  // namespace

@@ -1,0 +1,439 @@
+// Every pattern on both zero-copy transports, within one process (threads). The shm cases
+// use real segments; tests/icom/multiprocess_test.cpp covers separate processes.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <set>
+#include <thread>
+#include <vector>
+
+#include "test_support.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+using icom::Errc;
+using icom_test::Answer;
+using icom_test::Pose;
+using icom_test::Query;
+
+class Patterns : public ::testing::TestWithParam<icom::Transport> {
+ protected:
+  icom::TopicOptions topic(const std::string& name) const {
+    return icom::TopicOptions{.name = name, .transport = GetParam()};
+  }
+  icom::Domain domain{icom_test::unique_system("patterns")};
+};
+
+TEST_P(Patterns, PubSubEverySubscriberGetsEveryMessageInOrder) {
+  auto options = topic("pose");
+  options.policy = icom::Policy::block;
+  options.depth = 4;
+  auto pub = domain.publisher<Pose>(options);
+  auto first = domain.subscriber<Pose>(options);
+  auto second = domain.subscriber<Pose>(options);
+  constexpr int count = 50;
+  std::thread writer([&] {
+    for (int i = 1; i <= count; ++i) ASSERT_TRUE(pub.publish(Pose{1.0 * i, 0, 0, std::uint64_t(i)}).ok());
+  });
+  std::vector<std::uint64_t> got_first, got_second;
+  std::thread reader([&] {
+    for (int i = 0; i < count; ++i) {
+      auto sample = second.receive(5s);
+      ASSERT_TRUE(sample) << sample.error().message();
+      got_second.push_back(sample.value()->id);
+    }
+  });
+  for (int i = 0; i < count; ++i) {
+    auto sample = first.receive(5s);
+    ASSERT_TRUE(sample) << sample.error().message();
+    got_first.push_back(sample.value()->id);
+  }
+  writer.join();
+  reader.join();
+  std::vector<std::uint64_t> expected(count);
+  for (int i = 0; i < count; ++i) expected[static_cast<std::size_t>(i)] = static_cast<std::uint64_t>(i + 1);
+  EXPECT_EQ(got_first, expected);
+  EXPECT_EQ(got_second, expected);
+  EXPECT_EQ(pub.statistics().messages, static_cast<std::uint64_t>(count));
+  EXPECT_EQ(first.statistics().messages, static_cast<std::uint64_t>(count));
+}
+
+TEST_P(Patterns, LoanIsFilledInPlaceAndSharedBySubscribers) {
+  auto pub = domain.publisher<Pose>(topic("in-place"));
+  auto a = domain.subscriber<Pose>(topic("in-place"));
+  auto b = domain.subscriber<Pose>(topic("in-place"));
+  auto loan = pub.loan();
+  ASSERT_TRUE(loan);
+  loan.value()->id = 42;
+  const void* where = loan.value().get();
+  ASSERT_TRUE(pub.publish(std::move(*loan)).ok());
+  auto sa = a.receive(1s);
+  auto sb = b.receive(1s);
+  ASSERT_TRUE(sa && sb);
+  EXPECT_EQ(sa.value()->id, 42u);
+  EXPECT_EQ(sb.value()->id, 42u);
+  if (GetParam() == icom::Transport::inproc) {
+    // Same memory: no copy for any number of subscribers.
+    EXPECT_EQ(static_cast<const void*>(sa.value().get()), where);
+    EXPECT_EQ(static_cast<const void*>(sb.value().get()), where);
+  }
+  EXPECT_EQ(sa.value().sequence(), 1u);
+}
+
+TEST_P(Patterns, DroppedLoanGivesItsSlotBack) {
+  auto options = topic("drop");
+  options.policy = icom::Policy::block;
+  options.block_timeout = 50ms;
+  auto pub = domain.publisher<Pose>(options);
+  const std::uint32_t slots = options.depth + options.max_held;
+  for (int round = 0; round < 3; ++round) {
+    std::vector<icom::Loan<Pose>> loans;
+    for (std::uint32_t i = 0; i < slots; ++i) {
+      auto loan = pub.loan();
+      ASSERT_TRUE(loan) << loan.error().message();
+      loans.push_back(std::move(*loan));
+    }
+    auto extra = pub.loan();
+    ASSERT_FALSE(extra);
+    EXPECT_EQ(extra.error(), Errc::timeout);
+  }  // the loans go back here
+}
+
+TEST_P(Patterns, KeepLatestSkipsToTheNewestAndCountsSkips) {
+  auto pub = domain.publisher<Pose>(topic("latest"));
+  auto sub = domain.subscriber<Pose>(topic("latest"));
+  ASSERT_TRUE(pub.publish(Pose{0, 0, 0, 1}).ok());
+  {
+    auto sample = sub.receive(1s);
+    ASSERT_TRUE(sample);
+    EXPECT_EQ(sample.value()->id, 1u);
+  }
+  for (std::uint64_t i = 2; i <= 10; ++i) ASSERT_TRUE(pub.publish(Pose{0, 0, 0, i}).ok());  // never blocks
+  auto sample = sub.receive(1s);
+  ASSERT_TRUE(sample);
+  EXPECT_EQ(sample.value()->id, 10u);
+  EXPECT_EQ(sample.value().skipped(), 8u);
+  EXPECT_EQ(sub.statistics().skipped, 8u);
+  EXPECT_EQ(sub.try_receive().error(), Errc::timeout);
+}
+
+TEST_P(Patterns, KeepLatestWriterNeverWaitsForHeldSamples) {
+  auto options = topic("held");
+  auto pub = domain.publisher<Pose>(options);
+  auto sub = domain.subscriber<Pose>(options);
+  std::vector<icom::Sample<Pose>> held;
+  // The subscriber holds everything it gets; the writer keeps going until every slot is held.
+  for (std::uint64_t i = 1; i <= 100; ++i) {
+    auto published = pub.publish(Pose{0, 0, 0, i});
+    if (!published) {
+      EXPECT_EQ(published.error(), Errc::would_block);
+      break;
+    }
+    if (auto sample = sub.try_receive()) held.push_back(std::move(*sample));
+  }
+  EXPECT_GE(held.size(), options.max_held);
+  EXPECT_GE(pub.statistics().would_block, 1u);
+  held.clear();
+  EXPECT_TRUE(pub.publish(Pose{}).ok());
+}
+
+TEST_P(Patterns, BlockWaitsForTheSlowestSubscriberAndTimesOut) {
+  auto options = topic("block");
+  options.policy = icom::Policy::block;
+  options.depth = 2;
+  options.block_timeout = 100ms;
+  auto pub = domain.publisher<Pose>(options);
+  auto sub = domain.subscriber<Pose>(options);
+  ASSERT_TRUE(pub.publish(Pose{0, 0, 0, 1}).ok());
+  ASSERT_TRUE(pub.publish(Pose{0, 0, 0, 2}).ok());
+  const auto start = std::chrono::steady_clock::now();
+  auto third = pub.publish(Pose{0, 0, 0, 3});
+  const auto waited = std::chrono::steady_clock::now() - start;
+  ASSERT_FALSE(third);
+  EXPECT_EQ(third.error(), Errc::timeout);
+  EXPECT_GE(waited, 90ms);
+  EXPECT_LT(waited, 2s);
+  // Once the subscriber takes one, the writer goes on; nothing was lost.
+  std::thread reader([&] {
+    std::this_thread::sleep_for(20ms);
+    auto sample = sub.receive(1s);
+    ASSERT_TRUE(sample);
+    EXPECT_EQ(sample.value()->id, 1u);
+  });
+  EXPECT_TRUE(pub.publish(Pose{0, 0, 0, 3}).ok());  // waits for the reader, within 100 ms
+  reader.join();
+  EXPECT_EQ(sub.receive(1s).value()->id, 2u);
+  EXPECT_EQ(sub.receive(1s).value()->id, 3u);
+}
+
+TEST_P(Patterns, LateJoinerGetsTheLatest) {
+  auto pub = domain.publisher<Pose>(topic("late"));
+  for (std::uint64_t i = 1; i <= 5; ++i) ASSERT_TRUE(pub.publish(Pose{0, 0, 0, i}).ok());
+  auto sub = domain.subscriber<Pose>(topic("late"));
+  auto sample = sub.receive(1s);
+  ASSERT_TRUE(sample);
+  EXPECT_EQ(sample.value()->id, 5u);
+}
+
+TEST_P(Patterns, PushPullDeliversEachMessageToExactlyOnePuller) {
+  auto options = topic("work");
+  options.policy = icom::Policy::block;
+  options.depth = 4;
+  options.block_timeout = 5s;
+  auto pusher = domain.pusher<Pose>(options);
+  constexpr int count = 200;
+  std::vector<std::vector<std::uint64_t>> got(3);
+  std::vector<std::thread> workers;
+  std::vector<icom::Puller<Pose>> pullers;
+  for (int w = 0; w < 3; ++w) pullers.push_back(domain.puller<Pose>(options));
+  std::atomic<int> remaining{count};
+  for (int w = 0; w < 3; ++w) {
+    workers.emplace_back([&, w] {
+      while (remaining.load() > 0) {
+        auto sample = pullers[static_cast<std::size_t>(w)].receive(50ms);
+        if (!sample) continue;
+        got[static_cast<std::size_t>(w)].push_back(sample.value()->id);
+        std::this_thread::sleep_for(100us);  // work, so the others get their share
+        remaining.fetch_sub(1);
+      }
+    });
+  }
+  for (std::uint64_t i = 1; i <= count; ++i) ASSERT_TRUE(pusher.publish(Pose{0, 0, 0, i}).ok());
+  for (auto& worker : workers) worker.join();
+  std::multiset<std::uint64_t> all;
+  for (auto& one : got) {
+    EXPECT_FALSE(one.empty()) << "a puller got no work";
+    EXPECT_TRUE(std::is_sorted(one.begin(), one.end()));
+    all.insert(one.begin(), one.end());
+  }
+  ASSERT_EQ(all.size(), static_cast<std::size_t>(count));
+  for (std::uint64_t i = 1; i <= count; ++i) EXPECT_EQ(all.count(i), 1u) << i;
+}
+
+TEST_P(Patterns, PushPullKeepLatestDropsTheOldestUnclaimed) {
+  auto options = topic("lossy");
+  options.depth = 2;
+  auto pusher = domain.pusher<Pose>(options);
+  auto puller = domain.puller<Pose>(options);
+  for (std::uint64_t i = 1; i <= 5; ++i) ASSERT_TRUE(pusher.publish(Pose{0, 0, 0, i}).ok());
+  EXPECT_EQ(pusher.statistics().dropped, 3u);
+  EXPECT_EQ(puller.receive(1s).value()->id, 4u);
+  EXPECT_EQ(puller.receive(1s).value()->id, 5u);
+}
+
+TEST_P(Patterns, RequestReplyWithConcurrentRequesters) {
+  auto options = topic("service");
+  options.depth = 4;
+  options.block_timeout = 5s;
+  auto replier = domain.replier<Query, Answer>(options);
+  std::atomic<bool> serving{true};
+  std::thread server([&] {
+    while (serving.load()) {
+      (void)replier.serve([](const Query& q) { return Answer{q.value * 2, q.client}; }, 20ms);
+    }
+  });
+  std::vector<std::thread> clients;
+  std::atomic<int> good{0};
+  for (std::uint64_t c = 0; c < 3; ++c) {
+    clients.emplace_back([&, c] {
+      auto requester = domain.requester<Query, Answer>(options);
+      for (std::uint64_t i = 0; i < 50; ++i) {
+        auto reply = requester.request(Query{i, c}, 5s);
+        ASSERT_TRUE(reply) << reply.error().message();
+        EXPECT_EQ(reply.value()->value, i * 2);
+        EXPECT_EQ(reply.value()->client, c);
+        ++good;
+      }
+    });
+  }
+  for (auto& client : clients) client.join();
+  serving = false;
+  server.join();
+  EXPECT_EQ(good.load(), 150);
+}
+
+TEST_P(Patterns, RequestWithoutReplierTimesOut) {
+  auto requester = domain.requester<Query, Answer>(topic("nobody"));
+  const auto start = std::chrono::steady_clock::now();
+  auto reply = requester.request(Query{1, 0}, 100ms);
+  ASSERT_FALSE(reply);
+  EXPECT_EQ(reply.error(), Errc::timeout);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 2s);
+  // The request was withdrawn: a replier arriving later finds nothing stale.
+  auto replier = domain.replier<Query, Answer>(topic("nobody"));
+  EXPECT_EQ(replier.try_receive().error(), Errc::timeout);
+}
+
+TEST_P(Patterns, ShutdownWakesBlockedReceiversAndWriters) {
+  auto options = topic("stop");
+  options.policy = icom::Policy::block;
+  options.depth = 1;
+  options.block_timeout = 30s;
+  auto sub = domain.subscriber<Pose>(options);
+  auto pub = domain.publisher<Pose>(options);
+  auto puller = domain.puller<Pose>(topic("stop-work"));
+  ASSERT_TRUE(pub.publish(Pose{}).ok());  // fills the queue: the next publish waits
+  std::atomic<int> stopped{0};
+  std::thread publisher([&] {
+    auto result = pub.publish(Pose{});
+    EXPECT_EQ(result.error(), Errc::stopped);
+    ++stopped;
+  });
+  std::thread puller_thread([&] {
+    auto result = puller.receive(30s);
+    EXPECT_EQ(result.error(), Errc::stopped);
+    ++stopped;
+  });
+  std::this_thread::sleep_for(50ms);
+  const auto start = std::chrono::steady_clock::now();
+  domain.shutdown();
+  publisher.join();
+  puller_thread.join();
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 1s);
+  EXPECT_EQ(stopped.load(), 2);
+  EXPECT_EQ(sub.receive(10s).error(), Errc::stopped);
+  EXPECT_THROW((void)domain.subscriber<Pose>(options), icom::Error);
+}
+
+TEST_P(Patterns, CloseStopsOneEndpoint) {
+  auto sub = domain.subscriber<Pose>(topic("close"));
+  std::thread closer([&] {
+    std::this_thread::sleep_for(30ms);
+    sub.close();
+  });
+  EXPECT_EQ(sub.receive(10s).error(), Errc::stopped);
+  closer.join();
+}
+
+TEST_P(Patterns, EveryWaitStrategyDelivers) {
+  for (auto strategy : {icom::WaitStrategy::block, icom::WaitStrategy::spin_then_block, icom::WaitStrategy::busy_poll}) {
+    auto options = topic("wait-" + std::string(icom::to_string(strategy)));
+    options.wait = strategy;
+    options.policy = icom::Policy::block;
+    auto pub = domain.publisher<Pose>(options);
+    auto sub = domain.subscriber<Pose>(options);
+    std::thread writer([&] {
+      for (std::uint64_t i = 1; i <= 20; ++i) {
+        std::this_thread::sleep_for(200us);
+        ASSERT_TRUE(pub.publish(Pose{0, 0, 0, i}).ok());
+      }
+    });
+    for (std::uint64_t i = 1; i <= 20; ++i) {
+      auto sample = sub.receive(5s);
+      ASSERT_TRUE(sample) << sample.error().message();
+      EXPECT_EQ(sample.value()->id, i);
+    }
+    writer.join();
+    EXPECT_EQ(sub.receive(1ms).error(), Errc::timeout);
+  }
+}
+
+TEST_P(Patterns, FramesCarryHeaderAndVariablePayload) {
+  auto options = topic("frames");
+  options.max_payload = 64 * 1024;
+  auto pub = domain.publisher<icom::Frame>(options);
+  auto sub = domain.subscriber<icom::Frame>(options);
+  auto loan = pub.loan(1000);
+  ASSERT_TRUE(loan);
+  auto& header = loan.value().header();
+  header.width = 40;
+  header.height = 25;
+  header.stride = 40;
+  header.pixel_format = icom::PixelFormat::gray8;
+  header.sequence = 77;
+  for (std::size_t i = 0; i < 1000; ++i) loan.value().payload()[i] = static_cast<std::byte>(i & 0xff);
+  ASSERT_TRUE(pub.publish(std::move(*loan)).ok());
+  auto sample = sub.receive(1s);
+  ASSERT_TRUE(sample);
+  EXPECT_EQ(sample.value().header().width, 40u);
+  EXPECT_EQ(sample.value().header().sequence, 77u);
+  EXPECT_EQ(sample.value().header().pixel_format, icom::PixelFormat::gray8);
+  ASSERT_EQ(sample.value().payload().size(), 1000u);
+  EXPECT_EQ(sample.value().payload()[999], static_cast<std::byte>(999 & 0xff));
+
+  // A smaller frame in the same slots, copied in this time; and one that is too large.
+  const std::vector<std::byte> small(10, std::byte{7});
+  ASSERT_TRUE(pub.publish(icom::FrameHeader{.width = 10}, small).ok());
+  auto second = sub.receive(1s);
+  ASSERT_TRUE(second);
+  EXPECT_EQ(second.value().payload().size(), 10u);
+  EXPECT_EQ(pub.loan(64 * 1024 + 1).error(), Errc::too_large);
+  auto resized = pub.loan(100);
+  ASSERT_TRUE(resized);
+  EXPECT_TRUE(resized.value().resize(50));
+  EXPECT_EQ(resized.value().capacity(), 64u * 1024);
+  EXPECT_FALSE(resized.value().resize(64 * 1024 + 1));
+  ASSERT_TRUE(pub.publish(std::move(*resized)).ok());
+  EXPECT_EQ(sub.receive(1s).value().payload().size(), 50u);
+}
+
+TEST_P(Patterns, TypeMismatchIsRefusedWithBothNames) {
+  auto pub = domain.publisher<Pose>(topic("typed"));
+  try {
+    (void)domain.subscriber<Query>(topic("typed"));
+    FAIL() << "no exception";
+  } catch (const icom::Error& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find("icom_test::Pose"), std::string::npos) << message;
+    EXPECT_NE(message.find("icom_test::Query"), std::string::npos) << message;
+    EXPECT_NE(message.find("typed"), std::string::npos) << message;
+  }
+  EXPECT_THROW((void)domain.puller<Pose>(topic("typed")), icom::Error);  // another pattern
+}
+
+TEST_P(Patterns, TwoDomainsDoNotCross) {
+  icom::Domain other(icom_test::unique_system("other"));
+  auto pub = domain.publisher<Pose>(topic("shared-name"));
+  auto sub = other.subscriber<Pose>(topic("shared-name"));
+  ASSERT_TRUE(pub.publish(Pose{}).ok());
+  EXPECT_EQ(sub.receive(20ms).error(), Errc::timeout);
+}
+
+TEST_P(Patterns, SamplesMayOutliveTheirEndpoint) {
+  icom::Sample<Pose> kept;
+  {
+    auto pub = domain.publisher<Pose>(topic("outlive"));
+    auto sub = domain.subscriber<Pose>(topic("outlive"));
+    ASSERT_TRUE(pub.publish(Pose{0, 0, 0, 9}).ok());
+    kept = std::move(*sub.receive(1s));
+  }
+  EXPECT_EQ(kept->id, 9u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Transports, Patterns, ::testing::Values(icom::Transport::inproc, icom::Transport::shm),
+                         [](const auto& param_info) { return std::string(icom::to_string(param_info.param)); });
+
+TEST(Shm, LastEndpointRemovesTheSegment) {
+  icom::Domain domain(icom_test::unique_system("cleanup"));
+  const icom::TopicOptions options{.name = "gone", .transport = icom::Transport::shm};
+  {
+    auto pub = domain.publisher<Pose>(options);
+    EXPECT_TRUE(icom_test::segment_exists(domain, "gone"));
+    auto sub = domain.subscriber<Pose>(options);
+  }
+  EXPECT_FALSE(icom_test::segment_exists(domain, "gone"));
+}
+
+TEST(Shm, SegmentNameIsScopedAndSanitised) {
+  icom::Domain domain("my system");
+  const std::string name = domain.segment_name("stereo/raw frames");
+  EXPECT_EQ(name.rfind("/icom." + std::to_string(::geteuid()) + ".my_system.stereo_raw_frames.", 0), 0u) << name;
+  EXPECT_NE(domain.segment_name("a/b"), domain.segment_name("a_b"));
+  EXPECT_LT(domain.segment_name(std::string(200, 'x')).size(), 200u);
+}
+
+TEST(Domain, DdsIsNotAvailableYet) {
+  icom::Domain domain(icom_test::unique_system("dds"));
+  try {
+    (void)domain.publisher<Pose>({.name = "far", .transport = icom::Transport::dds});
+    FAIL() << "no exception";
+  } catch (const icom::Error& error) {
+    EXPECT_NE(std::string(error.what()).find("not available yet"), std::string::npos) << error.what();
+  }
+}
+
+}  // namespace
