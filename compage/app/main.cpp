@@ -110,7 +110,13 @@ int command_reference(const PluginOptions& plugins, bool with_components) {
   fmt::print("### [system]\n\n{}\n", compage::markdown_table(compage::system_schema()));
   fmt::print("### Every instance section `[component:instance]`\n\n{}\n",
              compage::markdown_table(compage::builtin_instance_schema()));
-  fmt::print("### Periodic instances only\n\n{}", compage::markdown_table(compage::periodic_schema()));
+  fmt::print("### Periodic instances only\n\n{}\n", compage::markdown_table(compage::periodic_schema()));
+  fmt::print("### Ports of an instance\n\n| key | value |\n|---|---|\n"
+             "| `out.PORT` | topic of an output port (publisher, pusher, requester); default `INSTANCE/PORT` |\n"
+             "| `in.PORT` | topic of an input port (subscriber, puller, replier); required |\n"
+             "| `wait.PORT` | the endpoint's wait strategy: block, spin_then_block, busy_poll |\n\n");
+  fmt::print("### [topic:NAME]\n\n{}\nand icom's topic keys: {} (see icom.md).\n",
+             compage::markdown_table(compage::topic_schema()), icom::option_keys());
   if (with_components) {
     auto& registry = load_plugins(plugins, true);
     for (const auto& c : registry.components()) {
@@ -147,6 +153,11 @@ int command_validate(const PluginOptions& plugins, const RunOptions& options) {
                  instance.period.count() > 0
                      ? fmt::format("every {}", compage::format_value(compage::Value(instance.period)))
                      : std::string("free-running"));
+    }
+    for (const auto& topic : config.topics) {
+      fmt::print("  topic {:<30} {:<9} {:<8} depth {} {}{}\n", topic.name, icom::to_string(topic.options.pattern),
+                 icom::to_string(topic.options.transport), topic.options.depth, icom::to_string(topic.options.policy),
+                 topic.external ? ", external" : "");
     }
     return exit_ok;
   } catch (const compage::Error& e) {

@@ -1,10 +1,16 @@
 #pragma once
 // What a Context refers to: the state compage keeps for one instance (private).
 
-#include <condition_variable>
+#include <linux/futex.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <ctime>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <stop_token>
 
 #include <icom/domain.hpp>
@@ -24,7 +30,12 @@ class InstanceCore {
         domain_(domain),
         logger_(std::move(logger)),
         recorder_(config.period),
-        on_system_stop_(std::move(on_system_stop)) {}
+        on_system_stop_(std::move(on_system_stop)),
+        wake_on_stop_(stop_.get_token(), [this] {
+          stop_word_.store(1, std::memory_order_release);
+          syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&stop_word_), FUTEX_WAKE_PRIVATE, INT32_MAX, nullptr,
+                  nullptr, 0);
+        }) {}
 
   const SystemConfig& system() const noexcept { return system_; }
   icom::Domain& domain() const noexcept { return domain_; }
@@ -40,11 +51,18 @@ class InstanceCore {
   LoopRecorder& recorder() noexcept { return recorder_; }
 
   // Sleeps until the deadline or a stop request; true if the deadline was reached.
+  // One futex wait with an absolute CLOCK_MONOTONIC deadline (what clock_nanosleep would do,
+  // so periodic loops keep its precision), woken at once by a stop request.
   bool sleep_until(std::chrono::steady_clock::time_point deadline) {
-    std::unique_lock lock(sleep_mutex_);
-    const std::stop_token token = stop_.get_token();
-    sleep_cv_.wait_until(lock, token, deadline, [] { return false; });
-    return !token.stop_requested();
+    static_assert(std::chrono::steady_clock::is_steady);
+    while (stop_word_.load(std::memory_order_acquire) == 0) {
+      if (std::chrono::steady_clock::now() >= deadline) return true;
+      const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline.time_since_epoch()).count();
+      const timespec absolute{static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
+      syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&stop_word_), FUTEX_WAIT_BITSET_PRIVATE, 0U, &absolute,
+              nullptr, FUTEX_BITSET_MATCH_ANY);
+    }
+    return false;
   }
 
  private:
@@ -55,8 +73,8 @@ class InstanceCore {
   std::stop_source stop_;
   LoopRecorder recorder_;
   std::function<void()> on_system_stop_;
-  std::mutex sleep_mutex_;
-  std::condition_variable_any sleep_cv_;
+  std::atomic<std::uint32_t> stop_word_{0};  // 1 once stop is requested; futex word
+  std::stop_callback<std::function<void()>> wake_on_stop_;
 };
 
 }  // namespace compage::detail
