@@ -29,8 +29,10 @@ std::int64_t monotonic_ns() noexcept {
   return static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
 }
 
-std::uint32_t slot_state(const SlotHeader& slot) noexcept { return slot.state; }
 constexpr std::uint32_t state(SlotState value) noexcept { return static_cast<std::uint32_t>(value); }
+// A lock-free take that keeps losing races to writers recycling slots under it goes through
+// the lock instead (where writers cannot interfere) after this many tries.
+constexpr int lock_free_attempts = 8;
 
 Clock::time_point slice_end() noexcept { return Clock::now() + reap_interval; }
 
@@ -61,7 +63,11 @@ bool Geometry::derive() noexcept {
   participants_offset = offset;
   offset += sizeof(ParticipantRecord) * participant_capacity;
   holds_offset = offset;
-  offset += round_up(sizeof(std::uint32_t) * participant_capacity * lane_count * slot_count, cache_line);
+  // Stored by slot: one column (a word per participant) per lane and slot, on its own cache
+  // line(s). A reader's take writes the column of the newest slot while the writer sums the
+  // column of the oldest (to free it): different lines, and a sum is one or two lines.
+  hold_stride = round_up(sizeof(std::uint32_t) * participant_capacity, cache_line);
+  offset += hold_stride * lane_count * slot_count;
   for (std::uint32_t lane = 0; lane < max_lanes; ++lane) {
     if (lane >= lane_count) {
       if (message_size[lane] != 0) return false;
@@ -158,6 +164,7 @@ std::uint32_t Channel::initialise(std::byte* base, const Geometry& geometry, con
   creator.pid = self.pid;
   creator.start_time = self.start_time;
   creator.incarnation = header->incarnations = 1;
+  header->participants_used = 1;
   return 0;
 }
 
@@ -226,9 +233,10 @@ Channel::AttachOutcome Channel::attach(const Geometry& wanted, const TopicSpec& 
     record.start_time = self.start_time;
     record.incarnation = ++h.incarnations;
     for (std::uint32_t lane = 0; lane < geometry_.lane_count; ++lane) {
-      for (std::uint32_t s = 0; s < geometry_.slot_count; ++s) hold(p, lane, s) = 0;
+      for (std::uint32_t s = 0; s < geometry_.slot_count; ++s) hold(p, lane, s).store(0, std::memory_order_relaxed);
     }
     record.state = static_cast<std::uint32_t>(ParticipantState::active);
+    if (h.participants_used <= p) h.participants_used = p + 1;
     participant_index = p;
     return AttachOutcome::joined;
   }
@@ -274,17 +282,15 @@ Result<Channel::Guard> Channel::lock() noexcept {
 
 void Channel::repair_locked() noexcept {
   reap_locked();
-  // Recount the holders from the hold matrix, the ground truth.
+  // The hold matrix is the ground truth (one word per participant and slot, so never half
+  // written): free what is retired and unheld, and states that are no state at all.
   for (std::uint32_t lane = 0; lane < geometry_.lane_count; ++lane) {
     for (std::uint32_t s = 0; s < geometry_.slot_count; ++s) {
-      std::uint32_t holders = 0;
-      for (std::uint32_t p = 0; p < geometry_.participant_capacity; ++p) {
-        if (participant(p).state == static_cast<std::uint32_t>(ParticipantState::active)) holders += hold(p, lane, s);
+      if (state_of(lane, s).load() > state(SlotState::retired)) {
+        free_slot_locked(lane, s);
+      } else {
+        free_if_unheld_locked(lane, s);
       }
-      SlotHeader& sh = slot(lane, s);
-      sh.holders = holders;
-      if (slot_state(sh) == state(SlotState::retired) && holders == 0) free_slot_locked(lane, s);
-      if (slot_state(sh) > state(SlotState::retired)) free_slot_locked(lane, s);
     }
   }
 }
@@ -325,15 +331,16 @@ bool Channel::drop_participant_locked(std::uint32_t p) noexcept {
   const bool requests = geometry_.pattern == static_cast<std::uint32_t>(Pattern::req_rep);
   for (std::uint32_t lane = 0; lane < geometry_.lane_count; ++lane) {
     for (std::uint32_t s = 0; s < geometry_.slot_count; ++s) {
-      SlotHeader& sh = slot(lane, s);
-      std::uint32_t& held = hold(p, lane, s);
-      sh.holders = sh.holders >= held ? sh.holders - held : 0;
-      held = 0;
-      const std::uint32_t st = slot_state(sh);
-      const bool its_loan = st == state(SlotState::loaned) && sh.owner == p;
-      // Requests it sent and replies addressed to it have nobody left to serve.
-      const bool its_mail = requests && st == state(SlotState::queued) && sh.peer == p;
-      if (its_loan || its_mail || (st == state(SlotState::retired) && sh.holders == 0)) free_slot_locked(lane, s);
+      const SlotHeader& sh = slot(lane, s);
+      hold(p, lane, s).store(0);  // it holds nothing any more
+      const std::uint32_t st = state_of(lane, s).load();
+      if (st == state(SlotState::loaned) && sh.owner == p) {
+        free_slot_locked(lane, s);  // its loan: never visible to readers
+      } else if (requests && st == state(SlotState::queued) && sh.peer == p) {
+        retire_locked(lane, s);  // requests it sent and replies addressed to it: nobody to serve
+      } else {
+        free_if_unheld_locked(lane, s);  // retired slots only it held
+      }
     }
   }
   record.state = static_cast<std::uint32_t>(ParticipantState::free);
@@ -353,26 +360,15 @@ std::uint32_t Channel::active_count_locked() const noexcept {
 
 // ---- addressing ------------------------------------------------------------------------------
 
-ParticipantRecord& Channel::participant(std::uint32_t index) const noexcept {
-  return *reinterpret_cast<ParticipantRecord*>(base_ + geometry_.participants_offset + index * sizeof(ParticipantRecord));
-}
-
-std::uint32_t& Channel::hold(std::uint32_t p, std::uint32_t lane, std::uint32_t s) const noexcept {
-  const std::size_t index = (static_cast<std::size_t>(p) * geometry_.lane_count + lane) * geometry_.slot_count + s;
-  return *reinterpret_cast<std::uint32_t*>(base_ + geometry_.holds_offset + index * sizeof(std::uint32_t));
-}
-
-LaneHeader& Channel::lane_header(std::uint32_t lane) const noexcept {
-  return *reinterpret_cast<LaneHeader*>(base_ + geometry_.lane_offset[lane]);
-}
-
-SlotHeader& Channel::slot(std::uint32_t lane, std::uint32_t index) const noexcept {
-  return *reinterpret_cast<SlotHeader*>(base_ + geometry_.lane_offset[lane] + sizeof(LaneHeader) +
-                                        index * geometry_.slot_stride[lane]);
-}
-
-std::byte* Channel::payload(std::uint32_t lane, std::uint32_t index) const noexcept {
-  return reinterpret_cast<std::byte*>(&slot(lane, index)) + sizeof(SlotHeader);
+// The number of holds on a slot: its hold-matrix column over the active participants.
+// seq_cst loads: the freer's half of the Dekker hand-shake with lock-free readers (channel.hpp).
+// Under the lock (participants_used only grows, at attach, under the lock). A participant's
+// cells are zeroed when it joins and when it leaves or is reaped, so the whole column counts.
+std::uint64_t Channel::holders(std::uint32_t lane, std::uint32_t s) const noexcept {
+  std::uint64_t count = 0;
+  const std::uint32_t used = std::min(header().participants_used, geometry_.participant_capacity);
+  for (std::uint32_t p = 0; p < used; ++p) count += hold(p, lane, s).load();
+  return count;
 }
 
 SlotView Channel::view_of(std::uint32_t lane, std::uint32_t index) const noexcept {
@@ -381,7 +377,7 @@ SlotView Channel::view_of(std::uint32_t lane, std::uint32_t index) const noexcep
   view.data = payload(lane, index);
   view.capacity = static_cast<std::size_t>(geometry_.message_size[lane]);
   view.size = static_cast<std::size_t>(sh.size);
-  view.sequence = sh.sequence;
+  view.sequence = sequence_of(lane, index).load(std::memory_order_relaxed);
   view.publish_time_ns = sh.publish_time_ns;
   view.correlation = sh.correlation;
   view.origin = sh.peer;
@@ -394,12 +390,11 @@ SlotView Channel::view_of(std::uint32_t lane, std::uint32_t index) const noexcep
 bool Channel::check_lane_locked(std::uint32_t lane) const noexcept {
   for (std::uint32_t s = 0; s < geometry_.slot_count; ++s) {
     const SlotHeader& sh = slot(lane, s);
-    const std::uint32_t st = slot_state(sh);
+    const std::uint32_t st = state_of(lane, s).load(std::memory_order_acquire);
     if (st > state(SlotState::retired)) return false;
     if (st == state(SlotState::free)) continue;
     if (sh.size > geometry_.message_size[lane]) return false;
     if (st == state(SlotState::loaned) && sh.owner >= geometry_.participant_capacity) return false;
-    if (sh.holders > geometry_.participant_capacity * 65536u) return false;
     if (st != state(SlotState::loaned) && geometry_.frame && lane == 0) {
       if (sh.size < sizeof(FrameHeader)) return false;
       const auto* frame = reinterpret_cast<const FrameHeader*>(payload(lane, s));
@@ -416,36 +411,52 @@ bool Channel::valid_view(std::uint32_t p, const SlotView& view) const noexcept {
 std::uint32_t Channel::queued_count_locked(std::uint32_t lane) const noexcept {
   std::uint32_t count = 0;
   for (std::uint32_t s = 0; s < geometry_.slot_count; ++s) {
-    if (slot_state(slot(lane, s)) == state(SlotState::queued)) ++count;
+    if (state_of(lane, s).load(std::memory_order_acquire) == state(SlotState::queued)) ++count;
   }
   return count;
 }
 
 std::uint32_t Channel::oldest_queued_locked(std::uint32_t lane, bool unheld_only) const noexcept {
   std::uint32_t oldest = none;
+  std::uint64_t oldest_sequence = 0;
   for (std::uint32_t s = 0; s < geometry_.slot_count; ++s) {
-    const SlotHeader& sh = slot(lane, s);
-    if (slot_state(sh) != state(SlotState::queued) || (unheld_only && sh.holders != 0)) continue;
-    if (oldest == none || sh.sequence < slot(lane, oldest).sequence) oldest = s;
+    if (state_of(lane, s).load(std::memory_order_acquire) != state(SlotState::queued)) continue;
+    if (unheld_only && holders(lane, s) != 0) continue;
+    const std::uint64_t sequence = sequence_of(lane, s).load(std::memory_order_relaxed);
+    if (oldest == none || sequence < oldest_sequence) {
+      oldest = s;
+      oldest_sequence = sequence;
+    }
   }
   return oldest;
 }
 
+// Only for slots no reader can hold: loaned ones, retired ones found unheld after retiring,
+// and states that are garbage.
 void Channel::free_slot_locked(std::uint32_t lane, std::uint32_t index) noexcept {
   SlotHeader& sh = slot(lane, index);
-  sh.state = state(SlotState::free);
   sh.owner = none;
-  sh.holders = 0;
   sh.size = 0;
+  state_of(lane, index).store(state(SlotState::free));
   lane_header(lane).released.fetch_add(1, std::memory_order_seq_cst);
 }
 
-void Channel::retire_locked(std::uint32_t lane, std::uint32_t index) noexcept {
-  if (slot(lane, index).holders == 0) {
-    free_slot_locked(lane, index);
-  } else {
-    slot(lane, index).state = state(SlotState::retired);
-  }
+// Frees a retired slot nobody holds. The state is stored (retired) before the column is
+// summed, both seq_cst, so a reader that announced its hold too late for the sum to see it
+// is sure to see the slot retired or free and back off.
+bool Channel::free_if_unheld_locked(std::uint32_t lane, std::uint32_t index) noexcept {
+  if (state_of(lane, index).load() != state(SlotState::retired) || holders(lane, index) != 0) return false;
+  free_slot_locked(lane, index);
+  return true;
+}
+
+// Takes a slot out of the queue (queued -> retired) and frees it unless readers hold it.
+// False when it was not queued any more (a puller claimed it first).
+bool Channel::retire_locked(std::uint32_t lane, std::uint32_t index) noexcept {
+  std::uint32_t expected = state(SlotState::queued);
+  if (!state_of(lane, index).compare_exchange_strong(expected, state(SlotState::retired))) return false;
+  free_if_unheld_locked(lane, index);
+  return true;
 }
 
 // ---- the operations --------------------------------------------------------------------------
@@ -458,6 +469,8 @@ Result<SlotView> Channel::loan(std::uint32_t p, Lane lane_id, std::size_t size, 
   // A keep_latest writer never waits for readers; replies always wait for a slot.
   const bool may_wait = lane == 1 || geometry_.policy == static_cast<std::uint32_t>(Policy::block);
   std::uint64_t dropped = 0;
+  Clock::time_point deadline;  // fixed when we first have to wait
+  bool deadline_set = false;
   for (;;) {
     if (wait.stop->load(std::memory_order_relaxed)) return Result<SlotView>(error(Errc::stopped));
     const std::uint32_t seen = lh.released.load(std::memory_order_acquire);
@@ -467,36 +480,38 @@ Result<SlotView> Channel::loan(std::uint32_t p, Lane lane_id, std::size_t size, 
       if (!check_lane_locked(lane)) return Result<SlotView>(error(Errc::corrupt));
       auto find_free = [&] {
         for (std::uint32_t s = 0; s < geometry_.slot_count; ++s) {
-          if (slot_state(slot(lane, s)) == state(SlotState::free)) return s;
+          if (state_of(lane, s).load(std::memory_order_acquire) == state(SlotState::free)) return s;
         }
         return none;
       };
       std::uint32_t chosen = find_free();
-      if (chosen == none && !may_wait && queued_count_locked(lane) > 1) {
-        // Every slot is queued or held: the oldest unheld queued message gives way.
-        chosen = oldest_queued_locked(lane, true);
-        if (chosen != none) {
-          free_slot_locked(lane, chosen);
-          ++dropped;
-        }
+      while (chosen == none && !may_wait && queued_count_locked(lane) > 1) {
+        // Every slot is queued or held: the oldest unheld queued message gives way. A reader
+        // may grab it between the check and the retire: then it stays (retired) with that
+        // reader and the next oldest is tried.
+        const std::uint32_t oldest = oldest_queued_locked(lane, true);
+        if (oldest == none) break;
+        if (!retire_locked(lane, oldest)) continue;  // claimed by a puller meanwhile
+        ++dropped;
+        if (state_of(lane, oldest).load() == state(SlotState::free)) chosen = oldest;
       }
       if (chosen == none && reap_locked() != 0) chosen = find_free();
       if (chosen != none) {
         SlotHeader& sh = slot(lane, chosen);
-        sh.state = state(SlotState::loaned);
         sh.owner = p;
-        sh.holders = 0;
         sh.size = size;
-        sh.sequence = 0;
         sh.correlation = 0;
         sh.peer = none;
+        sequence_of(lane, chosen).store(0, std::memory_order_relaxed);
+        state_of(lane, chosen).store(state(SlotState::loaned), std::memory_order_release);
         SlotView view = view_of(lane, chosen);
         view.dropped = dropped;
         return view;
       }
     }
     if (!may_wait) return Result<SlotView>(error(Errc::would_block));
-    switch (wait_for_change(lh.released, lh.released_waiters, seen, wait.deadline, slice_end(), wait.strategy, *wait.stop)) {
+    if (!deadline_set) deadline = wait.deadline_now(), deadline_set = true;
+    switch (wait_for_change(lh.released, lh.released_waiters, seen, deadline, slice_end(), wait.strategy, *wait.stop)) {
       case WaitOutcome::timeout: return Result<SlotView>(error(Errc::timeout));
       case WaitOutcome::stopped: return Result<SlotView>(error(Errc::stopped));
       case WaitOutcome::slice: reap(); break;
@@ -505,27 +520,30 @@ Result<SlotView> Channel::loan(std::uint32_t p, Lane lane_id, std::size_t size, 
   }
 }
 
-Channel::Room Channel::make_room_locked(std::uint32_t lane, SlotView& view) noexcept {
+// Retires the oldest queued messages until at most `limit` are queued (Policy::block: or
+// says to wait).
+Channel::Room Channel::make_room_locked(std::uint32_t lane, SlotView& view, std::uint32_t limit) noexcept {
   const bool block = geometry_.policy == static_cast<std::uint32_t>(Policy::block);
   const bool pub_sub = geometry_.pattern == static_cast<std::uint32_t>(Pattern::pub_sub);
-  while (queued_count_locked(lane) >= geometry_.depth) {
+  while (queued_count_locked(lane) > limit) {
     const std::uint32_t oldest = oldest_queued_locked(lane, false);
-    if (oldest == none) return Room::corrupt;
-    const std::uint64_t sequence = slot(lane, oldest).sequence;
+    if (oldest == none) continue;  // a puller claimed the last one meanwhile: count again
+    const std::uint64_t sequence = sequence_of(lane, oldest).load(std::memory_order_relaxed);
     if (block) {
       if (!pub_sub) return Room::wait;  // a work queue keeps every message
-      // PUB-SUB: the oldest may go once every subscriber has taken it.
+      // PUB-SUB: the oldest may go once every subscriber has taken it. A subscriber advances
+      // its cursor (lock-free) before bumping `released`, which we wait on when it has not.
       for (std::uint32_t p = 0; p < geometry_.participant_capacity; ++p) {
         const ParticipantRecord& record = participant(p);
         if (record.state == static_cast<std::uint32_t>(ParticipantState::active) &&
-            record.role == static_cast<std::uint32_t>(Role::subscriber) && record.cursor <= sequence) {
+            record.role == static_cast<std::uint32_t>(Role::subscriber) &&
+            cursor_of(p).load(std::memory_order_acquire) <= sequence) {
           return Room::wait;
         }
       }
-    } else if (!pub_sub) {
-      ++view.dropped;  // an unclaimed work item is lost; subscribers count their own skips
     }
-    retire_locked(lane, oldest);
+    // Counted as dropped only if we, not a puller, took it out of the queue.
+    if (retire_locked(lane, oldest) && !pub_sub) ++view.dropped;  // subscribers count their own skips
   }
   return Room::ready;
 }
@@ -535,6 +553,9 @@ Result<void> Channel::publish(std::uint32_t p, SlotView& view, const WaitContext
   const std::uint32_t lane = view.lane;
   LaneHeader& lh = lane_header(lane);
   const bool requests = geometry_.pattern == static_cast<std::uint32_t>(Pattern::req_rep);
+  const bool block = geometry_.policy == static_cast<std::uint32_t>(Policy::block);
+  Clock::time_point deadline;  // fixed when we first have to wait
+  bool deadline_set = false;
   for (;;) {
     const std::uint32_t seen = lh.released.load(std::memory_order_acquire);
     bool queued = false;
@@ -542,10 +563,12 @@ Result<void> Channel::publish(std::uint32_t p, SlotView& view, const WaitContext
       auto guard = lock();
       if (!guard) return Result<void>(guard.error());
       SlotHeader& sh = slot(lane, view.index);
-      if (slot_state(sh) != state(SlotState::loaned) || sh.owner != p || view.size > geometry_.message_size[lane]) {
+      if (state_of(lane, view.index).load() != state(SlotState::loaned) || sh.owner != p ||
+          view.size > geometry_.message_size[lane]) {
         return Result<void>(error(Errc::corrupt));
       }
-      if (!check_lane_locked(lane)) return Result<void>(error(Errc::corrupt));
+      // No check_lane_locked() here: loan() just checked, and nothing read below indexes
+      // memory (counts and comparisons only), so a scribble in between cannot hurt.
       sh.size = view.size;
       Room room = Room::ready;
       if (lane == 1) {
@@ -563,8 +586,8 @@ Result<void> Channel::publish(std::uint32_t p, SlotView& view, const WaitContext
         sh.peer = static_cast<std::uint32_t>(destination);
         sh.correlation = view.correlation;
       } else {
-        room = make_room_locked(lane, view);
-        if (room == Room::corrupt) return Result<void>(error(Errc::corrupt));
+        // Policy::block: wait for room before publishing (keep_latest trims after, below).
+        if (block) room = make_room_locked(lane, view, geometry_.depth - 1);
         if (room == Room::ready && requests) {
           ParticipantRecord& self = participant(p);
           sh.peer = p;
@@ -574,20 +597,30 @@ Result<void> Channel::publish(std::uint32_t p, SlotView& view, const WaitContext
         }
       }
       if (room == Room::ready) {
-        sh.sequence = ++lh.last_sequence;
+        const std::uint64_t sequence = ++lh.last_sequence;
         sh.publish_time_ns = monotonic_ns();
-        sh.state = state(SlotState::queued);
-        view.sequence = sh.sequence;
+        sequence_of(lane, view.index).store(sequence, std::memory_order_relaxed);
+        // Release: a reader that sees `queued` sees everything written into the slot.
+        state_of(lane, view.index).store(state(SlotState::queued), std::memory_order_release);
+        view.sequence = sequence;
         lh.published.fetch_add(1, std::memory_order_seq_cst);
         queued = true;
       }
     }
     if (queued) {
       wake_waiters(lh.published, lh.published_waiters);
+      if (!block && lane == 0) {
+        // keep_latest: push the oldest out only now, with readers already on their way (the
+        // latency-critical part is over); until then the queue holds depth + 1 messages,
+        // which readers cannot tell from a reader having been a moment faster.
+        auto guard = lock();
+        if (guard) make_room_locked(lane, view, geometry_.depth);
+      }
       return Result<void>();
     }
     // Policy::block and the queue is full: wait (outside the lock) for a reader to make room.
-    switch (wait_for_change(lh.released, lh.released_waiters, seen, wait.deadline, slice_end(), wait.strategy, *wait.stop)) {
+    if (!deadline_set) deadline = wait.deadline_now(), deadline_set = true;
+    switch (wait_for_change(lh.released, lh.released_waiters, seen, deadline, slice_end(), wait.strategy, *wait.stop)) {
       case WaitOutcome::timeout: return Result<void>(error(Errc::timeout));
       case WaitOutcome::stopped: return Result<void>(error(Errc::stopped));
       case WaitOutcome::slice: reap(); break;
@@ -602,38 +635,113 @@ void Channel::discard(std::uint32_t p, const SlotView& view) noexcept {
     auto guard = lock();
     if (!guard) return;
     const SlotHeader& sh = slot(view.lane, view.index);
-    if (slot_state(sh) != state(SlotState::loaned) || sh.owner != p) return;
+    if (state_of(view.lane, view.index).load() != state(SlotState::loaned) || sh.owner != p) return;
     free_slot_locked(view.lane, view.index);
   }
   wake_waiters(lane_header(view.lane).released, lane_header(view.lane).released_waiters);
 }
 
+// REQ-REP only (under the lock): requests oldest first, replies by correlation.
 std::uint32_t Channel::find_take_locked(std::uint32_t p, std::uint32_t lane, std::uint64_t correlation) noexcept {
+  if (lane == 0) return oldest_queued_locked(lane, false);
   std::uint32_t found = none;
-  if (lane == 1) {
-    for (std::uint32_t s = 0; s < geometry_.slot_count; ++s) {
-      const SlotHeader& sh = slot(lane, s);
-      if (slot_state(sh) != state(SlotState::queued) || sh.peer != p) continue;
-      if (sh.correlation == correlation) {
-        found = s;
-      } else if (sh.correlation < correlation) {
-        free_slot_locked(lane, s);  // the answer to a request we gave up on
-      }
-    }
-    return found;
-  }
-  if (geometry_.pattern != static_cast<std::uint32_t>(Pattern::pub_sub)) return oldest_queued_locked(lane, false);
-  // PUB-SUB: the oldest not yet seen (block), or the newest (keep_latest).
-  const std::uint64_t cursor = participant(p).cursor;
-  const bool latest = geometry_.policy == static_cast<std::uint32_t>(Policy::keep_latest);
   for (std::uint32_t s = 0; s < geometry_.slot_count; ++s) {
     const SlotHeader& sh = slot(lane, s);
-    if (slot_state(sh) != state(SlotState::queued) || sh.sequence < cursor) continue;
-    if (found == none || (latest ? sh.sequence > slot(lane, found).sequence : sh.sequence < slot(lane, found).sequence)) {
+    if (state_of(lane, s).load() != state(SlotState::queued) || sh.peer != p) continue;
+    if (sh.correlation == correlation) {
       found = s;
+    } else if (sh.correlation < correlation) {
+      retire_locked(lane, s);  // the answer to a request we gave up on
     }
   }
   return found;
+}
+
+// Gives back one hold of ours; false when we had none there. seq_cst: the reader's half of
+// the hand-shake, as for taking.
+bool Channel::unhold(std::uint32_t p, std::uint32_t lane, std::uint32_t s) noexcept {
+  auto cell = hold(p, lane, s);
+  std::uint32_t held = cell.load(std::memory_order_relaxed);
+  do {
+    if (held == 0) return false;  // not ours (or reclaimed): nothing to give back
+  } while (!cell.compare_exchange_weak(held, held - 1, std::memory_order_seq_cst, std::memory_order_relaxed));
+  return true;
+}
+
+// PUB-SUB and PUSH-PULL readers, without the lock (see channel.hpp), or with it (`locked`)
+// after losing too many races. `freed`: a slot was freed on the way (wake waiting writers).
+Channel::Take Channel::take_lock_free(std::uint32_t p, std::uint32_t lane, SlotView& view, bool& freed,
+                                      bool locked) noexcept {
+  const bool pub_sub = geometry_.pattern == static_cast<std::uint32_t>(Pattern::pub_sub);
+  const bool latest = pub_sub && geometry_.policy == static_cast<std::uint32_t>(Policy::keep_latest);
+  // Backs out of a slot we announced a hold on but may not take. If it was retired meanwhile,
+  // its freer may have counted our hold and left it to us: free it then, under the lock.
+  auto back_out = [&](std::uint32_t s) {
+    unhold(p, lane, s);
+    if (state_of(lane, s).load() != state(SlotState::retired)) return;
+    if (locked) {
+      freed = free_if_unheld_locked(lane, s) || freed;
+    } else if (auto guard = lock(); guard && free_if_unheld_locked(lane, s)) {
+      freed = true;
+    }
+  };
+  // What lock() checks for the locked paths (a read-only line: no cost in the hot path).
+  if (header().magic.load(std::memory_order_relaxed) != segment_magic || header().version != layout_version) {
+    return Take::corrupt;
+  }
+  // Under the lock only pullers can still move slots, and each claim shrinks the queue.
+  for (int attempt = 0; locked || attempt < lock_free_attempts; ++attempt) {
+    // PUB-SUB: the oldest not yet seen (block), or the newest (keep_latest). PUSH-PULL: the
+    // oldest queued.
+    const std::uint64_t cursor = pub_sub ? cursor_of(p).load(std::memory_order_relaxed) : 0;
+    std::uint32_t found = none;
+    std::uint64_t found_sequence = 0;
+    for (std::uint32_t s = 0; s < geometry_.slot_count; ++s) {
+      const std::uint32_t st = state_of(lane, s).load(std::memory_order_acquire);
+      if (st > state(SlotState::retired)) return Take::corrupt;
+      if (st != state(SlotState::queued)) continue;
+      const std::uint64_t sequence = sequence_of(lane, s).load(std::memory_order_relaxed);
+      if (sequence < cursor) continue;
+      if (found == none || (latest ? sequence > found_sequence : sequence < found_sequence)) {
+        found = s;
+        found_sequence = sequence;
+      }
+    }
+    if (found == none) return Take::empty;
+    // Announce, then re-check: still queued, still the message we chose (not a recycled slot).
+    hold(p, lane, found).fetch_add(1, std::memory_order_seq_cst);
+    if (state_of(lane, found).load() != state(SlotState::queued) ||
+        sequence_of(lane, found).load(std::memory_order_acquire) != found_sequence) {
+      back_out(found);
+      continue;
+    }
+    // Held and queued: nobody recycles it now. A work item is claimed by exactly one puller.
+    if (!pub_sub) {
+      std::uint32_t expected = state(SlotState::queued);
+      if (!state_of(lane, found).compare_exchange_strong(expected, state(SlotState::retired))) {
+        back_out(found);  // another puller (or the writer, dropping it) was first
+        continue;
+      }
+    }
+    // Check what the slot claims before handing it out.
+    const SlotHeader& sh = slot(lane, found);
+    bool sane = sh.size <= geometry_.message_size[lane];
+    if (sane && geometry_.frame && lane == 0) {
+      const auto* frame = reinterpret_cast<const FrameHeader*>(payload(lane, found));
+      sane = sh.size >= sizeof(FrameHeader) && frame->payload_size == sh.size - sizeof(FrameHeader);
+    }
+    if (!sane) {
+      back_out(found);
+      return Take::corrupt;
+    }
+    view = view_of(lane, found);
+    if (pub_sub) {
+      view.skipped = cursor != 0 && found_sequence > cursor ? found_sequence - cursor : 0;
+      cursor_of(p).store(found_sequence + 1, std::memory_order_release);
+    }
+    return Take::took;
+  }
+  return Take::contended;
 }
 
 Result<SlotView> Channel::take(std::uint32_t p, Lane lane_id, std::uint64_t correlation, const WaitContext& wait) noexcept {
@@ -641,40 +749,47 @@ Result<SlotView> Channel::take(std::uint32_t p, Lane lane_id, std::uint64_t corr
   if (lane >= geometry_.lane_count || p >= geometry_.participant_capacity) return Result<SlotView>(error(Errc::closed));
   LaneHeader& lh = lane_header(lane);
   const bool pub_sub = geometry_.pattern == static_cast<std::uint32_t>(Pattern::pub_sub);
+  const bool lock_free = geometry_.pattern != static_cast<std::uint32_t>(Pattern::req_rep);
   for (;;) {
     if (wait.stop->load(std::memory_order_relaxed)) return Result<SlotView>(error(Errc::stopped));
+    // Read before looking: a publish we miss below bumps it after this load, so the wait
+    // returns at once (the publisher stores the slot state before bumping).
     const std::uint32_t seen = lh.published.load(std::memory_order_acquire);
     bool took = false;
+    bool wake_writers = false;
     SlotView view;
-    {
+    if (lock_free) {
+      Take outcome = take_lock_free(p, lane, view, wake_writers, false);
+      if (outcome == Take::contended) {
+        // Writers keep recycling slots under us: under the lock they cannot.
+        auto guard = lock();
+        if (!guard) return Result<SlotView>(guard.error());
+        outcome = take_lock_free(p, lane, view, wake_writers, true);
+      }
+      if (outcome == Take::corrupt) return Result<SlotView>(error(Errc::corrupt));
+      took = outcome == Take::took;
+      // A writer blocked on a full queue may go on: a subscriber moved its cursor past the
+      // oldest, or a puller claimed one.
+      if (took && (!pub_sub || geometry_.policy == static_cast<std::uint32_t>(Policy::block))) {
+        lh.released.fetch_add(1, std::memory_order_seq_cst);
+        wake_writers = true;
+      }
+    } else {
       auto guard = lock();
       if (!guard) return Result<SlotView>(guard.error());
       if (!check_lane_locked(lane)) return Result<SlotView>(error(Errc::corrupt));
       const std::uint32_t s = find_take_locked(p, lane, correlation);
       if (s != none) {
-        SlotHeader& sh = slot(lane, s);
-        ++hold(p, lane, s);
-        ++sh.holders;
+        hold(p, lane, s).fetch_add(1);
         view = view_of(lane, s);
-        if (pub_sub) {
-          ParticipantRecord& record = participant(p);
-          view.skipped = record.cursor != 0 && sh.sequence > record.cursor ? sh.sequence - record.cursor : 0;
-          record.cursor = sh.sequence + 1;
-          if (geometry_.policy == static_cast<std::uint32_t>(Policy::block)) {
-            lh.released.fetch_add(1, std::memory_order_seq_cst);  // a blocked writer may go on
-          }
-        } else {
-          sh.state = state(SlotState::retired);  // claimed: exactly one taker
-          lh.released.fetch_add(1, std::memory_order_seq_cst);
-        }
-        took = true;
+        state_of(lane, s).store(state(SlotState::retired));  // claimed: exactly one taker
+        lh.released.fetch_add(1, std::memory_order_seq_cst);
+        wake_writers = took = true;
       }
     }
-    if (took) {
-      wake_waiters(lh.released, lh.released_waiters);
-      return view;
-    }
-    switch (wait_for_change(lh.published, lh.published_waiters, seen, wait.deadline, Clock::time_point::max(),
+    if (wake_writers) wake_waiters(lh.released, lh.released_waiters);
+    if (took) return view;
+    switch (wait_for_change(lh.published, lh.published_waiters, seen, wait.deadline_now(), Clock::time_point::max(),
                             wait.strategy, *wait.stop)) {
       case WaitOutcome::timeout: return Result<SlotView>(error(Errc::timeout));
       case WaitOutcome::stopped: return Result<SlotView>(error(Errc::stopped));
@@ -686,19 +801,15 @@ Result<SlotView> Channel::take(std::uint32_t p, Lane lane_id, std::uint64_t corr
 
 void Channel::release(std::uint32_t p, const SlotView& view) noexcept {
   if (!valid_view(p, view)) return;
+  if (!unhold(p, view.lane, view.index)) return;
+  // Still queued (the usual case for PUB-SUB): whoever retires it later frees it. Retired:
+  // we may have been its last holder, then freeing it is ours (under the lock).
+  if (state_of(view.lane, view.index).load() != state(SlotState::retired)) return;
   bool freed = false;
   {
     auto guard = lock();
     if (!guard) return;
-    std::uint32_t& held = hold(p, view.lane, view.index);
-    if (held == 0) return;  // not ours (or reclaimed): nothing to give back
-    --held;
-    SlotHeader& sh = slot(view.lane, view.index);
-    if (sh.holders > 0) --sh.holders;
-    if (slot_state(sh) == state(SlotState::retired) && sh.holders == 0) {
-      free_slot_locked(view.lane, view.index);
-      freed = true;
-    }
+    freed = free_if_unheld_locked(view.lane, view.index);
   }
   if (freed) wake_waiters(lane_header(view.lane).released, lane_header(view.lane).released_waiters);
 }
@@ -710,8 +821,8 @@ void Channel::withdraw(std::uint32_t p, std::uint64_t correlation) noexcept {
     if (!guard) return;
     for (std::uint32_t s = 0; s < geometry_.slot_count; ++s) {
       const SlotHeader& sh = slot(0, s);
-      if (slot_state(sh) == state(SlotState::queued) && sh.peer == p && sh.correlation == correlation) {
-        free_slot_locked(0, s);
+      if (state_of(0, s).load() == state(SlotState::queued) && sh.peer == p && sh.correlation == correlation) {
+        retire_locked(0, s);
       }
     }
   }

@@ -3,10 +3,25 @@
 // Both zero-copy transports use it: InprocTransport on the heap, ShmTransport in a POSIX
 // shared-memory segment. A Channel object is one participant's process-local view.
 //
-// Every change of shared state happens under the segment's robust, process-shared mutex;
-// the critical sections are a few loads and stores (no allocation, no syscall), and a
-// participant killed inside one is repaired by the next locker (EOWNERDEAD). Waiting happens
-// outside the lock, on futex words that writers bump.
+// Writers (loan, publish, discard) and every reclamation (freeing slots, reaping the dead,
+// REQ-REP) work under the segment's robust, process-shared mutex; the critical sections are
+// a few loads and stores (no allocation, no syscall), and a participant killed inside one is
+// repaired by the next locker (EOWNERDEAD). Waiting happens outside the lock, on futex words
+// that writers bump.
+//
+// Readers of PUB-SUB and PUSH-PULL take and release without the mutex (the latency-critical
+// path: no lock line bouncing between writer and reader, no lock-holder preemption):
+//  - take: find a queued slot, announce the hold in our own hold cell (seq_cst RMW), then
+//    re-check that the slot is still queued with the sequence we chose; else undo. A PULL
+//    then claims it exactly once with a CAS queued -> retired.
+//  - a slot leaves `queued` only by a store of `retired` (or that CAS), and is freed only
+//    by whoever, after that, sums its hold column and finds 0 (always under the mutex).
+//  Both sides being seq_cst (Dekker), either the reader's re-check sees the slot retired
+//  (and undoes), or the freer's sum sees the reader's hold (and leaves the slot retired for
+//  the last holder to free). A hold cell is one word owned by one participant, so whatever
+//  instant a process dies at, the hold matrix still says exactly what it held.
+// The shared words involved (slot state and sequence, hold cells, cursors) are accessed only
+// through std::atomic_ref.
 
 #include <atomic>
 #include <chrono>
@@ -26,6 +41,12 @@ struct WaitContext {
   Clock::time_point deadline;
   WaitStrategy strategy = WaitStrategy::block;
   const std::atomic<bool>* stop = nullptr;
+  // When >= 0, `deadline` is unset and is `timeout` after the first wait begins: a writer
+  // that never waits never reads the clock (~80 ns per read on this VM).
+  std::chrono::nanoseconds timeout{-1};
+  Clock::time_point deadline_now() const noexcept {
+    return timeout.count() >= 0 ? deadline_after(timeout) : deadline;
+  }
 };
 
 class Channel {
@@ -75,22 +96,53 @@ class Channel {
   class Guard;
   Result<Guard> lock() noexcept;
 
+  // Addressing, from the process-local geometry only. Defined here so they inline: out of
+  // line, every one is a call through the PLT (this is a shared library), on every slot
+  // scanned.
   SegmentHeader& header() const noexcept { return *reinterpret_cast<SegmentHeader*>(base_); }
-  ParticipantRecord& participant(std::uint32_t index) const noexcept;
-  std::uint32_t& hold(std::uint32_t participant, std::uint32_t lane, std::uint32_t slot) const noexcept;
-  LaneHeader& lane_header(std::uint32_t lane) const noexcept;
-  SlotHeader& slot(std::uint32_t lane, std::uint32_t index) const noexcept;
-  std::byte* payload(std::uint32_t lane, std::uint32_t index) const noexcept;
+  ParticipantRecord& participant(std::uint32_t index) const noexcept {
+    return *reinterpret_cast<ParticipantRecord*>(base_ + geometry_.participants_offset +
+                                                 index * sizeof(ParticipantRecord));
+  }
+  std::atomic_ref<std::uint32_t> hold(std::uint32_t p, std::uint32_t lane, std::uint32_t s) const noexcept {
+    const std::size_t column = static_cast<std::size_t>(lane) * geometry_.slot_count + s;
+    return std::atomic_ref<std::uint32_t>(*reinterpret_cast<std::uint32_t*>(
+        base_ + geometry_.holds_offset + column * geometry_.hold_stride + p * sizeof(std::uint32_t)));
+  }
+  LaneHeader& lane_header(std::uint32_t lane) const noexcept {
+    return *reinterpret_cast<LaneHeader*>(base_ + geometry_.lane_offset[lane]);
+  }
+  SlotHeader& slot(std::uint32_t lane, std::uint32_t index) const noexcept {
+    return *reinterpret_cast<SlotHeader*>(base_ + geometry_.lane_offset[lane] + sizeof(LaneHeader) +
+                                          index * geometry_.slot_stride[lane]);
+  }
+  std::byte* payload(std::uint32_t lane, std::uint32_t index) const noexcept {
+    return reinterpret_cast<std::byte*>(&slot(lane, index)) + sizeof(SlotHeader);
+  }
+  std::atomic_ref<std::uint32_t> state_of(std::uint32_t lane, std::uint32_t s) const noexcept {
+    return std::atomic_ref<std::uint32_t>(slot(lane, s).state);
+  }
+  std::atomic_ref<std::uint64_t> sequence_of(std::uint32_t lane, std::uint32_t s) const noexcept {
+    return std::atomic_ref<std::uint64_t>(slot(lane, s).sequence);
+  }
+  std::atomic_ref<std::uint64_t> cursor_of(std::uint32_t p) const noexcept {
+    return std::atomic_ref<std::uint64_t>(participant(p).cursor);
+  }
+  std::uint64_t holders(std::uint32_t lane, std::uint32_t slot) const noexcept;
 
   bool check_lane_locked(std::uint32_t lane) const noexcept;
   bool valid_view(std::uint32_t participant, const SlotView& view) const noexcept;
   std::uint32_t queued_count_locked(std::uint32_t lane) const noexcept;
   std::uint32_t oldest_queued_locked(std::uint32_t lane, bool unheld_only) const noexcept;
-  enum class Room { ready, wait, corrupt };
-  Room make_room_locked(std::uint32_t lane, SlotView& view) noexcept;
+  enum class Room { ready, wait };
+  Room make_room_locked(std::uint32_t lane, SlotView& view, std::uint32_t limit) noexcept;
   std::uint32_t find_take_locked(std::uint32_t participant, std::uint32_t lane, std::uint64_t correlation) noexcept;
+  enum class Take { took, empty, contended, corrupt };
+  Take take_lock_free(std::uint32_t participant, std::uint32_t lane, SlotView& view, bool& freed, bool locked) noexcept;
+  bool unhold(std::uint32_t participant, std::uint32_t lane, std::uint32_t slot) noexcept;
+  bool free_if_unheld_locked(std::uint32_t lane, std::uint32_t index) noexcept;
   void free_slot_locked(std::uint32_t lane, std::uint32_t index) noexcept;
-  void retire_locked(std::uint32_t lane, std::uint32_t index) noexcept;
+  bool retire_locked(std::uint32_t lane, std::uint32_t index) noexcept;
   bool drop_participant_locked(std::uint32_t index) noexcept;
   std::size_t reap_locked() noexcept;
   void repair_locked() noexcept;

@@ -22,7 +22,7 @@ void ChannelTransport::count_error(const ErrorInfo& error) noexcept {
 
 Result<SlotView> ChannelTransport::loan(Lane lane, std::size_t size) noexcept {
   if (closed()) return Result<SlotView>(Errc::stopped, options_.name);
-  auto slot = channel_.loan(participant_, lane, size, wait_until(deadline_after(options_.block_timeout)));
+  auto slot = channel_.loan(participant_, lane, size, wait_for(options_.block_timeout));
   if (!slot) {
     count_error(slot.error());
     return slot;
@@ -42,7 +42,7 @@ Result<void> ChannelTransport::publish(SlotView& slot) noexcept {
     slot.size = sizeof(FrameHeader) + static_cast<std::size_t>(header.payload_size);
   }
   slot.dropped = 0;
-  auto result = channel_.publish(participant_, slot, wait_until(deadline_after(options_.block_timeout)));
+  auto result = channel_.publish(participant_, slot, wait_for(options_.block_timeout));
   if (!result) {
     count_error(result.error());
     discard(slot);

@@ -2,7 +2,9 @@
 // ChannelTransport: TopicTransport over a Channel, the zero-copy slot protocol. The inproc
 // and shm transports are this, constructed over different memory.
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string_view>
@@ -33,6 +35,10 @@ class ChannelTransport : public TopicTransport {
 
  private:
   WaitContext wait_until(Clock::time_point deadline) const noexcept { return {deadline, options_.wait, &closed_}; }
+  // loan/publish: the deadline is computed only if they have to wait (see WaitContext).
+  WaitContext wait_for(std::chrono::nanoseconds timeout) const noexcept {
+    return {Clock::time_point{}, options_.wait, &closed_, std::max(timeout, std::chrono::nanoseconds::zero())};
+  }
   void count(std::atomic<std::uint64_t>& counter, std::uint64_t amount = 1) noexcept {
     counter.fetch_add(amount, std::memory_order_relaxed);
   }

@@ -3,12 +3,19 @@
 // participant table, a hold matrix and one or two lanes of slots. The inproc transport puts
 // the same layout on the heap, so both zero-copy transports run the same protocol (channel.cpp).
 //
-//   SegmentHeader | ParticipantRecord × P | holds[P][lanes][slots] (uint32) |
+//   SegmentHeader | ParticipantRecord × P | holds[lanes][slots][P] (uint32, columns line-padded) |
 //   lane 0: LaneHeader, (SlotHeader + message) × slots | lane 1 (REQ-REP replies) ...
 //
 // Only the header's geometry is trusted, and only after validation, and it is copied into
 // process-local memory (Geometry) at attach: nothing read later from the segment can make
 // us index outside it.
+//
+// Layout 2 (lock-free readers, see channel.hpp): slot states, sequences, hold cells and
+// subscriber cursors are accessed atomically (std::atomic_ref) because readers take and
+// release without the mutex; the hold matrix is the only count of holders (SlotHeader's
+// old `holders` field is unused), each slot's column has its own cache line(s), and a
+// lane's `published` word (polled by readers) and `released` word (polled by writers) sit
+// on separate cache lines.
 
 #include <pthread.h>
 
@@ -20,7 +27,7 @@
 namespace icom::internal {
 
 inline constexpr std::uint64_t segment_magic = 0x314745534d4f4349ULL;  // "ICOMSEG1"
-inline constexpr std::uint32_t layout_version = 1;
+inline constexpr std::uint32_t layout_version = 2;
 inline constexpr std::size_t identity_capacity = 128;
 inline constexpr std::uint32_t max_lanes = 2;
 inline constexpr std::size_t cache_line = 64;
@@ -60,7 +67,7 @@ struct alignas(cache_line) SegmentHeader {
   std::uint64_t identity_hash;
   char identity[identity_capacity];
   std::atomic<std::uint32_t> closing;  // set (under the lock) by whoever unlinks the segment
-  std::uint32_t reserved2;
+  std::uint32_t participants_used;    // highest participant index joined + 1; under the lock, clamped on use
   std::uint64_t incarnations;          // participants ever joined; under the lock
   pthread_mutex_t mutex;               // robust, process-shared
 };
@@ -72,24 +79,30 @@ struct alignas(cache_line) ParticipantRecord {
   std::uint32_t reserved;
   std::uint64_t start_time;   // /proc/<pid>/stat starttime: tells a reused pid apart
   std::uint64_t incarnation;  // unique per join; high half of REQ-REP correlation ids
-  std::uint64_t cursor;       // PUB-SUB subscriber: next sequence wanted (0: anything queued)
+  std::uint64_t cursor;       // PUB-SUB subscriber: next sequence wanted (0: anything queued); atomic_ref
   std::uint64_t requests;     // REQ-REP requester: low half of correlation ids
 };
 
 struct alignas(cache_line) LaneHeader {
+  // First cache line: what readers poll, written only by publishers (and by readers going to
+  // sleep). Kept apart from `released` so freeing a slot does not disturb polling readers.
   std::atomic<std::uint32_t> published;  // futex word: +1 per publish (readers wait on it)
   std::atomic<std::uint32_t> published_waiters;
-  std::atomic<std::uint32_t> released;   // futex word: +1 when a slot or queue room frees up
-  std::atomic<std::uint32_t> released_waiters;
   std::uint64_t last_sequence;           // under the lock
+  // Second cache line: what writers waiting for room poll.
+  alignas(cache_line) std::atomic<std::uint32_t> released;  // futex word: +1 when a slot or queue room frees up
+  std::atomic<std::uint32_t> released_waiters;
 };
 
+// `state` and `sequence` are read by lock-free readers: always accessed through atomic_ref.
+// The rest is written under the lock while the slot is free or loaned (nobody reads it then)
+// and read after an acquire load of `state` saw it queued.
 struct alignas(cache_line) SlotHeader {
-  std::uint32_t state;    // SlotState
+  std::uint32_t state;    // SlotState (atomic_ref)
   std::uint32_t owner;    // participant that loaned it (state loaned)
-  std::uint32_t holders;  // sum of the hold matrix' column for this slot
+  std::uint32_t holders;  // unused since layout 2: the hold matrix' column is the count
   std::uint32_t peer;     // REQ-REP: requester of a request / destination of a reply
-  std::uint64_t sequence;
+  std::uint64_t sequence; // atomic_ref
   std::uint64_t size;
   std::uint64_t correlation;
   std::int64_t publish_time_ns;
@@ -112,6 +125,7 @@ struct Geometry {
 
   std::size_t participants_offset = 0;
   std::size_t holds_offset = 0;
+  std::size_t hold_stride = 0;  // bytes per slot column of the hold matrix (cache-line multiple)
   std::size_t lane_offset[max_lanes] = {0, 0};
   std::size_t slot_stride[max_lanes] = {0, 0};
   std::size_t total_size = 0;
