@@ -1,0 +1,84 @@
+#pragma once
+// Private: the kernels compiled once per ISA (kernels_<isa>.cpp include kernels.inc with
+// different compiler flags) and the table that dispatches to them.
+
+#include <cstdint>
+#include <cstdlib>
+#include <memory>
+#include <new>
+
+#include "stereo/census_matcher.hpp"
+#include "stereo/demosaic.hpp"
+#include "stereo/features.hpp"
+#include "stereo/image_view.hpp"
+#include "stereo/isa.hpp"
+
+namespace stereo::detail {
+
+/// 64-byte aligned, uninitialised, growable scratch memory.
+template <typename T>
+class AlignedBuffer {
+ public:
+  T* data() { return data_.get(); }
+  std::size_t size() const { return size_; }
+  T* reserve(std::size_t n) {
+    if (n > size_) {
+      const std::size_t bytes = (n * sizeof(T) + 63) / 64 * 64;
+      data_.reset(static_cast<T*>(std::aligned_alloc(64, bytes)));
+      if (!data_) throw std::bad_alloc();
+      size_ = n;
+    }
+    return data_.get();
+  }
+
+ private:
+  struct Free {
+    void operator()(T* p) const { std::free(p); }
+  };
+  std::unique_ptr<T, Free> data_;
+  std::size_t size_ = 0;
+};
+
+/// Scratch memory of one band of the census matcher, kept between frames.
+struct CensusWorkspace {
+  AlignedBuffer<std::uint8_t> ring;           // (window + 1) rows of raw costs, 8-bit
+  AlignedBuffer<std::uint16_t> vertical;      // column sums, width x padded disparities
+  AlignedBuffer<std::uint16_t> right_rows;    // reversed right features of one row, 5 planes
+  AlignedBuffer<std::uint16_t> lane_scratch;  // aggregated costs, right WTA state
+  AlignedBuffer<std::int16_t> right_disparity;  // one row
+  AlignedBuffer<std::int16_t> left_best;        // one row
+  AlignedBuffer<std::int32_t> left_value;       // one row, disparity x 256 before LR check
+};
+
+struct CensusBandArgs {
+  const FeatureImage* left = nullptr;
+  const FeatureImage* right = nullptr;
+  int min_disparity = 0;
+  int num_disparities = 0;
+  int window_size = 0;
+  int uniqueness_ratio = 0;
+  int lr_tolerance = 0;
+  bool subpixel = false;
+  CensusCost cost;
+  Disparity16View out;
+  ImageView<std::int16_t> right_out;  // may be empty
+};
+
+struct KernelTable {
+  void (*gray_lightness_rows)(ConstGrayView bayer, BayerPattern pattern, GrayView out, int y0, int y1);
+  void (*bgr_rows)(ConstGrayView bayer, BayerPattern pattern, BgrView out, int y0, int y1);
+  void (*feature_rows)(ConstGrayView gray, FeatureImage& out, int y0, int y1);
+  void (*remap_rows)(const std::int16_t* xy, const std::uint16_t* frac, ConstGrayView src, GrayView dst, int y0,
+                     int y1);
+  void (*census_band)(const CensusBandArgs& args, int y0, int y1, CensusWorkspace& ws);
+};
+
+/// The table of a resolved ISA (not automatic).
+const KernelTable& kernel_table(Isa isa);
+
+namespace scalar { extern const KernelTable table; }
+namespace avx2 { extern const KernelTable table; }
+namespace avx512 { extern const KernelTable table; }
+namespace avx512_bitalg { extern const KernelTable table; }
+
+}  // namespace stereo::detail
