@@ -14,3 +14,4 @@ add_test(NAME docs_reference
           -P ${PROJECT_SOURCE_DIR}/cmake/CheckDocBlock.cmake)
 set_tests_properties(docs_reference PROPERTIES TIMEOUT 30 LABELS docs)
 add_subdirectory(stereo)
+add_subdirectory(stereo_pipeline)

@@ -48,3 +48,5 @@ set_source_files_properties(src/kernels/kernels_avx512.cpp PROPERTIES
   COMPILE_OPTIONS "-mavx2;-mfma;-mbmi;-mbmi2;-mpopcnt;-mavx512f;-mavx512bw;-mavx512vl;-mavx512dq;-mprefer-vector-width=512;-Wno-maybe-uninitialized")
 set_source_files_properties(src/kernels/kernels_avx512_bitalg.cpp PROPERTIES
   COMPILE_OPTIONS "-mavx2;-mfma;-mbmi;-mbmi2;-mpopcnt;-mavx512f;-mavx512bw;-mavx512vl;-mavx512dq;-mavx512bitalg;-mavx512vpopcntdq;-mprefer-vector-width=512;-Wno-maybe-uninitialized")
+add_subdirectory(plugin)
+add_subdirectory(tools)
