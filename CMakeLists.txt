@@ -36,9 +36,7 @@ include(CompageComponent)    # compage_add_component()
 
 add_subdirectory(icom)       # usable on its own; compage builds on it
 add_subdirectory(compage)
-if(COMPAGE_BUILD_COMPONENTS)
-  add_subdirectory(components)
-endif()
+add_subdirectory(components)
 if(COMPAGE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -16,4 +16,6 @@ compage_target_warnings(bench_icom)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/iceoryx/CMakeLists.txt)
   add_subdirectory(iceoryx)   # the iceoryx peer, built when Debian's iceoryx is installed
 endif()
-add_subdirectory(stereo)
+if(TARGET stereo_core)
+  add_subdirectory(stereo)
+endif()

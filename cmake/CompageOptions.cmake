@@ -1,7 +1,7 @@
 # Build options of the compage project, all prefixed COMPAGE_.
 option(COMPAGE_WERROR "Treat compiler warnings as errors" OFF)
 option(COMPAGE_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
-option(COMPAGE_BUILD_COMPONENTS "Build the plugins in components/" ON)
+option(COMPAGE_BUILD_STEREO "Build the stereo pipeline (needs OpenCV, Eigen)" ON)
 option(COMPAGE_BUILD_BENCHMARKS "Build the benchmark programs in bench/" ${PROJECT_IS_TOP_LEVEL})
 set(COMPAGE_SANITIZE "" CACHE STRING "Sanitizers: '', 'address;undefined' or 'thread'")
 

@@ -1,3 +1,5 @@
 # Component plugins shipped with compage; each lands in <build>/lib/compage/<name>.so.
-add_subdirectory(demo)
-add_subdirectory(stereo)
+add_subdirectory(demo)      # generator -> relay -> sink: the tests and docs use it
+if(COMPAGE_BUILD_STEREO)
+  add_subdirectory(stereo)  # the stereo pipeline: stereo_core, the stereo plugin, its tools
+endif()

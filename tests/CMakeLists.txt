@@ -6,6 +6,10 @@ include(GoogleTest)
 
 add_subdirectory(compage)
 add_subdirectory(icom)
+if(TARGET stereo_core)
+  add_subdirectory(stereo)           # the pixel-processing library
+  add_subdirectory(stereo_pipeline)  # the components, tools and configs, end to end
+endif()
 
 # Documentation generated from the code must match it.
 add_test(NAME docs_reference
@@ -13,5 +17,3 @@ add_test(NAME docs_reference
           -DDOC=${PROJECT_SOURCE_DIR}/docs/configuration.md "-DNAME=compage reference"
           -P ${PROJECT_SOURCE_DIR}/cmake/CheckDocBlock.cmake)
 set_tests_properties(docs_reference PROPERTIES TIMEOUT 30 LABELS docs)
-add_subdirectory(stereo)
-add_subdirectory(stereo_pipeline)

@@ -254,6 +254,7 @@ class Validator {
       try {
         icom::set_option(topic.config.options, s.key, s.value);
         if (s.key == "transport") topic.transport_line = s.line;
+        if (s.key == "policy") topic.policy_line = s.line;
       } catch (const icom::Error& e) {
         error(fmt::format("{}: [{}] {}: {}", where(s), section.name, s.key, e.what()));
       }
@@ -315,6 +316,18 @@ class Validator {
                           "use shm or auto", section_text));
       }
       topic.options.pattern = pattern_of(uses.front().kind);
+      if (topic.options.pattern == icom::Pattern::req_rep) {
+        // A request is not "the latest state": overwriting a queued one would make its
+        // requester time out for nothing. Requests wait for room instead.
+        const auto section = topic_sections_.find(name);
+        if (section != topic_sections_.end() && section->second.policy_line > 0 &&
+            topic.options.policy == icom::Policy::keep_latest) {
+          error(fmt::format("{}:{}: [topic:{}] policy = keep_latest would drop queued requests of this REQ-REP "
+                            "topic; use policy = block (the default for REQ-REP)",
+                            file_, section->second.policy_line, name));
+        }
+        topic.options.policy = icom::Policy::block;
+      }
       try {
         topic.options.validate();
       } catch (const icom::Error& e) {
@@ -568,6 +581,7 @@ class Validator {
     TopicConfig config;
     int line = 0;
     int transport_line = 0;
+    int policy_line = 0;  // 0: not set in the section
   };
   std::map<std::string, std::vector<TopicUse>> topic_uses_;
   std::map<std::string, std::vector<TopicUse>> disabled_topic_uses_;

@@ -4,6 +4,10 @@
 # Every test has a ctest TIMEOUT, works in a temporary directory of its own and can run in
 # parallel with the others. `core` tests also run under ASan+UBSan and TSan.
 
+# Every test below (the consumer's too) is labelled `compage`; the gtest programs add `core`.
+# (A LABELS list given to gtest_discover_tests would be flattened into separate arguments.)
+set_property(DIRECTORY PROPERTY LABELS compage)
+
 add_subdirectory(plugins)   # sets COMPAGE_TEST_PLUGIN_DEFINITIONS
 
 function(compage_test_program name)
@@ -22,17 +26,18 @@ compage_test_program(compage_unit_tests
 gtest_discover_tests(compage_unit_tests
   TEST_PREFIX "compage.unit."
   DISCOVERY_MODE PRE_TEST
-  PROPERTIES TIMEOUT 60 LABELS "core;compage")
+  PROPERTIES TIMEOUT 60 LABELS core)
 
 compage_test_program(compage_integration_tests
   integration/cli_test.cpp
   integration/loader_test.cpp
-  integration/system_test.cpp)
+  integration/system_test.cpp
+  integration/wiring_test.cpp)
 target_compile_definitions(compage_integration_tests PRIVATE COMPAGE_TEST_CLI="$<TARGET_FILE:compage_cli>")
-add_dependencies(compage_integration_tests compage_cli)
+add_dependencies(compage_integration_tests compage_cli demo)  # the demo systems run too
 gtest_discover_tests(compage_integration_tests
   TEST_PREFIX "compage.integration."
   DISCOVERY_MODE PRE_TEST
-  PROPERTIES TIMEOUT 60 LABELS "core;compage")
+  PROPERTIES TIMEOUT 60 LABELS core)
 
 add_subdirectory(consumer)

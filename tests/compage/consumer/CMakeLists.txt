@@ -10,4 +10,4 @@ add_test(NAME compage.consumer
   COMMAND "${COMPAGE_BASH}" "${CMAKE_CURRENT_SOURCE_DIR}/run_consumer_test.sh"
           "${CMAKE_BINARY_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/project" "${CMAKE_COMMAND}"
           "${CMAKE_GENERATOR}" "${CMAKE_CXX_COMPILER}" "${_compage_consumer_flags}")
-set_tests_properties(compage.consumer PROPERTIES TIMEOUT 300 LABELS "consumer;compage")
+set_tests_properties(compage.consumer PROPERTIES TIMEOUT 300 LABELS consumer)

@@ -304,6 +304,8 @@ TEST_F(SystemTest, AComponentCanStopTheWholeSystem) {
   system.start();
   ASSERT_TRUE(system.wait_for(20s));
   ASSERT_TRUE(eventually([&] { return state_of(system, "r") == InstanceState::stopping; }));
+  // c's loop records its last iteration after step() returns: wait for the loop to end.
+  ASSERT_TRUE(eventually([&] { return state_of(system, "c") == InstanceState::stopping; }));
   EXPECT_EQ(system.status("c").statistics.iterations, 3u);
   EXPECT_TRUE(system.stop().clean());
   EXPECT_THAT(named("destruct"), ElementsAre("r", "c"));

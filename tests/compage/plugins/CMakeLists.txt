@@ -24,7 +24,10 @@ compage_add_component(compage_test_duplicate SOURCES duplicate/test_duplicate.cp
 compage_add_component(compage_test_empty SOURCES empty/test_empty.cpp
   NO_INSTALL OUTPUT_DIRECTORY "${COMPAGE_TEST_PLUGIN_ROOT}/empty")
 
-add_custom_target(compage_test_plugins DEPENDS compage_test_components compage_test_more
+compage_add_component(compage_test_ports SOURCES ports/test_ports.cpp
+  NO_INSTALL OUTPUT_DIRECTORY "${COMPAGE_TEST_PLUGIN_ROOT}/ports")
+
+add_custom_target(compage_test_plugins DEPENDS compage_test_components compage_test_more compage_test_ports
   compage_test_abi_mismatch compage_test_undefined_symbol compage_test_duplicate compage_test_empty)
 
 # Paths handed to the test programs as compile definitions.
@@ -37,4 +40,6 @@ set(COMPAGE_TEST_PLUGIN_DEFINITIONS
   COMPAGE_TEST_UNDEFINED_PLUGIN="$<TARGET_FILE:compage_test_undefined_symbol>"
   COMPAGE_TEST_DUPLICATE_PLUGIN="$<TARGET_FILE:compage_test_duplicate>"
   COMPAGE_TEST_EMPTY_PLUGIN="$<TARGET_FILE:compage_test_empty>"
+  COMPAGE_TEST_PORTS_PLUGIN="$<TARGET_FILE:compage_test_ports>"
+  COMPAGE_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PARENT_SCOPE)

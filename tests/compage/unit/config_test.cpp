@@ -161,7 +161,8 @@ TEST_F(Config, PeriodOrRateOrDefaultRate) {
 }
 
 TEST_F(Config, ThreadSettingsAreRead) {
-  const auto& w = only_instance(parse(lines({"[test_worker:w]", "cpu = 0", "sched = fifo", "priority = 10", "mlock = true"})));
+  const auto config = parse(lines({"[test_worker:w]", "cpu = 0", "sched = fifo", "priority = 10", "mlock = true"}));
+  const auto& w = only_instance(config);
   EXPECT_EQ(w.thread.cpus, (std::vector<int>{0}));
   EXPECT_EQ(w.thread.policy, compage::SchedPolicy::fifo);
   EXPECT_EQ(w.thread.priority, 10);
@@ -495,8 +496,7 @@ TEST_F(Config, OverrideReplacesAValue) {
 TEST_F(Config, OverrideAddsAKeyAndAcceptsTheFullSectionName) {
   EXPECT_EQ(only_instance(parse(lines({"[test_worker:w]"}), {"test_worker:w.iterations = 8"})).parameters.get<int>("iterations"),
             8);
-  const auto& c = only_instance(parse(lines({"[test_counter:c]"}), {"c.rate_hz=50"}));
-  EXPECT_EQ(c.period, 20ms);
+  EXPECT_EQ(only_instance(parse(lines({"[test_counter:c]"}), {"c.rate_hz=50"})).period, 20ms);
 }
 
 TEST_F(Config, OverrideOfSystemKeysWithoutASystemSection) {
