@@ -1,8 +1,19 @@
-# icom: typed PUSH-PULL, PUB-SUB and REQ-REP over inproc, shm (and later DDS) transports.
-# Usable on its own: depends on Threads only.
+# icom: typed PUSH-PULL, PUB-SUB and REQ-REP over inproc, shm and DDS transports.
+# Usable on its own: depends on Threads and (privately) Cyclone DDS.
+find_package(CycloneDDS REQUIRED)   # Debian: cyclonedds-dev (libddsc), cyclonedds-tools (idlc)
+
+# Wire types, generated at build time. NO_TYPE_INFO (idlc -t): no XTypes type information in
+# the descriptors. Debian's idlc 0.10.2 emits type objects that newer Cyclone releases (the
+# PyPI cyclonedds 11.x used by ROS 2 tooling and our interop test) reject as "invalid type
+# object", after which nothing matches; without type information endpoints match by type
+# name, which is what ROS 2 interop needs (tests/dds/ros2_interop_test.py decides).
+idlc_generate(TARGET icom_dds_types FILES idl/icom_dds.idl idl/ros2_image.idl NO_TYPE_INFO)
+
 add_library(icom SHARED
   src/channel.cpp
   src/channel_transport.cpp
+  src/dds_decode.cpp
+  src/dds_transport.cpp
   src/domain.cpp
   src/inproc_transport.cpp
   src/process_identity.cpp
@@ -16,7 +27,7 @@ add_library(icom::icom ALIAS icom)
 target_include_directories(icom PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(icom PUBLIC Threads::Threads PRIVATE rt)
+target_link_libraries(icom PUBLIC Threads::Threads PRIVATE rt CycloneDDS::ddsc icom_dds_types)
 target_compile_features(icom PUBLIC cxx_std_20)
 set_target_properties(icom PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
   EXPORT_NAME icom)

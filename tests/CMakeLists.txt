@@ -17,3 +17,4 @@ add_test(NAME docs_reference
           -DDOC=${PROJECT_SOURCE_DIR}/docs/configuration.md "-DNAME=compage reference"
           -P ${PROJECT_SOURCE_DIR}/cmake/CheckDocBlock.cmake)
 set_tests_properties(docs_reference PROPERTIES TIMEOUT 30 LABELS docs)
+add_subdirectory(dds)

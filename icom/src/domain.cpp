@@ -4,6 +4,7 @@
 #include <mutex>
 #include <vector>
 
+#include "dds_transport.hpp"
 #include "icom/error.hpp"
 #include "inproc_transport.hpp"
 #include "shm_transport.hpp"
@@ -14,7 +15,8 @@ namespace internal {
 // What a Domain's endpoints share: kept alive by the Domain and by every endpoint.
 class DomainState {
  public:
-  DomainState(std::string system, Transport automatic) : system_(std::move(system)), automatic_(automatic) {}
+  DomainState(std::string system, Transport automatic, DdsSettings dds)
+      : system_(std::move(system)), automatic_(automatic), dds_settings_(std::move(dds)) {}
 
   std::shared_ptr<TopicTransport> open(TopicOptions options, Pattern pattern, Role role, const TopicSpec& spec) {
     options.pattern = pattern;
@@ -30,9 +32,10 @@ class DomainState {
         transport = ShmTransport::open(system_, options, pattern, role, spec);
         break;
       case Transport::dds:
+        transport = DdsTransport::open(dds_participant(), options, pattern, role, spec);
+        break;
       case Transport::automatic:
-        throw Error("topic '" + options.name + "': transport 'dds' is not available yet (Cyclone DDS comes with a later "
-                    "release); use inproc or shm");
+        throw Error("topic '" + options.name + "': 'auto' cannot stand for itself");
     }
     std::lock_guard lock(mutex_);
     std::erase_if(endpoints_, [](const std::weak_ptr<TopicTransport>& endpoint) { return endpoint.expired(); });
@@ -59,11 +62,25 @@ class DomainState {
   }
   const std::string& system() const noexcept { return system_; }
   Transport automatic() const noexcept { return automatic_; }
+  const DdsSettings& dds_settings() const noexcept { return dds_settings_; }
 
  private:
+  // The Cyclone participant of this domain, created with its first dds endpoint and kept
+  // alive by the endpoints (not by the domain: a domain without dds endpoints holds none).
+  std::shared_ptr<DdsParticipant> dds_participant() {
+    std::lock_guard lock(dds_mutex_);
+    if (auto alive = dds_.lock()) return alive;
+    auto created = DdsParticipant::create(system_, dds_settings_);
+    dds_ = created;
+    return created;
+  }
+
   const std::string system_;
   const Transport automatic_;
+  const DdsSettings dds_settings_;
   InprocRegistry inproc_;
+  std::mutex dds_mutex_;
+  std::weak_ptr<DdsParticipant> dds_;
   mutable std::mutex mutex_;
   std::vector<std::weak_ptr<TopicTransport>> endpoints_;
   bool shut_down_ = false;
@@ -71,10 +88,13 @@ class DomainState {
 
 }  // namespace internal
 
-Domain::Domain(std::string system, Transport automatic) {
+Domain::Domain(std::string system, Transport automatic) : Domain(std::move(system), automatic, DdsSettings{}) {}
+
+Domain::Domain(std::string system, Transport automatic, DdsSettings dds) {
   if (system.empty()) throw Error("icom domain: the system name is empty");
   if (automatic == Transport::automatic) throw Error("icom domain '" + system + "': 'auto' cannot stand for itself");
-  state_ = std::make_shared<internal::DomainState>(std::move(system), automatic);
+  dds.validate();
+  state_ = std::make_shared<internal::DomainState>(std::move(system), automatic, std::move(dds));
 }
 
 Domain::~Domain() { shutdown(); }
@@ -89,6 +109,7 @@ Domain& Domain::operator=(Domain&& other) noexcept {
 
 const std::string& Domain::system() const noexcept { return state_->system(); }
 Transport Domain::automatic_transport() const noexcept { return state_->automatic(); }
+const DdsSettings& Domain::dds_settings() const noexcept { return state_->dds_settings(); }
 
 void Domain::shutdown() noexcept {
   if (state_) state_->shutdown();

@@ -1,9 +1,11 @@
 #include "icom/topic_options.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <utility>
 
 #include "icom/error.hpp"
@@ -21,6 +23,18 @@ constexpr Names<Transport, 4> transport_names{{{"inproc", Transport::inproc},
 constexpr Names<Pattern, 3> pattern_names{
     {{"pub_sub", Pattern::pub_sub}, {"push_pull", Pattern::push_pull}, {"req_rep", Pattern::req_rep}}};
 constexpr Names<Policy, 2> policy_names{{{"keep_latest", Policy::keep_latest}, {"block", Policy::block}}};
+constexpr Names<Reliability, 2> reliability_names{
+    {{"reliable", Reliability::reliable}, {"best_effort", Reliability::best_effort}}};
+constexpr Names<Durability, 2> durability_names{
+    {{"volatile", Durability::volatile_}, {"transient_local", Durability::transient_local}}};
+constexpr Names<bool, 8> bool_names{{{"true", true},
+                                     {"false", false},
+                                     {"yes", true},
+                                     {"no", false},
+                                     {"on", true},
+                                     {"off", false},
+                                     {"1", true},
+                                     {"0", false}}};
 constexpr Names<WaitStrategy, 3> wait_names{{{"block", WaitStrategy::block},
                                              {"spin_then_block", WaitStrategy::spin_then_block},
                                              {"busy_poll", WaitStrategy::busy_poll}}};
@@ -78,6 +92,12 @@ Pattern parse_pattern(std::string_view text) { return parse_name(text, pattern_n
 Policy parse_policy(std::string_view text) { return parse_name(text, policy_names, "policy"); }
 WaitStrategy parse_wait_strategy(std::string_view text) { return parse_name(text, wait_names, "wait strategy"); }
 
+Reliability parse_reliability(std::string_view text) { return parse_name(text, reliability_names, "reliability"); }
+Durability parse_durability(std::string_view text) { return parse_name(text, durability_names, "durability"); }
+bool parse_bool(std::string_view text) { return parse_name(text, bool_names, "boolean"); }
+std::string_view to_string(Reliability value) noexcept { return name_of(value, reliability_names); }
+std::string_view to_string(Durability value) noexcept { return name_of(value, durability_names); }
+
 std::string_view to_string(Transport value) noexcept { return name_of(value, transport_names); }
 std::string_view to_string(Pattern value) noexcept { return name_of(value, pattern_names); }
 std::string_view to_string(Policy value) noexcept { return name_of(value, policy_names); }
@@ -121,7 +141,8 @@ std::chrono::nanoseconds parse_duration(std::string_view text) {
 }
 
 std::string_view option_keys() noexcept {
-  return "transport, depth, policy, max_payload, wait, block_timeout, max_held, max_endpoints";
+  return "transport, depth, policy, max_payload, wait, block_timeout, max_held, max_endpoints, reliability, "
+         "durability, deadline, ros2, ros2_frame_id, dds_type";
 }
 
 void set_option(TopicOptions& options, std::string_view key, std::string_view value) {
@@ -134,6 +155,17 @@ void set_option(TopicOptions& options, std::string_view key, std::string_view va
     else if (key == "block_timeout") options.block_timeout = parse_duration(value);
     else if (key == "max_held") options.max_held = parse_count(value, "max_held");
     else if (key == "max_endpoints") options.max_endpoints = parse_count(value, "max_endpoints");
+    else if (key == "reliability") options.reliability = parse_reliability(value);
+    else if (key == "durability") options.durability = parse_durability(value);
+    else if (key == "deadline") options.deadline = parse_duration(value);
+    else if (key == "ros2") options.ros2 = parse_bool(value);
+    else if (key == "ros2_frame_id") options.ros2_frame_id = std::string(trim(value));
+    else if (key == "dds_type") {
+      const auto type = trim(value);
+      if (type == "sensor_msgs/Image" || type == "sensor_msgs/msg/Image") options.ros2 = true;
+      else if (type == "icom" || type.empty()) options.ros2 = false;
+      else throw Error("unknown dds_type '" + std::string(value) + "' (allowed: icom, sensor_msgs/Image)");
+    }
     else throw Error("unknown key (allowed: " + std::string(option_keys()) + ")");
   } catch (const Error& error) {
     throw Error("topic '" + options.name + "', key '" + std::string(key) + "': " + error.what());
@@ -152,6 +184,130 @@ void TopicOptions::validate() const {
   if (max_endpoints < 2 || max_endpoints > 1024) fail("max_endpoints " + std::to_string(max_endpoints) + " is outside 2 ... 1024");
   if (max_payload > (std::size_t{1} << 35)) fail("max_payload above 32 GiB");
   if (block_timeout < std::chrono::nanoseconds::zero()) fail("block_timeout is negative");
+  if (deadline < std::chrono::nanoseconds::zero()) fail("deadline is negative");
+  if (ros2_frame_id.size() > 255) fail("ros2_frame_id is longer than 255 characters");
+  if (ros2 && pattern != Pattern::pub_sub) fail("ros2 = true is for PUB-SUB topics of frames");
+}
+
+// ---- DDS settings -----------------------------------------------------------------------------
+
+namespace {
+
+std::vector<std::string> parse_list(std::string_view text) {
+  std::vector<std::string> items;
+  std::string current;
+  auto flush = [&] {
+    const auto item = trim(current);
+    if (!item.empty()) items.emplace_back(item);
+    current.clear();
+  };
+  for (const char c : text) {
+    if (c == ',' || c == ' ' || c == ';') flush();
+    else current += c;
+  }
+  flush();
+  return items;
+}
+
+// Addresses and interface names go into XML attributes: allow what they consist of.
+void check_token(const std::string& item, const char* what) {
+  if (item.empty() || item.size() > 255) throw Error(std::string("bad ") + what + " '" + item + "'");
+  for (const char c : item) {
+    const bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == ':' || c == '-' || c == '_' ||
+                    c == '[' || c == ']' || c == '%';
+    if (!ok) throw Error(std::string("bad ") + what + " '" + item + "' (character '" + std::string(1, c) + "')");
+  }
+}
+
+bool is_ipv4_loopback(const std::string& address) { return address.rfind("127.", 0) == 0; }
+
+}  // namespace
+
+void DdsSettings::validate() const {
+  if (domain_id < -1 || domain_id > 232) throw Error("dds: domain_id " + std::to_string(domain_id) + " is outside 0 ... 232");
+  if (max_participants < 1 || max_participants > 120) {
+    throw Error("dds: max_participants " + std::to_string(max_participants) + " is outside 1 ... 120");
+  }
+  if (fragment_size != 0 && (fragment_size < 1024 || fragment_size > 65000)) {
+    throw Error("dds: fragment_size " + std::to_string(fragment_size) + " is outside 1024 ... 65000 bytes");
+  }
+  if (socket_buffer > (std::size_t{1} << 30)) throw Error("dds: socket_buffer above 1 GiB");
+  if (match_grace < std::chrono::nanoseconds::zero()) throw Error("dds: match_grace is negative");
+  for (const auto& item : interfaces) check_token(item, "dds interface");
+  for (const auto& item : peers) check_token(item, "dds peer");
+}
+
+std::string_view dds_option_keys() noexcept {
+  return "domain_id, interfaces, peers, multicast, max_participants, fragment_size, socket_buffer, config, match_grace";
+}
+
+void set_dds_option(DdsSettings& settings, std::string_view key, std::string_view value) {
+  try {
+    if (key == "domain_id") {
+      settings.domain_id = static_cast<int>(parse_count(value, "domain_id"));
+    } else if (key == "interfaces") settings.interfaces = parse_list(value);
+    else if (key == "peers") settings.peers = parse_list(value);
+    else if (key == "multicast") settings.multicast = parse_bool(value);
+    else if (key == "max_participants") settings.max_participants = parse_count(value, "max_participants");
+    else if (key == "fragment_size") settings.fragment_size = parse_size(value);
+    else if (key == "socket_buffer") settings.socket_buffer = parse_size(value);
+    else if (key == "config") settings.config = std::string(trim(value));
+    else if (key == "match_grace") settings.match_grace = parse_duration(value);
+    else throw Error("unknown key (allowed: " + std::string(dds_option_keys()) + ")");
+    settings.validate();
+  } catch (const Error& error) {
+    throw Error("dds key '" + std::string(key) + "': " + error.what());
+  }
+}
+
+std::uint32_t dds_domain_id(const DdsSettings& settings) {
+  if (settings.domain_id >= 0) return static_cast<std::uint32_t>(settings.domain_id);
+  if (const char* env = std::getenv("ICOM_DDS_DOMAIN"); env != nullptr && *env != '\0') {
+    const auto id = parse_count(env, "ICOM_DDS_DOMAIN");
+    if (id > 232) throw Error("ICOM_DDS_DOMAIN " + std::to_string(id) + " is outside 0 ... 232");
+    return id;
+  }
+  return 0;
+}
+
+std::string cyclone_config(const DdsSettings& settings) {
+  settings.validate();
+  if (!settings.config.empty()) return settings.config;
+  const bool explicit_network = !settings.interfaces.empty() || !settings.peers.empty();
+  if (!explicit_network) {
+    if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri != nullptr && *uri != '\0') return {};
+  }
+  const std::vector<std::string> interfaces = settings.interfaces.empty() ? std::vector<std::string>{"lo"} : settings.interfaces;
+  const std::vector<std::string> peers = settings.peers.empty() ? std::vector<std::string>{"127.0.0.1"} : settings.peers;
+  bool loopback = true;
+  for (const auto& name : interfaces) loopback = loopback && (name == "lo" || is_ipv4_loopback(name));
+  // Tuning (docs/icom.md, "DDS transport"): on loopback (MTU 64 KiB) large fragments cut the
+  // per-datagram cost of big samples; elsewhere Cyclone's defaults keep datagrams below the
+  // path MTU.
+  std::size_t fragment = settings.fragment_size;
+  if (fragment == 0 && loopback) fragment = 61440;
+  const std::size_t buffer = settings.socket_buffer != 0 ? settings.socket_buffer : std::size_t{4} << 20;
+
+  std::string xml = "<CycloneDDS><Domain Id=\"any\"><General><Interfaces>";
+  for (const auto& name : interfaces) {
+    const bool address = !name.empty() && (std::isdigit(static_cast<unsigned char>(name[0])) || name.find(':') != std::string::npos);
+    xml += address ? "<NetworkInterface address=\"" + name + "\"/>" : "<NetworkInterface name=\"" + name + "\"/>";
+  }
+  xml += "</Interfaces><AllowMulticast>";
+  xml += settings.multicast ? "true" : "false";
+  xml += "</AllowMulticast>";
+  if (fragment != 0) {
+    xml += "<FragmentSize>" + std::to_string(fragment) + "B</FragmentSize>";
+    xml += "<MaxMessageSize>" + std::to_string(std::max<std::size_t>(fragment + 1024, 14720)) + "B</MaxMessageSize>";
+  }
+  xml += "</General><Discovery><ParticipantIndex>auto</ParticipantIndex><Peers>";
+  for (const auto& peer : peers) xml += "<Peer Address=\"" + peer + "\"/>";
+  xml += "</Peers><MaxAutoParticipantIndex>" + std::to_string(settings.max_participants - 1) +
+         "</MaxAutoParticipantIndex></Discovery>";
+  xml += "<Internal><SocketReceiveBufferSize min=\"default\" max=\"" + std::to_string(buffer) +
+         "B\"/><SocketSendBufferSize min=\"default\" max=\"" + std::to_string(buffer) + "B\"/></Internal>";
+  xml += "</Domain></CycloneDDS>";
+  return xml;
 }
 
 }  // namespace icom

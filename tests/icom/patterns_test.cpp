@@ -426,14 +426,4 @@ TEST(Shm, SegmentNameIsScopedAndSanitised) {
   EXPECT_LT(domain.segment_name(std::string(200, 'x')).size(), 200u);
 }
 
-TEST(Domain, DdsIsNotAvailableYet) {
-  icom::Domain domain(icom_test::unique_system("dds"));
-  try {
-    (void)domain.publisher<Pose>({.name = "far", .transport = icom::Transport::dds});
-    FAIL() << "no exception";
-  } catch (const icom::Error& error) {
-    EXPECT_NE(std::string(error.what()).find("not available yet"), std::string::npos) << error.what();
-  }
-}
-
 }  // namespace

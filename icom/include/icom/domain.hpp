@@ -44,6 +44,10 @@ class Domain {
   ///        reaches other processes too; inproc suits a system that is one process.
   /// @throws icom::Error for an empty name or an automatic transport that is itself automatic.
   explicit Domain(std::string system = "default", Transport automatic = Transport::shm);
+  /// @param dds how this domain's `dds` topics reach other hosts (domain id, interfaces,
+  ///        peers); see DdsSettings. Cyclone DDS starts with the first `dds` endpoint.
+  /// @throws icom::Error as above, or for bad DDS settings.
+  Domain(std::string system, Transport automatic, DdsSettings dds);
   /// Shuts down (see shutdown()).
   ~Domain();
   Domain(Domain&&) noexcept;
@@ -53,6 +57,7 @@ class Domain {
 
   const std::string& system() const noexcept;
   Transport automatic_transport() const noexcept;
+  const DdsSettings& dds_settings() const noexcept;
 
   /// @name Endpoints
   /// Each attaches to (or creates) the topic `options.name`; `options.pattern` is set by the

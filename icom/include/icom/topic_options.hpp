@@ -9,8 +9,10 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace icom {
 
@@ -18,7 +20,7 @@ namespace icom {
 enum class Transport : std::uint8_t {
   inproc,     ///< threads of one process: hands over references (zero copy)
   shm,        ///< processes of one host: a POSIX shared-memory segment (zero copy)
-  dds,        ///< hosts: Cyclone DDS, deep copy (not available yet)
+  dds,        ///< hosts: Cyclone DDS, deep copy (see docs/icom.md, "DDS transport")
   automatic,  ///< the Domain's choice (see Domain); written `auto` in configuration
 };
 
@@ -42,6 +44,18 @@ enum class WaitStrategy : std::uint8_t {
   busy_poll,        ///< spin until the deadline: lowest latency, burns a core
 };
 
+/// @brief DDS reliability of a topic (Transport::dds only).
+enum class Reliability : std::uint8_t {
+  reliable,     ///< retransmits until acknowledged (default)
+  best_effort,  ///< sends once; a lost fragment loses the sample
+};
+
+/// @brief DDS durability of a topic (Transport::dds only).
+enum class Durability : std::uint8_t {
+  volatile_,        ///< late joiners see only what is published after they matched (default)
+  transient_local,  ///< the writer keeps its last `depth` messages for late joiners
+};
+
 /// @brief Configuration of one topic as seen by one endpoint.
 ///
 /// Every endpoint of a topic must agree on the message type, pattern, depth, policy,
@@ -60,6 +74,18 @@ struct TopicOptions {
   std::uint32_t max_held = 4;       ///< slots beyond depth for loans and samples being held
   std::uint32_t max_endpoints = 32; ///< endpoints that may attach to the topic at once
 
+  /// @name DDS quality of service (Transport::dds only; ignored by inproc and shm)
+  /// History is `depth` (KEEP_LAST) under keep_latest and KEEP_ALL under block.
+  /// @{
+  Reliability reliability = Reliability::reliable;
+  Durability durability = Durability::volatile_;
+  std::chrono::nanoseconds deadline{0};  ///< DDS deadline period; 0 = none
+  /// ROS 2 interop (frames, PUB-SUB): the topic is `rt/<name>` of type
+  /// `sensor_msgs::msg::dds_::Image_` in the default partition, readable by ROS 2 nodes.
+  bool ros2 = false;
+  std::string ros2_frame_id{};  ///< std_msgs/Header frame_id of published images
+  /// @}
+
   /// @brief Checks ranges and the name; throws icom::Error naming the topic and the key.
   void validate() const;
 };
@@ -67,7 +93,10 @@ struct TopicOptions {
 /// @brief Sets one option from its configuration key and text value.
 ///
 /// Keys: `transport`, `depth`, `policy`, `max_payload` (bytes, or with KiB/MiB/GiB/kB/MB/GB),
-/// `wait`, `block_timeout` (ns/us/ms/s), `max_held`, `max_endpoints`.
+/// `wait`, `block_timeout` (ns/us/ms/s), `max_held`, `max_endpoints`; DDS: `reliability`
+/// (reliable, best_effort), `durability` (volatile, transient_local), `deadline` (a
+/// duration), `ros2` (true/false), `ros2_frame_id`; `dds_type = sensor_msgs/Image` is the
+/// same as `ros2 = true`.
 /// @throws icom::Error for an unknown key or a bad value, naming both.
 void set_option(TopicOptions& options, std::string_view key, std::string_view value);
 
@@ -88,5 +117,56 @@ std::string_view to_string(Transport value) noexcept;
 std::string_view to_string(Pattern value) noexcept;
 std::string_view to_string(Policy value) noexcept;
 std::string_view to_string(WaitStrategy value) noexcept;
+Reliability parse_reliability(std::string_view text);
+Durability parse_durability(std::string_view text);
+/// @brief "true"/"false", "yes"/"no", "on"/"off", "1"/"0"; throws icom::Error.
+bool parse_bool(std::string_view text);
+std::string_view to_string(Reliability value) noexcept;
+std::string_view to_string(Durability value) noexcept;
+
+/// @brief Domain-wide settings of the DDS transport: which Cyclone DDS domain, on which
+/// network interfaces, finding which peers. Given to Domain's constructor; a Domain that
+/// never opens a `dds` topic never starts Cyclone.
+///
+/// Which Cyclone configuration is used, first match wins:
+/// 1. `config` (raw Cyclone XML or a `file://` URI) when not empty;
+/// 2. the generated one when `interfaces` or `peers` is set;
+/// 3. `$CYCLONEDDS_URI` when set;
+/// 4. the default: loopback only (`lo`), no multicast, static peer 127.0.0.1, with socket
+///    buffers and fragment size tuned for loopback (see cyclone_config()).
+/// Thread-safety: a value type.
+struct DdsSettings {
+  /// Cyclone DDS domain id, 0 ... 232; -1: `$ICOM_DDS_DOMAIN` if set, else 0.
+  int domain_id = -1;
+  std::vector<std::string> interfaces;   ///< interface names or addresses; empty: `lo`
+  std::vector<std::string> peers;        ///< static unicast peers (addresses); empty: 127.0.0.1
+  bool multicast = false;                ///< allow multicast (discovery and data)
+  std::uint32_t max_participants = 32;   ///< processes per host and domain (MaxAutoParticipantIndex + 1)
+  std::size_t fragment_size = 0;         ///< DDSI fragment bytes; 0: tuned default (loopback: 61 KiB, else Cyclone's)
+  std::size_t socket_buffer = 0;         ///< socket receive/send buffer bytes; 0: tuned default (8 MiB)
+  std::string config;                    ///< raw Cyclone XML / URI, replaces everything above
+  /// Readers of PUSH-PULL and REQ-REP are given work only after they have been matched this
+  /// long (lets the reader finish matching the writer; see docs/icom.md).
+  std::chrono::nanoseconds match_grace = std::chrono::milliseconds(100);
+  /// Where errors about received data go (rejected samples); empty: standard error.
+  /// Rate-limited: the first 20 messages, then every 1000th. May be called from any thread.
+  std::function<void(std::string_view)> log;
+
+  /// @brief Checks ranges; throws icom::Error naming the key.
+  void validate() const;
+};
+
+/// @brief Sets one DDS setting from its configuration key and text value. Keys: `domain_id`,
+/// `interfaces` and `peers` (comma-separated lists), `multicast`, `max_participants`,
+/// `fragment_size`, `socket_buffer` (sizes), `config`, `match_grace` (a duration).
+/// @throws icom::Error for an unknown key or a bad value, naming both.
+void set_dds_option(DdsSettings& settings, std::string_view key, std::string_view value);
+/// @brief The keys set_dds_option() accepts.
+std::string_view dds_option_keys() noexcept;
+/// @brief The Cyclone XML configuration `settings` stand for (case 2 and 4 above), or
+/// `settings.config` when set; empty when `$CYCLONEDDS_URI` is what will be used.
+std::string cyclone_config(const DdsSettings& settings);
+/// @brief The Cyclone domain id `settings` stand for (resolves -1).
+std::uint32_t dds_domain_id(const DdsSettings& settings);
 
 }  // namespace icom

@@ -1,0 +1,272 @@
+// bench_dds: icom over DDS next to Cyclone's own ddsperf, same sizes, same configuration
+// (icom's default loopback configuration, given to ddsperf through CYCLONEDDS_URI), same run.
+//   round trip: ping process publishes a frame, pong process echoes it (one-way = rtt / 2)
+//   throughput: a publisher as fast as it can (reliable, KEEP_ALL), the subscriber counts
+// Usage: bench_dds [seconds=2] [sizes=64,4096,65536,1500000,9437184] [ddsperf=ddsperf]
+// Prints a Markdown table with the command line.
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <icom/icom.hpp>
+
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+icom::TopicOptions frames(const std::string& name, bool block) {
+  icom::TopicOptions options;
+  options.name = name;
+  options.transport = icom::Transport::dds;
+  options.max_payload = 10u << 20;
+  options.depth = block ? 8 : 2;
+  options.policy = block ? icom::Policy::block : icom::Policy::keep_latest;
+  options.block_timeout = 5s;
+  return options;
+}
+
+icom::Domain domain(int id) {
+  icom::DdsSettings settings;
+  settings.domain_id = id;
+  return icom::Domain("bench", icom::Transport::dds, settings);
+}
+
+// Child: echoes every frame of "ping" on "pong", until killed.
+int pong(int id) {
+  auto d = domain(id);
+  auto sub = d.subscriber<icom::Frame>(frames("ping", true));
+  auto pub = d.publisher<icom::Frame>(frames("pong", true));
+  for (;;) {
+    auto frame = sub.receive(1s);
+    if (frame) (void)pub.publish(frame->header(), frame->payload());
+  }
+}
+
+// Child: counts frames on "flood" and prints "count bytes seconds" after `seconds` of traffic.
+int sink(int id, double seconds) {
+  auto d = domain(id);
+  auto sub = d.subscriber<icom::Frame>(frames("flood", true));
+  std::uint64_t count = 0, bytes = 0;
+  Clock::time_point first{};
+  for (;;) {
+    auto frame = sub.receive(3s);
+    if (!frame) break;
+    if (count == 0) first = Clock::now();
+    ++count;
+    bytes += frame->payload().size();
+    if (std::chrono::duration<double>(Clock::now() - first).count() >= seconds) break;
+  }
+  const double elapsed = std::chrono::duration<double>(Clock::now() - first).count();
+  std::printf("%llu %llu %.6f\n", static_cast<unsigned long long>(count), static_cast<unsigned long long>(bytes), elapsed);
+  return 0;
+}
+
+pid_t spawn(const std::vector<std::string>& args, int* out_fd = nullptr, const char* env = nullptr) {
+  int fds[2] = {-1, -1};
+  if (out_fd && ::pipe(fds) != 0) return -1;
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    if (env) ::setenv("CYCLONEDDS_URI", env, 1);
+    if (out_fd) {
+      ::dup2(fds[1], 1);
+      ::close(fds[0]);
+    } else if (const int null = ::open("/dev/null", O_WRONLY); null >= 0) {
+      ::dup2(null, 1);
+    }
+    if (const int null = ::open("/dev/null", O_WRONLY); null >= 0) ::dup2(null, 2);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execvp(argv[0], argv.data());
+    ::_exit(127);
+  }
+  if (out_fd) {
+    ::close(fds[1]);
+    *out_fd = fds[0];
+  }
+  return pid;
+}
+
+std::string read_all(int fd) {
+  std::string text;
+  char buffer[4096];
+  ssize_t n;
+  while ((n = ::read(fd, buffer, sizeof buffer)) > 0) text.append(buffer, static_cast<std::size_t>(n));
+  ::close(fd);
+  return text;
+}
+
+struct Rtt {
+  double median_us = 0, mean_us = 0;
+};
+
+Rtt icom_rtt(const std::string& self, int id, std::size_t size, double seconds) {
+  const pid_t child = spawn({self, "pong", std::to_string(id)});
+  auto d = domain(id);
+  auto pub = d.publisher<icom::Frame>(frames("ping", true));
+  auto sub = d.subscriber<icom::Frame>(frames("pong", true));
+  std::vector<std::byte> payload(size, std::byte{1});
+  icom::FrameHeader header{};
+  // Wait for the echo path to work.
+  for (int i = 0; i < 500; ++i) {
+    (void)pub.publish(header, payload);
+    if (sub.receive(20ms)) break;
+  }
+  while (sub.try_receive()) {
+  }
+  std::vector<double> samples;
+  const auto until = Clock::now() + std::chrono::duration<double>(seconds);
+  while (Clock::now() < until) {
+    const auto start = Clock::now();
+    if (!pub.publish(header, payload)) continue;
+    auto echo = sub.receive(2s);
+    if (!echo) continue;
+    samples.push_back(std::chrono::duration<double, std::micro>(Clock::now() - start).count());
+  }
+  ::kill(child, SIGKILL);
+  ::waitpid(child, nullptr, 0);
+  Rtt rtt;
+  if (samples.empty()) return rtt;
+  std::sort(samples.begin(), samples.end());
+  rtt.median_us = samples[samples.size() / 2];
+  double sum = 0;
+  for (double s : samples) sum += s;
+  rtt.mean_us = sum / static_cast<double>(samples.size());
+  return rtt;
+}
+
+struct Rate {
+  double samples_per_s = 0, mb_per_s = 0;
+};
+
+Rate icom_throughput(const std::string& self, int id, std::size_t size, double seconds) {
+  int fd = -1;
+  const pid_t child = spawn({self, "sink", std::to_string(id), std::to_string(seconds)}, &fd);
+  auto d = domain(id);
+  auto pub = d.publisher<icom::Frame>(frames("flood", true));
+  std::this_thread::sleep_for(500ms);  // discovery
+  std::vector<std::byte> payload(size, std::byte{2});
+  int status = 0;
+  while (::waitpid(child, &status, WNOHANG) == 0) {
+    auto loan = pub.loan(size);
+    if (!loan) continue;
+    std::memcpy(loan->payload().data(), payload.data(), size);  // as an application fills it
+    (void)pub.publish(std::move(*loan));
+  }
+  unsigned long long count = 0, bytes = 0;
+  double elapsed = 0;
+  const std::string text = read_all(fd);
+  if (std::sscanf(text.c_str(), "%llu %llu %lf", &count, &bytes, &elapsed) != 3 || elapsed <= 0) return {};
+  return {static_cast<double>(count) / elapsed, static_cast<double>(bytes) / elapsed / 1e6};
+}
+
+Rtt ddsperf_rtt(const std::string& ddsperf, const std::string& config, int id, std::size_t size, double seconds) {
+  const auto dur = std::to_string(static_cast<int>(seconds + 2));
+  const pid_t pong_pid = spawn({ddsperf, "-i", std::to_string(id), "-D", std::to_string(static_cast<int>(seconds + 4)), "pong"},
+                               nullptr, config.c_str());
+  int fd = -1;
+  const pid_t ping_pid = spawn({ddsperf, "-i", std::to_string(id), "-D", dur, "ping", "size", std::to_string(size)}, &fd, config.c_str());
+  const std::string text = read_all(fd);
+  ::waitpid(ping_pid, nullptr, 0);
+  ::kill(pong_pid, SIGKILL);
+  ::waitpid(pong_pid, nullptr, 0);
+  // Last report: "... size S mean Xus min ... 50% Yus ..."
+  Rtt rtt;
+  std::size_t at = text.rfind(" mean ");
+  if (at == std::string::npos) return rtt;
+  std::sscanf(text.c_str() + at, " mean %lfus", &rtt.mean_us);
+  const std::size_t median = text.find(" 50% ", at);
+  if (median != std::string::npos) std::sscanf(text.c_str() + median, " 50%% %lfus", &rtt.median_us);
+  return rtt;
+}
+
+Rate ddsperf_throughput(const std::string& ddsperf, const std::string& config, int id, std::size_t size, double seconds) {
+  int fd = -1;
+  const int total = static_cast<int>(seconds + 1);
+  const pid_t sub = spawn({ddsperf, "-i", std::to_string(id), "-D", std::to_string(total + 1), "sub"}, &fd, config.c_str());
+  std::this_thread::sleep_for(300ms);
+  const pid_t pub = spawn({ddsperf, "-i", std::to_string(id), "-D", std::to_string(total), "pub", "size", std::to_string(size)},
+                          nullptr, config.c_str());
+  ::waitpid(pub, nullptr, 0);
+  const std::string text = read_all(fd);
+  ::waitpid(sub, nullptr, 0);
+  // "... rate X kS/s Y Mb/s (X kS/s Y Mb/s)": the average in parentheses.
+  Rate rate;
+  const std::size_t at = text.rfind("Mb/s (");
+  if (at == std::string::npos) return rate;
+  double ks = 0, mbit = 0;
+  if (std::sscanf(text.c_str() + at, "Mb/s (%lf kS/s %lf Mb/s)", &ks, &mbit) == 2) {
+    rate.samples_per_s = ks * 1000;
+    rate.mb_per_s = mbit / 8;  // Mb/s (bits) to MB/s
+  }
+  return rate;
+}
+
+std::string human(std::size_t size) {
+  if (size >= (1u << 20) && size % (1u << 20) == 0) return std::to_string(size >> 20) + " MiB";
+  if (size >= 1000000) return std::to_string(static_cast<double>(size) / 1e6).substr(0, 3) + " MB";
+  if (size >= 1024 && size % 1024 == 0) return std::to_string(size >> 10) + " KiB";
+  return std::to_string(size) + " B";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string self = "/proc/self/exe";
+  if (argc >= 3 && std::string(argv[1]) == "pong") return pong(std::atoi(argv[2]));
+  if (argc >= 4 && std::string(argv[1]) == "sink") return sink(std::atoi(argv[2]), std::atof(argv[3]));
+  std::string self_path(4096, '\0');
+  const ssize_t n = ::readlink("/proc/self/exe", self_path.data(), self_path.size() - 1);
+  self_path.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
+  double seconds = 2;
+  std::string ddsperf = "ddsperf";
+  std::vector<std::size_t> sizes = {64, 4096, 65536, 1500000, 9u << 20};
+  std::string command = "bench_dds";
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    command += " " + arg;
+    if (arg.rfind("seconds=", 0) == 0) seconds = std::atof(arg.c_str() + 8);
+    else if (arg.rfind("ddsperf=", 0) == 0) ddsperf = arg.substr(8);
+    else if (arg.rfind("sizes=", 0) == 0) {
+      sizes.clear();
+      std::string list = arg.substr(6);
+      for (std::size_t pos = 0; pos < list.size();) {
+        const auto comma = list.find(',', pos);
+        sizes.push_back(std::stoull(list.substr(pos, comma - pos)));
+        pos = comma == std::string::npos ? list.size() : comma + 1;
+      }
+    }
+  }
+  const int id = static_cast<int>(::getpid() % 233);
+  ::unsetenv("CYCLONEDDS_URI");
+  const std::string config = icom::cyclone_config(icom::DdsSettings{});
+  std::printf("`%s` (domain %d; ddsperf with CYCLONEDDS_URI = icom's default configuration)\n\n", command.c_str(), id);
+  std::printf("| size | icom rtt median / mean (us) | ddsperf rtt median / mean (us) | rtt ratio | icom one-way (us) | "
+              "icom samples/s | icom MB/s | ddsperf samples/s | ddsperf MB/s | throughput ratio |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  std::fflush(stdout);
+  for (const auto size : sizes) {
+    const Rtt a = icom_rtt(self_path, id, size, seconds);
+    const Rtt b = ddsperf_rtt(ddsperf, config, id, size, seconds);
+    const Rate ra = icom_throughput(self_path, id, size, seconds);
+    const Rate rb = ddsperf_throughput(ddsperf, config, id, size, seconds);
+    std::printf("| %s | %.1f / %.1f | %.1f / %.1f | %.2f | %.1f | %.0f | %.0f | %.0f | %.0f | %.2f |\n", human(size).c_str(),
+                a.median_us, a.mean_us, b.median_us, b.mean_us, b.median_us > 0 ? a.median_us / b.median_us : 0,
+                a.median_us / 2, ra.samples_per_s, ra.mb_per_s, rb.samples_per_s, rb.mb_per_s,
+                ra.mb_per_s > 0 ? rb.mb_per_s / ra.mb_per_s : 0);
+    std::fflush(stdout);
+  }
+  return 0;
+}

@@ -1,0 +1,256 @@
+#include "dds_decode.hpp"
+
+#include <array>
+#include <bit>
+#include <cstring>
+
+namespace icom::internal::dds {
+namespace {
+
+// A bounds-checked CDR reader. Offsets are relative to the end of the encapsulation header;
+// XCDR1 aligns primitives to their size (at most 8), XCDR2 to at most 4.
+class CdrReader {
+ public:
+  static DecodeError open(std::span<const std::byte> cdr, CdrReader& out) noexcept {
+    if (cdr.size() < 4) return DecodeError::truncated;
+    if (cdr[0] != std::byte{0}) return DecodeError::encoding;
+    switch (std::to_integer<unsigned>(cdr[1])) {
+      case 0: out.swap_ = std::endian::native != std::endian::big; out.max_align_ = 8; break;    // CDR_BE
+      case 1: out.swap_ = std::endian::native != std::endian::little; out.max_align_ = 8; break; // CDR_LE
+      case 6: out.swap_ = std::endian::native != std::endian::big; out.max_align_ = 4; break;    // CDR2_BE
+      case 7: out.swap_ = std::endian::native != std::endian::little; out.max_align_ = 4; break; // CDR2_LE
+      default: return DecodeError::encoding;
+    }
+    out.data_ = cdr.data() + 4;
+    out.size_ = cdr.size() - 4;
+    out.pos_ = 0;
+    return DecodeError::ok;
+  }
+
+  template <class T>
+  bool read(T& value) noexcept {
+    if (!align(sizeof(T) < max_align_ ? sizeof(T) : max_align_)) return false;
+    if (size_ - pos_ < sizeof(T)) return false;
+    std::memcpy(&value, data_ + pos_, sizeof(T));
+    pos_ += sizeof(T);
+    if constexpr (sizeof(T) > 1) {
+      if (swap_) value = byteswap(value);
+    }
+    return true;
+  }
+  // A sequence<octet>: its length, then a view of the bytes.
+  bool bytes(const std::byte*& data, std::size_t& size) noexcept {
+    std::uint32_t length = 0;
+    if (!read(length)) return false;
+    if (size_ - pos_ < length) return false;
+    data = data_ + pos_;
+    size = length;
+    pos_ += length;
+    return true;
+  }
+  // A string: length including the terminating NUL, at most `limit` characters.
+  DecodeError string(std::string_view& text, std::size_t limit) noexcept {
+    std::uint32_t length = 0;
+    if (!read(length)) return DecodeError::truncated;
+    if (length == 0 || length - 1 > limit) return DecodeError::bad_string;
+    if (size_ - pos_ < length) return DecodeError::truncated;
+    const char* chars = reinterpret_cast<const char*>(data_ + pos_);
+    if (chars[length - 1] != '\0') return DecodeError::bad_string;
+    text = std::string_view(chars, length - 1);
+    if (text.find('\0') != std::string_view::npos) return DecodeError::bad_string;
+    pos_ += length;
+    return DecodeError::ok;
+  }
+  // Only padding to a 4-byte boundary may follow the last field.
+  bool at_end() const noexcept { return size_ - pos_ < 4; }
+
+ private:
+  bool align(std::size_t alignment) noexcept {
+    const std::size_t padded = (pos_ + alignment - 1) / alignment * alignment;
+    if (padded > size_) return false;
+    pos_ = padded;
+    return true;
+  }
+  template <class T>
+  static T byteswap(T value) noexcept {
+    std::array<unsigned char, sizeof(T)> raw;
+    std::memcpy(raw.data(), &value, sizeof(T));
+    for (std::size_t i = 0; i < sizeof(T) / 2; ++i) std::swap(raw[i], raw[sizeof(T) - 1 - i]);
+    std::memcpy(&value, raw.data(), sizeof(T));
+    return value;
+  }
+
+  const std::byte* data_ = nullptr;
+  std::size_t size_ = 0;
+  std::size_t pos_ = 0;
+  std::size_t max_align_ = 8;
+  bool swap_ = false;
+};
+
+constexpr std::uint32_t kLastPixelFormat = static_cast<std::uint32_t>(PixelFormat::interleaved_stereo8);
+
+struct EncodingName {
+  PixelFormat format;
+  std::string_view name;
+};
+constexpr std::array<EncodingName, 13> kEncodings{{
+    {PixelFormat::gray8, "mono8"},
+    {PixelFormat::gray16, "mono16"},
+    {PixelFormat::rgb8, "rgb8"},
+    {PixelFormat::bgr8, "bgr8"},
+    {PixelFormat::rgba8, "rgba8"},
+    {PixelFormat::bayer_rggb8, "bayer_rggb8"},
+    {PixelFormat::bayer_bggr8, "bayer_bggr8"},
+    {PixelFormat::bayer_grbg8, "bayer_grbg8"},
+    {PixelFormat::bayer_gbrg8, "bayer_gbrg8"},
+    {PixelFormat::yuyv, "yuv422_yuy2"},
+    {PixelFormat::disparity16, "16SC1"},
+    {PixelFormat::float32, "32FC1"},
+    {PixelFormat::interleaved_stereo8, "8UC2"},
+}};
+
+}  // namespace
+
+std::string_view to_string(DecodeError error) noexcept {
+  switch (error) {
+    case DecodeError::ok: return "ok";
+    case DecodeError::truncated: return "truncated sample (a length exceeds the bytes received)";
+    case DecodeError::encoding: return "unknown CDR encapsulation";
+    case DecodeError::type_mismatch: return "another message type (type id, pattern or kind differ)";
+    case DecodeError::size_mismatch: return "size mismatch (struct size or frame payload_size vs payload length)";
+    case DecodeError::too_large: return "payload above the topic's max_payload";
+    case DecodeError::bad_dimensions: return "absurd frame dimensions for its payload or unknown pixel format";
+    case DecodeError::bad_string: return "bad string (no terminator or too long)";
+    case DecodeError::trailing: return "bytes after the last field";
+  }
+  return "?";
+}
+
+std::uint32_t bytes_per_pixel(PixelFormat format) noexcept {
+  switch (format) {
+    case PixelFormat::gray8:
+    case PixelFormat::bayer_rggb8:
+    case PixelFormat::bayer_bggr8:
+    case PixelFormat::bayer_grbg8:
+    case PixelFormat::bayer_gbrg8: return 1;
+    case PixelFormat::gray16:
+    case PixelFormat::yuyv:
+    case PixelFormat::disparity16:
+    case PixelFormat::interleaved_stereo8: return 2;
+    case PixelFormat::rgb8:
+    case PixelFormat::bgr8: return 3;
+    case PixelFormat::rgba8:
+    case PixelFormat::float32: return 4;
+    case PixelFormat::unknown: return 0;
+  }
+  return 0;
+}
+
+std::string_view ros_encoding(PixelFormat format) noexcept {
+  for (const auto& item : kEncodings) {
+    if (item.format == format) return item.name;
+  }
+  return "8UC1";
+}
+
+PixelFormat from_ros_encoding(std::string_view encoding) noexcept {
+  for (const auto& item : kEncodings) {
+    if (item.name == encoding) return item.format;
+  }
+  if (encoding == "yuv422") return PixelFormat::yuyv;
+  if (encoding == "16UC1") return PixelFormat::gray16;
+  if (encoding == "8UC1") return PixelFormat::gray8;
+  return PixelFormat::unknown;
+}
+
+DecodeError check_frame(const FrameHeader& header, std::size_t payload_size, std::size_t max_payload) noexcept {
+  if (header.payload_size != payload_size) return DecodeError::size_mismatch;
+  if (payload_size > max_payload) return DecodeError::too_large;
+  const auto format = static_cast<std::uint32_t>(header.pixel_format);
+  if (format > kLastPixelFormat) return DecodeError::bad_dimensions;
+  if (header.width > kMaxDimension || header.height > kMaxDimension) return DecodeError::bad_dimensions;
+  const std::uint64_t bpp = bytes_per_pixel(header.pixel_format);
+  const std::uint64_t row = static_cast<std::uint64_t>(header.width) * bpp;
+  if (header.stride != 0 && header.stride < row) return DecodeError::bad_dimensions;
+  const std::uint64_t stride = header.stride != 0 ? header.stride : row;
+  if (stride * header.height > payload_size) return DecodeError::bad_dimensions;
+  return DecodeError::ok;
+}
+
+DecodeError decode_envelope(std::span<const std::byte> cdr, const Expectation& expect, Envelope& out) noexcept {
+  CdrReader in;
+  if (const auto opened = CdrReader::open(cdr, in); opened != DecodeError::ok) return opened;
+  Envelope e;
+  std::uint32_t pixel_format = 0;
+  const bool fixed = in.read(e.type_id) && in.read(e.seq) && in.read(e.publish_time_ns) && in.read(e.correlation) &&
+                     in.read(e.origin) && in.read(e.target) && in.read(e.header.sequence) &&
+                     in.read(e.header.timestamp_ns) && in.read(e.header.user_tag) && in.read(e.header.payload_size) &&
+                     in.read(e.header.width) && in.read(e.header.height) && in.read(e.header.stride) &&
+                     in.read(pixel_format) && in.read(e.flags) && in.bytes(e.data, e.data_size);
+  if (!fixed) return DecodeError::truncated;
+  if (!in.at_end()) return DecodeError::trailing;
+  if (e.type_id != expect.type_id) return DecodeError::type_mismatch;
+  if (((e.flags & kFlagFrame) != 0) != expect.frame || (e.flags & ~kFlagFrame) != 0) return DecodeError::type_mismatch;
+  e.header.pixel_format = static_cast<PixelFormat>(pixel_format);
+  if (expect.frame) {
+    if (pixel_format > kLastPixelFormat) return DecodeError::bad_dimensions;
+    if (const auto checked = check_frame(e.header, e.data_size, expect.max_payload); checked != DecodeError::ok) return checked;
+  } else if (e.data_size != expect.message_size) {
+    return DecodeError::size_mismatch;
+  }
+  out = e;
+  return DecodeError::ok;
+}
+
+DecodeError decode_ros_image(std::span<const std::byte> cdr, std::size_t max_payload, RosImage& out) noexcept {
+  CdrReader in;
+  if (const auto opened = CdrReader::open(cdr, in); opened != DecodeError::ok) return opened;
+  RosImage image;
+  if (!in.read(image.sec) || !in.read(image.nanosec)) return DecodeError::truncated;
+  if (const auto text = in.string(image.frame_id, 255); text != DecodeError::ok) return text;
+  if (!in.read(image.height) || !in.read(image.width)) return DecodeError::truncated;
+  if (const auto text = in.string(image.encoding, 63); text != DecodeError::ok) return text;
+  if (!in.read(image.is_bigendian) || !in.read(image.step) || !in.bytes(image.data, image.data_size)) {
+    return DecodeError::truncated;
+  }
+  if (!in.at_end()) return DecodeError::trailing;
+  if (image.data_size > max_payload) return DecodeError::too_large;
+  if (image.is_bigendian > 1 || image.width > kMaxDimension || image.height > kMaxDimension ||
+      image.nanosec >= 1000000000u) {
+    return DecodeError::bad_dimensions;
+  }
+  // ROS: data holds `height` rows of `step` bytes.
+  if (static_cast<std::uint64_t>(image.step) * image.height != image.data_size) return DecodeError::bad_dimensions;
+  const std::uint64_t bpp = bytes_per_pixel(from_ros_encoding(image.encoding));
+  if (static_cast<std::uint64_t>(image.width) * bpp > image.step && image.height != 0) return DecodeError::bad_dimensions;
+  out = image;
+  return DecodeError::ok;
+}
+
+FrameHeader frame_header_of(const RosImage& image) noexcept {
+  FrameHeader header{};
+  header.timestamp_ns = static_cast<std::int64_t>(image.sec) * 1000000000 + image.nanosec;
+  header.width = image.width;
+  header.height = image.height;
+  header.stride = image.step;
+  header.pixel_format = from_ros_encoding(image.encoding);
+  header.payload_size = image.data_size;
+  return header;
+}
+
+std::uint64_t type_id(std::string_view identity, std::size_t size0, std::size_t size1, bool frame, int pattern) noexcept {
+  std::uint64_t hash = 14695981039346656037ull;
+  auto mix = [&](const void* data, std::size_t size) {
+    const auto* bytes = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < size; ++i) {
+      hash ^= bytes[i];
+      hash *= 1099511628211ull;
+    }
+  };
+  mix(identity.data(), identity.size());
+  const std::uint64_t fields[4] = {frame ? 0 : size0, size1, frame ? 1u : 0u, static_cast<std::uint64_t>(pattern)};
+  mix(fields, sizeof fields);
+  return hash == 0 ? 1 : hash;
+}
+
+}  // namespace icom::internal::dds

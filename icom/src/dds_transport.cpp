@@ -1,0 +1,704 @@
+#include "dds_transport.hpp"
+
+#include <dds/ddsi/ddsi_serdata.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <random>
+#include <thread>
+
+#include "icom/error.hpp"
+#include "icom/frame.hpp"
+#include "icom_dds.h"
+#include "ros2_image.h"
+
+namespace icom::internal {
+
+// ---- Cyclone domains: one per domain id and process ---------------------------------------------
+
+// A Cyclone domain created with our configuration (or implicitly, from $CYCLONEDDS_URI);
+// shared by the icom Domains of this process that use the same id.
+class CycloneDomain {
+ public:
+  CycloneDomain(std::uint32_t id, dds_entity_t handle, std::string config)
+      : id_(id), handle_(handle), config_(std::move(config)) {}
+  ~CycloneDomain() {
+    if (handle_ > 0) dds_delete(handle_);
+  }
+  CycloneDomain(const CycloneDomain&) = delete;
+  CycloneDomain& operator=(const CycloneDomain&) = delete;
+  std::uint32_t id() const noexcept { return id_; }
+  const std::string& config() const noexcept { return config_; }
+
+  static std::shared_ptr<CycloneDomain> get(std::uint32_t id, const std::string& config) {
+    static std::mutex mutex;
+    static std::map<std::uint32_t, std::weak_ptr<CycloneDomain>> domains;
+    std::lock_guard lock(mutex);
+    if (auto alive = domains[id].lock()) {
+      if (alive->config() != config) {
+        throw Error("dds: domain " + std::to_string(id) +
+                    " is already in use in this process with another configuration (one configuration per domain id "
+                    "and process)");
+      }
+      return alive;
+    }
+    dds_entity_t handle = 0;
+    if (!config.empty()) {
+      handle = dds_create_domain(id, config.c_str());
+      if (handle < 0) {
+        throw Error("dds: cannot create Cyclone domain " + std::to_string(id) + " (" + dds_strretcode(handle) +
+                    "); configuration: " + config);
+      }
+    }
+    auto created = std::make_shared<CycloneDomain>(id, handle, config);
+    domains[id] = created;
+    return created;
+  }
+
+ private:
+  std::uint32_t id_;
+  dds_entity_t handle_;
+  std::string config_;
+};
+
+namespace {
+
+std::string sanitise_topic(std::string_view name) {
+  std::string out;
+  bool changed = false;
+  for (const char c : name) {
+    const bool plain = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '/';
+    out += plain ? c : '_';
+    changed = changed || !plain;
+  }
+  if (changed) {
+    char hash[20];
+    std::snprintf(hash, sizeof hash, "_%08x", static_cast<unsigned>(dds::type_id(name, 0, 0, false, 0)));
+    out += hash;
+  }
+  return out;
+}
+
+std::uint64_t random_id() {
+  static std::mutex mutex;
+  static std::mt19937_64 engine{std::random_device{}() ^ (static_cast<std::uint64_t>(::getpid()) << 32) ^
+                                static_cast<std::uint64_t>(Clock::now().time_since_epoch().count())};
+  std::lock_guard lock(mutex);
+  std::uint64_t id = 0;
+  while (id == 0) id = engine();
+  return id;
+}
+
+std::int64_t monotonic_ns() noexcept {
+  timespec now{};
+  ::clock_gettime(CLOCK_MONOTONIC, &now);
+  return static_cast<std::int64_t>(now.tv_sec) * 1000000000 + now.tv_nsec;
+}
+
+// user_data of icom readers: "icom:<kind>:<id>:<type id>" (hex), read by the writers' routers.
+std::string reader_tag(std::string_view kind, std::uint64_t id, std::uint64_t type) {
+  char text[96];
+  std::snprintf(text, sizeof text, "icom:%.*s:%016llx:%016llx", static_cast<int>(kind.size()), kind.data(),
+                static_cast<unsigned long long>(id), static_cast<unsigned long long>(type));
+  return text;
+}
+
+dds_duration_t to_dds(std::chrono::nanoseconds duration) {
+  if (duration.count() >= DDS_INFINITY) return DDS_INFINITY;
+  return static_cast<dds_duration_t>(duration.count());
+}
+
+constexpr std::size_t kHeader = sizeof(FrameHeader);
+
+}  // namespace
+
+// ---- participant ------------------------------------------------------------------------------------
+
+std::shared_ptr<DdsParticipant> DdsParticipant::create(const std::string& system, const DdsSettings& settings) {
+  const std::uint32_t id = dds_domain_id(settings);
+  auto domain = CycloneDomain::get(id, cyclone_config(settings));
+  const dds_entity_t participant = dds_create_participant(id, nullptr, nullptr);
+  if (participant < 0) {
+    throw Error("dds: cannot create a participant in domain " + std::to_string(id) + " (" +
+                dds_strretcode(participant) + "); check the interfaces and peers of the DDS configuration");
+  }
+  return std::make_shared<DdsParticipant>(std::move(domain), participant, system, settings);
+}
+
+DdsParticipant::DdsParticipant(std::shared_ptr<CycloneDomain> domain, dds_entity_t participant, std::string system,
+                               DdsSettings settings)
+    : domain_(std::move(domain)), participant_(participant), partition_("icom." + system), settings_(std::move(settings)) {}
+
+DdsParticipant::~DdsParticipant() { dds_delete(participant_); }
+
+std::uint32_t DdsParticipant::domain_id() const noexcept { return domain_->id(); }
+
+dds_entity_t DdsParticipant::topic(const std::string& name, const dds_topic_descriptor_t* descriptor) {
+  std::lock_guard lock(mutex_);
+  for (const auto& [known, handle] : topics_) {
+    if (known == name) return handle;
+  }
+  const dds_entity_t handle = dds_create_topic(participant_, descriptor, name.c_str(), nullptr, nullptr);
+  if (handle < 0) {
+    throw Error("dds: cannot create topic '" + name + "' of type '" + descriptor->m_typename + "' (" +
+                dds_strretcode(handle) + ")");
+  }
+  topics_.emplace_back(name, handle);
+  return handle;
+}
+
+void DdsParticipant::log(const std::string& message) noexcept {
+  const auto n = logged_.fetch_add(1, std::memory_order_relaxed);
+  if (n >= 20 && n % 1000 != 0) return;
+  try {
+    if (settings_.log) settings_.log(message);
+    else std::fprintf(stderr, "icom dds: %s\n", message.c_str());
+  } catch (...) {
+  }
+}
+
+// ---- routing ----------------------------------------------------------------------------------------
+
+void DdsRouter::refresh() noexcept {
+  dds_publication_matched_status_t status{};
+  if (dds_get_publication_matched_status(writer_, &status) < 0) return;
+  if (status.total_count == total_ && status.current_count == peers_.size()) return;
+  total_ = status.total_count;
+  try {
+    handles_.resize(std::max<std::size_t>(status.current_count + 16, handles_.size()));
+    const dds_return_t n = dds_get_matched_subscriptions(writer_, handles_.data(), handles_.size());
+    if (n < 0) return;
+    std::vector<Peer> fresh;
+    const auto now = Clock::now();
+    for (dds_return_t i = 0; i < n; ++i) {
+      const auto handle = handles_[static_cast<std::size_t>(i)];
+      const auto known = std::find_if(peers_.begin(), peers_.end(), [&](const Peer& p) { return p.handle == handle; });
+      if (known != peers_.end()) {
+        fresh.push_back(*known);
+        continue;
+      }
+      Peer peer{handle, 0, now};
+      if (dds_builtintopic_endpoint_t* data = dds_get_matched_subscription_data(writer_, handle)) {
+        void* value = nullptr;
+        size_t size = 0;
+        if (data->qos != nullptr && dds_qget_userdata(data->qos, &value, &size) && value != nullptr) {
+          const std::string tag(static_cast<const char*>(value), size);
+          unsigned long long id = 0, type = 0;
+          char kind[16] = {};
+          if (std::sscanf(tag.c_str(), "icom:%15[a-z]:%16llx:%16llx", kind, &id, &type) == 3 && kind_ == kind &&
+              type == type_id_) {
+            peer.id = id;
+          }
+          dds_free(value);
+        }
+        dds_builtintopic_free_endpoint(data);
+      }
+      fresh.push_back(peer);
+    }
+    peers_ = std::move(fresh);
+    total_ = status.total_count;
+  } catch (...) {
+  }
+}
+
+std::uint64_t DdsRouter::pick() noexcept {
+  refresh();
+  const auto now = Clock::now();
+  for (std::size_t tried = 0; tried < peers_.size(); ++tried) {
+    const auto& peer = peers_[next_++ % peers_.size()];
+    if (peer.id != 0 && now - peer.since >= grace_) return peer.id;
+  }
+  return 0;
+}
+
+bool DdsRouter::has(std::uint64_t id) noexcept {
+  refresh();
+  const auto now = Clock::now();
+  return std::any_of(peers_.begin(), peers_.end(),
+                     [&](const Peer& peer) { return peer.id == id && now - peer.since >= grace_; });
+}
+
+// ---- transport --------------------------------------------------------------------------------------
+
+std::shared_ptr<DdsTransport> DdsTransport::open(std::shared_ptr<DdsParticipant> participant, const TopicOptions& options,
+                                                 Pattern pattern, Role role, const TopicSpec& spec) {
+  if (options.ros2 && !spec.frame) {
+    throw Error("topic '" + options.name + "': ros2 = true carries frames (sensor_msgs/Image), not '" + spec.identity + "'");
+  }
+  return std::make_shared<DdsTransport>(std::move(participant), options, pattern, role, spec);
+}
+
+DdsTransport::DdsTransport(std::shared_ptr<DdsParticipant> participant, const TopicOptions& options, Pattern pattern,
+                           Role role, const TopicSpec& spec)
+    : participant_(std::move(participant)), options_(options), pattern_(pattern), role_(role), spec_(spec), id_(random_id()) {
+  for (std::uint32_t lane = 0; lane < 2; ++lane) {
+    const std::string identity = spec.identity + (lane == 0 ? "" : " (reply)");
+    type_id_[lane] = dds::type_id(identity, spec.message_size[0], spec.message_size[1], spec.frame,
+                                  static_cast<int>(pattern));
+    expect_[lane] = dds::Expectation{type_id_[lane], spec.frame && lane == 0, spec.message_size[lane], options.max_payload};
+  }
+  const std::string base = options.ros2 ? "rt/" + sanitise_topic(options.name) : "icom/" + sanitise_topic(options.name);
+  if (pattern == Pattern::req_rep) {
+    dds_topic_[0] = base + "/request";
+    dds_topic_[1] = base + "/reply";
+  } else {
+    dds_topic_[0] = base;
+  }
+  try {
+    create_entities(role);
+  } catch (...) {
+    if (waitset_ > 0) dds_delete(waitset_);
+    if (guard_ > 0) dds_delete(guard_);
+    if (reader_ > 0) dds_delete(reader_);
+    if (writer_ > 0) dds_delete(writer_);
+    throw;
+  }
+  pool_.resize(options_.depth + options_.max_held);
+}
+
+DdsTransport::~DdsTransport() {
+  if (waitset_ > 0) dds_delete(waitset_);
+  if (guard_ > 0) dds_delete(guard_);
+  if (reader_ > 0) dds_delete(reader_);
+  if (writer_ > 0) dds_delete(writer_);
+  for (auto& buffer : pool_) std::free(buffer.data);
+}
+
+dds_qos_t* DdsTransport::make_qos(std::uint32_t lane, bool reader) const {
+  dds_qos_t* qos = dds_create_qos();
+  const bool request_reply = pattern_ == Pattern::req_rep;
+  dds_qset_reliability(qos, options_.reliability == Reliability::reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
+                       to_dds(options_.block_timeout));
+  // keep_latest: the last `depth`; block (and REQ-REP): everything, the writer waits for room.
+  if (options_.policy == Policy::block || request_reply) dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
+  else dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, static_cast<int32_t>(options_.depth));
+  if (options_.policy == Policy::block && !request_reply && !reader) {
+    // Bound the writer's unacknowledged queue to `depth` so that it waits like shm's block.
+    dds_qset_resource_limits(qos, static_cast<int32_t>(std::max<std::uint32_t>(options_.depth, 1)), DDS_LENGTH_UNLIMITED,
+                             DDS_LENGTH_UNLIMITED);
+  }
+  dds_qset_durability(qos, options_.durability == Durability::transient_local && lane == 0 && !request_reply
+                               ? DDS_DURABILITY_TRANSIENT_LOCAL
+                               : DDS_DURABILITY_VOLATILE);
+  if (options_.durability == Durability::transient_local && lane == 0 && !request_reply) {
+    // What late joiners get: the last `depth` messages (Cyclone's default keeps 1).
+    dds_qset_durability_service(qos, 0, DDS_HISTORY_KEEP_LAST, static_cast<int32_t>(options_.depth), DDS_LENGTH_UNLIMITED,
+                                DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+  }
+  if (options_.deadline.count() > 0 && lane == 0 && !request_reply) dds_qset_deadline(qos, to_dds(options_.deadline));
+  if (!options_.ros2) dds_qset_partition1(qos, participant_->partition().c_str());
+  return qos;
+}
+
+dds_entity_t DdsTransport::make_writer(const std::string& topic, std::uint32_t lane) {
+  const auto* descriptor = options_.ros2 ? &sensor_msgs_msg_dds__Image__desc : &icom_dds_Envelope_desc;
+  const dds_entity_t topic_handle = participant_->topic(topic, descriptor);
+  dds_qos_t* qos = make_qos(lane, false);
+  const dds_entity_t writer = dds_create_writer(participant_->handle(), topic_handle, qos, nullptr);
+  dds_delete_qos(qos);
+  if (writer < 0) throw Error("topic '" + options_.name + "': cannot create a DDS writer on '" + topic + "' (" + dds_strretcode(writer) + ")");
+  writer_ = writer;
+  write_lane_ = lane;
+  return writer;
+}
+
+dds_entity_t DdsTransport::make_reader(const std::string& topic, std::uint32_t lane, std::string_view kind) {
+  const auto* descriptor = options_.ros2 ? &sensor_msgs_msg_dds__Image__desc : &icom_dds_Envelope_desc;
+  const dds_entity_t topic_handle = participant_->topic(topic, descriptor);
+  dds_qos_t* qos = make_qos(lane, true);
+  const std::string tag = reader_tag(kind, id_, type_id_[lane]);
+  dds_qset_userdata(qos, tag.data(), tag.size());
+  const dds_entity_t reader = dds_create_reader(participant_->handle(), topic_handle, qos, nullptr);
+  dds_delete_qos(qos);
+  if (reader < 0) throw Error("topic '" + options_.name + "': cannot create a DDS reader on '" + topic + "' (" + dds_strretcode(reader) + ")");
+  reader_ = reader;
+  read_lane_ = lane;
+  waitset_ = dds_create_waitset(participant_->handle());
+  guard_ = dds_create_guardcondition(participant_->handle());
+  readcond_ = dds_create_readcondition(reader, DDS_ANY_STATE);
+  if (waitset_ < 0 || guard_ < 0 || readcond_ < 0 || dds_waitset_attach(waitset_, readcond_, 1) < 0 ||
+      dds_waitset_attach(waitset_, guard_, 2) < 0) {
+    throw Error("topic '" + options_.name + "': cannot create a DDS waitset");
+  }
+  return reader;
+}
+
+void DdsTransport::create_entities(Role role) {
+  const auto grace = std::chrono::duration_cast<Clock::duration>(participant_->settings().match_grace);
+  switch (role) {
+    case Role::writer:
+      make_writer(dds_topic_[0], 0);
+      if (pattern_ == Pattern::push_pull) {
+        router_ = DdsRouter(writer_, "pull", type_id_[0], grace);
+        routed_ = true;
+      }
+      break;
+    case Role::subscriber: make_reader(dds_topic_[0], 0, "sub"); break;
+    case Role::puller: make_reader(dds_topic_[0], 0, "pull"); break;
+    case Role::requester:
+      make_reader(dds_topic_[1], 1, "req");  // replies first: matched before a request goes out
+      make_writer(dds_topic_[0], 0);
+      router_ = DdsRouter(writer_, "rep", type_id_[0], grace);
+      routed_ = true;
+      break;
+    case Role::replier:
+      make_reader(dds_topic_[0], 0, "rep");
+      make_writer(dds_topic_[1], 1);
+      router_ = DdsRouter(writer_, "req", type_id_[1], grace);
+      routed_ = true;
+      break;
+  }
+}
+
+// ---- slots ------------------------------------------------------------------------------------------
+
+Result<SlotView> DdsTransport::grab(std::uint32_t lane, std::size_t size, std::size_t capacity) noexcept {
+  std::lock_guard lock(pool_mutex_);
+  Buffer* chosen = nullptr;
+  for (auto& buffer : pool_) {
+    if (buffer.busy) continue;
+    if (buffer.capacity >= capacity) {
+      chosen = &buffer;
+      break;
+    }
+    if (chosen == nullptr) chosen = &buffer;
+  }
+  if (chosen == nullptr) return Result<SlotView>(Errc::would_block, options_.name);
+  if (chosen->capacity < capacity) {
+    const std::size_t rounded = (capacity + 63) / 64 * 64;
+    void* memory = std::aligned_alloc(64, rounded == 0 ? 64 : rounded);
+    if (memory == nullptr) return Result<SlotView>(Errc::too_large, options_.name);
+    std::free(chosen->data);
+    chosen->data = static_cast<std::byte*>(memory);
+    chosen->capacity = rounded;
+  }
+  chosen->busy = true;
+  SlotView slot;
+  slot.data = chosen->data;
+  slot.capacity = chosen->capacity;
+  slot.size = size;
+  slot.lane = lane;
+  slot.index = static_cast<std::uint32_t>(chosen - pool_.data());
+  return slot;
+}
+
+void DdsTransport::give_back(const SlotView& slot) noexcept {
+  if (slot.data == nullptr) return;
+  std::lock_guard lock(pool_mutex_);
+  if (slot.index < pool_.size() && pool_[slot.index].data == slot.data) pool_[slot.index].busy = false;
+}
+
+Result<SlotView> DdsTransport::loan(Lane lane, std::size_t size) noexcept {
+  if (closed()) return Result<SlotView>(Errc::stopped, options_.name);
+  const auto index = static_cast<std::uint32_t>(lane);
+  if (writer_ == 0 || index != write_lane_) return Result<SlotView>(Errc::closed, options_.name);
+  const std::size_t capacity = expect_[index].frame ? kHeader + options_.max_payload : spec_.message_size[index];
+  if (size > capacity) return Result<SlotView>(Errc::too_large, options_.name);
+  auto slot = grab(index, size, capacity);
+  if (!slot && slot.error() == Errc::would_block) count(would_block_);
+  return slot;
+}
+
+void DdsTransport::discard(SlotView& slot) noexcept {
+  give_back(slot);
+  slot = SlotView{};
+}
+
+void DdsTransport::release(SlotView& slot) noexcept {
+  give_back(slot);
+  slot = SlotView{};
+}
+
+template <class Ready>
+bool DdsTransport::wait_for(Ready&& ready, Clock::time_point deadline) noexcept {
+  for (;;) {
+    if (ready()) return true;
+    if (closed() || Clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+}
+
+Result<void> DdsTransport::write_envelope(SlotView& slot, std::uint64_t target) noexcept {
+  icom_dds_Envelope envelope{};
+  envelope.type_id = type_id_[write_lane_];
+  envelope.seq = slot.sequence;
+  envelope.publish_time_ns = slot.publish_time_ns;
+  envelope.correlation = slot.correlation;
+  envelope.origin = slot.origin;
+  envelope.target = target;
+  if (expect_[write_lane_].frame) {
+    const auto& header = *reinterpret_cast<const FrameHeader*>(slot.data);
+    envelope.frame_sequence = header.sequence;
+    envelope.timestamp_ns = header.timestamp_ns;
+    envelope.user_tag = header.user_tag;
+    envelope.payload_size = header.payload_size;
+    envelope.width = header.width;
+    envelope.height = header.height;
+    envelope.stride = header.stride;
+    envelope.pixel_format = static_cast<std::uint32_t>(header.pixel_format);
+    envelope.flags = dds::kFlagFrame;
+    envelope.data._buffer = reinterpret_cast<std::uint8_t*>(slot.data + kHeader);
+    envelope.data._length = static_cast<std::uint32_t>(header.payload_size);
+  } else {
+    envelope.data._buffer = reinterpret_cast<std::uint8_t*>(slot.data);
+    envelope.data._length = static_cast<std::uint32_t>(slot.size);
+  }
+  envelope.data._maximum = envelope.data._length;
+  envelope.data._release = false;
+  const dds_return_t written = dds_write(writer_, &envelope);
+  if (written == DDS_RETCODE_TIMEOUT) return Result<void>(Errc::timeout, options_.name);
+  if (written < 0) return Result<void>(Errc::closed, options_.name);
+  return {};
+}
+
+Result<void> DdsTransport::write_ros_image(const SlotView& slot) noexcept {
+  const auto& header = *reinterpret_cast<const FrameHeader*>(slot.data);
+  sensor_msgs_msg_dds__Image_ image{};
+  const std::int64_t stamp = header.timestamp_ns;
+  image.header.stamp.sec = static_cast<std::int32_t>(stamp / 1000000000);
+  image.header.stamp.nanosec = static_cast<std::uint32_t>(stamp % 1000000000);
+  if (stamp < 0 && image.header.stamp.nanosec != 0) {  // floor, so nanosec stays in 0 ... 1e9-1
+    image.header.stamp.sec -= 1;
+    image.header.stamp.nanosec = static_cast<std::uint32_t>(stamp % 1000000000 + 1000000000);
+  }
+  image.header.frame_id = const_cast<char*>(options_.ros2_frame_id.c_str());
+  image.height = header.height;
+  image.width = header.width;
+  const std::string_view encoding = dds::ros_encoding(header.pixel_format);
+  char encoding_text[32] = {};
+  std::memcpy(encoding_text, encoding.data(), std::min(encoding.size(), sizeof encoding_text - 1));
+  image.encoding = encoding_text;
+  image.is_bigendian = 0;
+  image.step = header.stride != 0 ? header.stride : header.width * dds::bytes_per_pixel(header.pixel_format);
+  image.data._buffer = reinterpret_cast<std::uint8_t*>(slot.data + kHeader);
+  image.data._length = static_cast<std::uint32_t>(header.payload_size);
+  image.data._maximum = image.data._length;
+  image.data._release = false;
+  const dds_return_t written = dds_write(writer_, &image);
+  if (written == DDS_RETCODE_TIMEOUT) return Result<void>(Errc::timeout, options_.name);
+  if (written < 0) return Result<void>(Errc::closed, options_.name);
+  return {};
+}
+
+Result<void> DdsTransport::publish(SlotView& slot) noexcept {
+  struct Discard {
+    DdsTransport* self;
+    SlotView* slot;
+    ~Discard() {  // the slot's buffer goes back; its stamps (correlation) stay for the caller
+      self->give_back(*slot);
+      slot->data = nullptr;
+    }
+  } discard_at_end{this, &slot};
+  if (closed()) return Result<void>(Errc::stopped, options_.name);
+  if (slot.data == nullptr || writer_ == 0) return Result<void>(Errc::closed, options_.name);
+  if (expect_[write_lane_].frame) {
+    const auto& header = *reinterpret_cast<const FrameHeader*>(slot.data);
+    if (header.payload_size > slot.capacity - kHeader || header.payload_size > options_.max_payload ||
+        header.payload_size > UINT32_MAX) {
+      return Result<void>(Errc::too_large, options_.name);
+    }
+    // What every receiver would refuse is refused here.
+    if (dds::check_frame(header, static_cast<std::size_t>(header.payload_size), options_.max_payload) != dds::DecodeError::ok) {
+      return Result<void>(Errc::type_mismatch, options_.name);
+    }
+    slot.size = kHeader + static_cast<std::size_t>(header.payload_size);
+  }
+  slot.sequence = ++next_seq_;
+  slot.publish_time_ns = monotonic_ns();
+  slot.dropped = 0;
+  const auto deadline = deadline_after(options_.block_timeout);
+  std::uint64_t target = 0;
+  if (role_ == Role::requester) {
+    slot.correlation = ++next_correlation_;
+    slot.origin = id_;
+    if (!wait_for([&] { return (target = router_.pick()) != 0; }, deadline)) {
+      if (closed()) return Result<void>(Errc::stopped, options_.name);
+      count(timeouts_);
+      return Result<void>(Errc::timeout, options_.name);
+    }
+  } else if (role_ == Role::replier) {
+    target = slot.origin;
+    // The requester's reply reader must be matched, else the reply would go nowhere.
+    const auto until = std::min(deadline, deadline_after(std::chrono::seconds(1)));
+    if (!wait_for([&] { return router_.has(target); }, until)) {
+      if (closed()) return Result<void>(Errc::stopped, options_.name);
+      count(dropped_);
+      return {};
+    }
+  } else if (routed_) {
+    const bool block = options_.policy == Policy::block;
+    if (!wait_for([&] { return (target = router_.pick()) != 0; }, block ? deadline : Clock::time_point::min())) {
+      if (closed()) return Result<void>(Errc::stopped, options_.name);
+      if (block) {
+        count(timeouts_);
+        return Result<void>(Errc::timeout, options_.name);
+      }
+      count(dropped_);  // keep_latest with no puller: the item gives way at once
+      slot.dropped = 1;
+      return {};
+    }
+  }
+  auto written = options_.ros2 ? write_ros_image(slot) : write_envelope(slot, target);
+  if (!written) {
+    if (written.error() == Errc::timeout) count(timeouts_);
+    return written;
+  }
+  count(messages_);
+  count(bytes_, slot.size);
+  return written;
+}
+
+void DdsTransport::withdraw(std::uint64_t) noexcept {
+  // A request on the wire cannot be taken back; its late reply is dropped by correlation.
+}
+
+dds::DecodeError DdsTransport::decode_into(std::span<const std::byte> cdr, std::uint32_t lane, std::uint64_t correlation,
+                                           dds_instance_handle_t writer, Result<SlotView>& out) noexcept {
+  SlotView slot;
+  if (options_.ros2) {
+    dds::RosImage image;
+    if (const auto error = dds::decode_ros_image(cdr, options_.max_payload, image); error != dds::DecodeError::ok) return error;
+    auto grabbed = grab(lane, kHeader + image.data_size, kHeader + image.data_size);
+    if (!grabbed) {
+      out = grabbed;
+      return dds::DecodeError::ok;
+    }
+    slot = *grabbed;
+    *reinterpret_cast<FrameHeader*>(slot.data) = dds::frame_header_of(image);
+    if (image.data_size != 0) std::memcpy(slot.data + kHeader, image.data, image.data_size);
+    slot.publish_time_ns = monotonic_ns();
+  } else {
+    dds::Envelope envelope;
+    if (const auto error = dds::decode_envelope(cdr, expect_[lane], envelope); error != dds::DecodeError::ok) return error;
+    if (envelope.target != 0 && envelope.target != id_) {
+      out = Result<SlotView>(Errc::closed);  // not ours: skip silently
+      return dds::DecodeError::ok;
+    }
+    if (lane == 1 && envelope.correlation != correlation) {
+      out = Result<SlotView>(Errc::closed);  // a late reply to a request we gave up on
+      return dds::DecodeError::ok;
+    }
+    const bool frame = expect_[lane].frame;
+    const std::size_t size = frame ? kHeader + envelope.data_size : envelope.data_size;
+    auto grabbed = grab(lane, size, size);
+    if (!grabbed) {
+      out = grabbed;
+      return dds::DecodeError::ok;
+    }
+    slot = *grabbed;
+    if (frame) {
+      *reinterpret_cast<FrameHeader*>(slot.data) = envelope.header;
+      if (envelope.data_size != 0) std::memcpy(slot.data + kHeader, envelope.data, envelope.data_size);
+    } else if (envelope.data_size != 0) {
+      std::memcpy(slot.data, envelope.data, envelope.data_size);
+    }
+    slot.sequence = envelope.seq;
+    slot.publish_time_ns = envelope.publish_time_ns;
+    slot.correlation = envelope.correlation;
+    slot.origin = envelope.origin;
+  }
+  // Messages this reader never saw from that writer (keep_latest: overwritten in its history).
+  auto last = std::find_if(last_seq_.begin(), last_seq_.end(), [&](const auto& item) { return item.first == writer; });
+  if (last == last_seq_.end()) {
+    try {
+      last_seq_.emplace_back(writer, slot.sequence);
+    } catch (...) {
+    }
+  } else {
+    if (slot.sequence > last->second + 1) slot.skipped = slot.sequence - last->second - 1;
+    last->second = slot.sequence;
+  }
+  out = slot;
+  return dds::DecodeError::ok;
+}
+
+Result<SlotView> DdsTransport::receive(Lane lane, std::uint64_t correlation, Clock::time_point deadline) noexcept {
+  const auto index = static_cast<std::uint32_t>(lane);
+  if (closed()) return Result<SlotView>(Errc::stopped, options_.name);
+  if (reader_ == 0 || index != read_lane_) return Result<SlotView>(Errc::closed, options_.name);
+  const auto spin_until = options_.wait == WaitStrategy::busy_poll         ? deadline
+                          : options_.wait == WaitStrategy::spin_then_block ? Clock::now() + std::chrono::microseconds(50)
+                                                                           : Clock::time_point::min();
+  std::vector<std::byte> scratch;
+  for (;;) {
+    if (closed()) return Result<SlotView>(Errc::stopped, options_.name);
+    ddsi_serdata* data = nullptr;
+    dds_sample_info_t info{};
+    const dds_return_t taken = dds_takecdr(reader_, &data, 1, &info, DDS_ANY_STATE);
+    if (taken < 0) return Result<SlotView>(Errc::closed, options_.name);
+    if (taken > 0) {
+      Result<SlotView> out(Errc::closed);
+      dds::DecodeError error = dds::DecodeError::ok;
+      if (info.valid_data) {
+        const std::size_t size = ddsi_serdata_size(data);
+        ddsrt_iovec_t iov{};
+        ddsi_serdata* ref = ddsi_serdata_to_ser_ref(data, 0, size, &iov);
+        if (iov.iov_len >= size) {
+          error = decode_into({static_cast<const std::byte*>(iov.iov_base), size}, index, correlation,
+                              info.publication_handle, out);
+        } else {  // not contiguous (not so for Cyclone's default serdata): gather it
+          ddsi_serdata_to_ser_unref(ref, &iov);
+          try {
+            scratch.resize(size);
+            ddsi_serdata_to_ser(data, 0, size, scratch.data());
+            ref = nullptr;
+            error = decode_into(scratch, index, correlation, info.publication_handle, out);
+          } catch (...) {
+            error = dds::DecodeError::truncated;
+          }
+        }
+        if (ref != nullptr) ddsi_serdata_to_ser_unref(ref, &iov);
+      }
+      ddsi_serdata_unref(data);
+      if (error != dds::DecodeError::ok) {
+        count(dropped_);
+        participant_->log("topic '" + options_.name + "' (DDS '" + dds_topic_[index] + "'): rejected a sample: " +
+                          std::string(dds::to_string(error)));
+        continue;
+      }
+      if (out) {
+        count(messages_);
+        count(bytes_, out->size);
+        count(skipped_, out->skipped);
+        return out;
+      }
+      if (out.error() == Errc::would_block) {
+        count(would_block_);
+        return Result<SlotView>(Errc::would_block, options_.name);
+      }
+      continue;  // skipped: another reader's or a stale reply
+    }
+    const auto now = Clock::now();
+    if (now >= deadline) {
+      count(timeouts_);
+      return Result<SlotView>(Errc::timeout, options_.name);
+    }
+    if (now < spin_until) continue;
+    const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - now);
+    dds_attach_t triggered[2];
+    (void)dds_waitset_wait(waitset_, triggered, 2, to_dds(left));
+  }
+}
+
+void DdsTransport::close() noexcept {
+  closed_.store(true, std::memory_order_release);
+  if (guard_ > 0) dds_set_guardcondition(guard_, true);
+}
+
+EndpointStatistics DdsTransport::statistics() const noexcept {
+  EndpointStatistics stats;
+  stats.messages = messages_.load(std::memory_order_relaxed);
+  stats.bytes = bytes_.load(std::memory_order_relaxed);
+  stats.skipped = skipped_.load(std::memory_order_relaxed);
+  stats.dropped = dropped_.load(std::memory_order_relaxed);
+  stats.timeouts = timeouts_.load(std::memory_order_relaxed);
+  stats.would_block = would_block_.load(std::memory_order_relaxed);
+  return stats;
+}
+
+}  // namespace icom::internal

@@ -1,0 +1,170 @@
+#pragma once
+// DdsTransport: TopicTransport over Eclipse Cyclone DDS (C API), by deep copy.
+//
+// Wire: every icom topic is one DDS topic `icom/<name>` (REQ-REP: `icom/<name>/request` and
+// `icom/<name>/reply`) of type icom_dds::Envelope in partition `icom.<system>`; a topic
+// marked ros2 is `rt/<name>` of type sensor_msgs::msg::dds_::Image_ in the default partition.
+// Copies: the writer's dds_write serialises the slot once (Cyclone's copy into its CDR
+// buffer, no other); the reader takes the received CDR bytes (dds_takecdr: no Cyclone
+// deserialisation) and decodes them, validated, straight into the endpoint's slot: one copy.
+// Routing (PUSH-PULL, REQ-REP): see DdsRouter in dds_transport.cpp and docs/icom.md.
+
+#include <dds/dds.h>
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "dds_decode.hpp"
+#include "icom/internal/topic_transport.hpp"
+
+namespace icom::internal {
+
+class CycloneDomain;
+
+// One Cyclone participant for one icom Domain; endpoints keep it alive.
+class DdsParticipant {
+ public:
+  // @throws Error when Cyclone cannot start (bad configuration, no such interface).
+  static std::shared_ptr<DdsParticipant> create(const std::string& system, const DdsSettings& settings);
+  DdsParticipant(std::shared_ptr<CycloneDomain> domain, dds_entity_t participant, std::string system,
+                 DdsSettings settings);
+  ~DdsParticipant();
+  DdsParticipant(const DdsParticipant&) = delete;
+  DdsParticipant& operator=(const DdsParticipant&) = delete;
+
+  dds_entity_t handle() const noexcept { return participant_; }
+  const std::string& partition() const noexcept { return partition_; }
+  const DdsSettings& settings() const noexcept { return settings_; }
+  std::uint32_t domain_id() const noexcept;
+  // The topic of this participant with that name and type (created once).
+  dds_entity_t topic(const std::string& name, const dds_topic_descriptor_t* descriptor);
+  // Logs an error about received data (rate-limited: the first 20, then every 1000th).
+  void log(const std::string& message) noexcept;
+
+ private:
+  std::shared_ptr<CycloneDomain> domain_;
+  dds_entity_t participant_;
+  std::string partition_;
+  DdsSettings settings_;
+  std::mutex mutex_;
+  std::vector<std::pair<std::string, dds_entity_t>> topics_;
+  std::atomic<std::uint64_t> logged_{0};
+};
+
+// The matched readers of one writer that may be given work: icom readers of the wanted kind
+// and type, matched for at least `grace` (see docs/icom.md, PUSH-PULL over DDS).
+class DdsRouter {
+ public:
+  DdsRouter() = default;
+  DdsRouter(dds_entity_t writer, std::string kind, std::uint64_t type_id, Clock::duration grace)
+      : writer_(writer), kind_(std::move(kind)), type_id_(type_id), grace_(grace) {}
+  // The next eligible reader's id in round-robin order; 0 if none.
+  std::uint64_t pick() noexcept;
+  // Whether reader `id` is matched and eligible.
+  bool has(std::uint64_t id) noexcept;
+
+ private:
+  struct Peer {
+    dds_instance_handle_t handle;
+    std::uint64_t id;  // 0: not an icom reader of our kind and type
+    Clock::time_point since;
+  };
+  void refresh() noexcept;
+  dds_entity_t writer_ = 0;
+  std::string kind_;
+  std::uint64_t type_id_ = 0;
+  Clock::duration grace_{};
+  std::vector<Peer> peers_;
+  std::vector<dds_instance_handle_t> handles_;
+  std::uint32_t total_ = 0;
+  std::size_t next_ = 0;
+};
+
+class DdsTransport final : public TopicTransport {
+ public:
+  // @throws Error when an entity cannot be created or the options do not fit DDS.
+  static std::shared_ptr<DdsTransport> open(std::shared_ptr<DdsParticipant> participant, const TopicOptions& options,
+                                            Pattern pattern, Role role, const TopicSpec& spec);
+  DdsTransport(std::shared_ptr<DdsParticipant> participant, const TopicOptions& options, Pattern pattern, Role role,
+               const TopicSpec& spec);
+  ~DdsTransport() override;
+
+  const TopicOptions& options() const noexcept override { return options_; }
+  Result<SlotView> loan(Lane lane, std::size_t size) noexcept override;
+  Result<void> publish(SlotView& slot) noexcept override;
+  void discard(SlotView& slot) noexcept override;
+  Result<SlotView> receive(Lane lane, std::uint64_t correlation, Clock::time_point deadline) noexcept override;
+  void release(SlotView& slot) noexcept override;
+  void withdraw(std::uint64_t correlation) noexcept override;
+  void close() noexcept override;
+  bool closed() const noexcept override { return closed_.load(std::memory_order_acquire); }
+  EndpointStatistics statistics() const noexcept override;
+
+  // This endpoint's id on the wire (PUSH-PULL / REQ-REP routing), for tests.
+  std::uint64_t id() const noexcept { return id_; }
+
+ private:
+  struct Buffer {
+    std::byte* data = nullptr;
+    std::size_t capacity = 0;
+    bool busy = false;
+  };
+  void create_entities(Role role);
+  dds_entity_t make_writer(const std::string& topic, std::uint32_t lane);
+  dds_entity_t make_reader(const std::string& topic, std::uint32_t lane, std::string_view kind);
+  dds_qos_t* make_qos(std::uint32_t lane, bool reader) const;
+  Result<SlotView> grab(std::uint32_t lane, std::size_t size, std::size_t capacity) noexcept;
+  void give_back(const SlotView& slot) noexcept;
+  // Waits until `ready()` or the deadline (polling every ms); false on timeout or close.
+  template <class Ready>
+  bool wait_for(Ready&& ready, Clock::time_point deadline) noexcept;
+  Result<void> write_envelope(SlotView& slot, std::uint64_t target) noexcept;
+  Result<void> write_ros_image(const SlotView& slot) noexcept;
+  // Decodes one received sample into a slot; an error says why it was refused.
+  dds::DecodeError decode_into(std::span<const std::byte> cdr, std::uint32_t lane, std::uint64_t correlation,
+                               dds_instance_handle_t writer, Result<SlotView>& out) noexcept;
+  void count(std::atomic<std::uint64_t>& counter, std::uint64_t amount = 1) noexcept {
+    counter.fetch_add(amount, std::memory_order_relaxed);
+  }
+
+  std::shared_ptr<DdsParticipant> participant_;
+  TopicOptions options_;
+  Pattern pattern_;
+  Role role_;
+  TopicSpec spec_;
+  std::uint64_t id_;
+  std::uint64_t type_id_[2] = {0, 0};
+  dds::Expectation expect_[2];
+  std::string dds_topic_[2];
+  dds_entity_t writer_ = 0;     // the lane we write
+  dds_entity_t reader_ = 0;     // the lane we read
+  std::uint32_t write_lane_ = 0;
+  std::uint32_t read_lane_ = 0;
+  dds_entity_t waitset_ = 0;
+  dds_entity_t guard_ = 0;
+  dds_entity_t readcond_ = 0;
+  DdsRouter router_;
+  bool routed_ = false;         // the writer addresses one reader per message
+  std::uint64_t next_seq_ = 0;
+  std::uint64_t next_correlation_ = 0;
+  std::vector<std::pair<dds_instance_handle_t, std::uint64_t>> last_seq_;  // per writer, for `skipped`
+
+  std::mutex pool_mutex_;
+  std::vector<Buffer> pool_;
+
+  std::atomic<bool> closed_{false};
+  std::atomic<std::uint64_t> messages_{0};
+  std::atomic<std::uint64_t> bytes_{0};
+  std::atomic<std::uint64_t> skipped_{0};
+  std::atomic<std::uint64_t> dropped_{0};
+  std::atomic<std::uint64_t> timeouts_{0};
+  std::atomic<std::uint64_t> would_block_{0};
+};
+
+}  // namespace icom::internal

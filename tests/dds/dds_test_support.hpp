@@ -1,0 +1,50 @@
+#pragma once
+// Shared by the DDS tests: a Cyclone domain id of their own (derived from the pid, so test
+// processes running in parallel never see each other) and unique system names.
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <string>
+
+#include <icom/icom.hpp>
+
+namespace dds_test {
+
+using namespace std::chrono_literals;
+
+// 0 ... 232 (Cyclone's limit for the port mapping); the test's children get it on their
+// command line.
+inline int domain_id() { return static_cast<int>(::getpid() % 233); }
+
+inline icom::DdsSettings settings(int domain = domain_id()) {
+  icom::DdsSettings s;
+  s.domain_id = domain;
+  return s;
+}
+
+inline std::string unique(const std::string& base) {
+  static std::atomic<int> counter{0};
+  return base + "-" + std::to_string(::getpid()) + "-" + std::to_string(counter.fetch_add(1));
+}
+
+inline icom::TopicOptions topic(const std::string& name) {
+  icom::TopicOptions options;
+  options.name = name;
+  options.transport = icom::Transport::dds;
+  return options;
+}
+
+// Waits until `done()` or `timeout`.
+template <class Done>
+bool eventually(Done&& done, std::chrono::milliseconds timeout = 10s) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (done()) return true;
+    std::this_thread::sleep_for(2ms);
+  }
+  return done();
+}
+
+}  // namespace dds_test

@@ -1,0 +1,154 @@
+// DDS between real processes: over loopback (icom's default configuration), and between two
+// network namespaces joined by a veth pair, i.e. two hosts (NamespaceTest, root only).
+// Processes are dds_test_peer; every test uses a Cyclone domain id derived from its pid.
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+
+#include "dds_test_support.hpp"
+#include "peer_process.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+using dds_test::PeerProcess;
+
+std::string domain_arg() { return "domain=" + std::to_string(dds_test::domain_id()); }
+
+// Reads `process` until `count` lines started with `prefix`, for at most `timeout` in all.
+bool expect_lines(PeerProcess& process, const std::string& prefix, int count, std::chrono::milliseconds timeout = 15s) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  int seen = 0;
+  while (seen < count) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) return false;
+    auto line = process.line(left);
+    if (!line) return false;
+    if (line->rfind(prefix, 0) == 0) ++seen;
+  }
+  return true;
+}
+
+// A client loop survives its server being killed and resumes with the restarted one.
+void kill_and_resume(const std::vector<std::string>& prefix_server, const std::vector<std::string>& prefix_client,
+                     const std::vector<std::string>& args_server, const std::vector<std::string>& args_client) {
+  auto command = [](std::vector<std::string> prefix, const std::string& mode, const std::vector<std::string>& args) {
+    const bool raw = !prefix.empty();
+    if (raw) prefix.push_back(DDS_TEST_PEER);
+    prefix.push_back(mode);
+    prefix.insert(prefix.end(), args.begin(), args.end());
+    return std::make_unique<PeerProcess>(prefix, raw);
+  };
+  auto server = command(prefix_server, "server", args_server);
+  ASSERT_TRUE(expect_lines(*server, "ready", 1, 10s));
+  auto client = command(prefix_client, "client", args_client);
+  ASSERT_TRUE(expect_lines(*client, "ready", 1, 10s));
+  ASSERT_TRUE(expect_lines(*client, "reply ok", 5)) << "no replies across";
+  ASSERT_TRUE(expect_lines(*server, "frame ", 5)) << "no frames across";
+  server->kill9();
+  ASSERT_TRUE(expect_lines(*client, "reply timed out", 1, 15s)) << "the client should notice the server is gone";
+  server = command(prefix_server, "server", args_server);
+  ASSERT_TRUE(expect_lines(*server, "ready", 1, 10s));
+  ASSERT_TRUE(expect_lines(*client, "reply ok", 5, 20s)) << "the client did not resume";
+  ASSERT_TRUE(expect_lines(*server, "frame ", 5)) << "frames did not resume";
+}
+
+TEST(DdsProcesses, FramesAndRequestsSurviveAServerRestart) {
+  const std::string system = "system=" + dds_test::unique("procs");
+  kill_and_resume({}, {}, {domain_arg(), system}, {domain_arg(), system, "bytes=1500000"});
+}
+
+TEST(DdsProcesses, PushPullExactlyOnceAcrossProcesses) {
+  const std::string system = "system=" + dds_test::unique("jobs");
+  PeerProcess a({"pull", domain_arg(), system});
+  PeerProcess b({"pull", domain_arg(), system});
+  ASSERT_TRUE(expect_lines(a, "ready", 1, 10s));
+  ASSERT_TRUE(expect_lines(b, "ready", 1, 10s));
+  constexpr int kItems = 400;
+  PeerProcess pusher({"push", domain_arg(), system, "count=" + std::to_string(kItems), "linger_ms=3000"});
+  std::map<int, int> seen;
+  int from[2] = {0, 0};
+  PeerProcess* pullers[2] = {&a, &b};
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  while (static_cast<int>(seen.size()) < kItems && std::chrono::steady_clock::now() < deadline) {
+    for (int p = 0; p < 2; ++p) {
+      while (auto line = pullers[p]->line(5ms)) {
+        if (line->rfind("item ", 0) != 0) continue;
+        ++seen[std::stoi(line->substr(5))];
+        ++from[p];
+      }
+    }
+  }
+  for (int p = 0; p < 2; ++p) {  // late duplicates would show now
+    while (auto line = pullers[p]->line(300ms)) {
+      if (line->rfind("item ", 0) == 0) ++seen[std::stoi(line->substr(5))];
+    }
+  }
+  EXPECT_EQ(static_cast<int>(seen.size()), kItems);
+  for (const auto& [id, times] : seen) EXPECT_EQ(times, 1) << "item " << id;
+  EXPECT_GT(from[0], 0);
+  EXPECT_GT(from[1], 0);
+  EXPECT_EQ(pusher.wait(20s), 0);
+}
+
+// Two "hosts": network namespaces joined by a veth pair, with addresses that exist only in
+// them; Cyclone in each is bound to its veth end with the other end as its static peer.
+class NamespacePair {
+ public:
+  NamespacePair() {
+    const std::string tag = std::to_string(::getpid());
+    ns_[0] = "icdds-a-" + tag;
+    ns_[1] = "icdds-b-" + tag;
+    veth_[0] = "icva" + tag.substr(tag.size() > 8 ? tag.size() - 8 : 0);
+    veth_[1] = "icvb" + tag.substr(tag.size() > 8 ? tag.size() - 8 : 0);
+    const int subnet = 1 + static_cast<int>(::getpid() % 250);
+    address_[0] = "10.231." + std::to_string(subnet) + ".1";
+    address_[1] = "10.231." + std::to_string(subnet) + ".2";
+    ok_ = run("ip netns add " + ns_[0]) && run("ip netns add " + ns_[1]) &&
+          run("ip link add " + veth_[0] + " netns " + ns_[0] + " type veth peer name " + veth_[1] + " netns " + ns_[1]);
+    for (int i = 0; ok_ && i < 2; ++i) {
+      ok_ = run(exec(i) + "ip addr add " + address_[i] + "/24 dev " + veth_[i]) && run(exec(i) + "ip link set " + veth_[i] + " up") &&
+            run(exec(i) + "ip link set lo up");
+    }
+  }
+  ~NamespacePair() {  // always, also after a failed assertion; removing a namespace removes its veth end
+    for (const auto& ns : ns_) {
+      if (!ns.empty()) (void)run("ip netns pids " + ns + " | xargs -r kill -9; ip netns del " + ns, true);
+    }
+  }
+  NamespacePair(const NamespacePair&) = delete;
+  NamespacePair& operator=(const NamespacePair&) = delete;
+
+  bool ok() const { return ok_; }
+  std::vector<std::string> prefix(int i) const { return {"ip", "netns", "exec", ns_[i]}; }
+  std::vector<std::string> dds_args(int i, const std::string& system) const {
+    return {domain_arg(), system, "iface=" + veth_[i], "peer=" + address_[1 - i]};
+  }
+
+ private:
+  std::string exec(int i) const { return "ip netns exec " + ns_[i] + " "; }
+  static bool run(const std::string& command, bool quiet = false) {
+    const int status = std::system((command + (quiet ? " >/dev/null 2>&1" : "")).c_str());
+    return status == 0;
+  }
+  std::string ns_[2], veth_[2], address_[2];
+  bool ok_ = false;
+};
+
+TEST(DdsNamespaces, TwoHostsOverVethWithRestart) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root for ip netns";
+  NamespacePair hosts;
+  ASSERT_TRUE(hosts.ok()) << "could not create the namespaces and the veth pair";
+  const std::string system = "system=" + dds_test::unique("hosts");
+  auto client_args = hosts.dds_args(0, system);
+  client_args.push_back("bytes=1500000");
+  kill_and_resume(hosts.prefix(1), hosts.prefix(0), hosts.dds_args(1, system), client_args);
+}
+
+}  // namespace

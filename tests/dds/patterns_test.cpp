@@ -1,0 +1,465 @@
+// DDS transport in one test process: two icom Domains are two Cyclone participants, so every
+// message crosses Cyclone's serialisation and the decoder as between hosts (over loopback
+// when the participants are in different processes: tests/dds/multiprocess_test.cpp).
+
+#include <gtest/gtest.h>
+
+#include <dds/dds.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdlib>
+#include <map>
+#include <mutex>
+#include <numeric>
+#include <set>
+#include <thread>
+#include <vector>
+
+#include "dds_decode.hpp"
+#include "dds_test_support.hpp"
+#include "icom_dds.h"
+
+struct Pose {
+  double x, y, theta;
+  std::uint64_t n;
+};
+ICOM_MESSAGE(Pose, "test::Pose");
+struct Query {
+  std::int64_t a, b;
+};
+ICOM_MESSAGE(Query, "test::Query");
+struct Sum {
+  std::int64_t value;
+  std::uint64_t who;
+};
+ICOM_MESSAGE(Sum, "test::Sum");
+struct Item {
+  std::uint64_t id;
+};
+ICOM_MESSAGE(Item, "test::Item");
+
+namespace {
+
+using namespace std::chrono_literals;
+using dds_test::eventually;
+using dds_test::topic;
+using dds_test::unique;
+
+icom::Domain make_domain(const std::string& system) {
+  return icom::Domain(system, icom::Transport::dds, dds_test::settings());
+}
+
+std::vector<std::byte> pattern_bytes(std::size_t n, std::uint8_t seed) {
+  std::vector<std::byte> bytes(n);
+  for (std::size_t i = 0; i < n; ++i) bytes[i] = static_cast<std::byte>((i * 131 + seed) & 0xff);
+  return bytes;
+}
+
+TEST(DdsOptions, TopicKeys) {
+  icom::TopicOptions options{.name = "t"};
+  icom::set_option(options, "transport", "dds");
+  icom::set_option(options, "reliability", "best_effort");
+  icom::set_option(options, "durability", "transient_local");
+  icom::set_option(options, "deadline", "100ms");
+  icom::set_option(options, "ros2", "true");
+  icom::set_option(options, "ros2_frame_id", "camera");
+  EXPECT_EQ(options.transport, icom::Transport::dds);
+  EXPECT_EQ(options.reliability, icom::Reliability::best_effort);
+  EXPECT_EQ(options.durability, icom::Durability::transient_local);
+  EXPECT_EQ(options.deadline, 100ms);
+  EXPECT_TRUE(options.ros2);
+  EXPECT_EQ(options.ros2_frame_id, "camera");
+  icom::set_option(options, "dds_type", "icom");
+  EXPECT_FALSE(options.ros2);
+  icom::set_option(options, "dds_type", "sensor_msgs/Image");
+  EXPECT_TRUE(options.ros2);
+  EXPECT_THROW(icom::set_option(options, "durability", "persistent"), icom::Error);
+  EXPECT_THROW(icom::set_option(options, "dds_type", "std_msgs/String"), icom::Error);
+  EXPECT_NE(std::string(icom::option_keys()).find("durability"), std::string::npos);
+}
+
+TEST(DdsOptions, DefaultConfigurationIsLoopbackWithoutMulticast) {
+  const char* saved = std::getenv("CYCLONEDDS_URI");
+  const std::string saved_value = saved ? saved : "";
+  ::unsetenv("CYCLONEDDS_URI");
+  const std::string xml = icom::cyclone_config(icom::DdsSettings{});
+  EXPECT_NE(xml.find("<NetworkInterface name=\"lo\"/>"), std::string::npos) << xml;
+  EXPECT_NE(xml.find("<AllowMulticast>false</AllowMulticast>"), std::string::npos) << xml;
+  EXPECT_NE(xml.find("<Peer Address=\"127.0.0.1\"/>"), std::string::npos) << xml;
+  EXPECT_NE(xml.find("<ParticipantIndex>auto</ParticipantIndex>"), std::string::npos) << xml;
+  EXPECT_NE(xml.find("<MaxAutoParticipantIndex>31</MaxAutoParticipantIndex>"), std::string::npos) << xml;
+  // CYCLONEDDS_URI wins over the default, explicit settings win over CYCLONEDDS_URI.
+  ::setenv("CYCLONEDDS_URI", "file:///nonexistent.xml", 1);
+  EXPECT_EQ(icom::cyclone_config(icom::DdsSettings{}), "");
+  icom::DdsSettings two_hosts;
+  icom::set_dds_option(two_hosts, "interfaces", "veth0");
+  icom::set_dds_option(two_hosts, "peers", "10.1.0.2, 10.1.0.3");
+  icom::set_dds_option(two_hosts, "domain_id", "7");
+  const std::string remote = icom::cyclone_config(two_hosts);
+  EXPECT_NE(remote.find("<NetworkInterface name=\"veth0\"/>"), std::string::npos) << remote;
+  EXPECT_NE(remote.find("<Peer Address=\"10.1.0.3\"/>"), std::string::npos) << remote;
+  EXPECT_EQ(remote.find("FragmentSize"), std::string::npos) << "off loopback, Cyclone's MTU-sized fragments";
+  EXPECT_EQ(icom::dds_domain_id(two_hosts), 7u);
+  if (saved) ::setenv("CYCLONEDDS_URI", saved_value.c_str(), 1);
+  else ::unsetenv("CYCLONEDDS_URI");
+  EXPECT_THROW(icom::set_dds_option(two_hosts, "domain_id", "233"), icom::Error);
+  EXPECT_THROW(icom::set_dds_option(two_hosts, "peers", "10.0.0.1\"/><x"), icom::Error);
+  EXPECT_THROW(icom::set_dds_option(two_hosts, "colour", "red"), icom::Error);
+}
+
+TEST(DdsPubSub, StructsBetweenParticipants) {
+  const auto system = unique("pubsub");
+  auto a = make_domain(system);
+  auto b = make_domain(system);
+  auto options = topic("robot/pose");
+  options.depth = 8;
+  options.policy = icom::Policy::block;  // KEEP_ALL: every message, in order
+  auto sub = b.subscriber<Pose>(options);
+  auto pub = a.publisher<Pose>(options);
+  // Volatile: publish until the subscriber has matched and sees one.
+  std::uint64_t n = 0;
+  ASSERT_TRUE(eventually([&] {
+    EXPECT_TRUE(pub.publish(Pose{1, 2, 3, ++n}));
+    return sub.receive(20ms).ok();
+  }));
+  for (std::uint64_t i = 0; i < 20; ++i) ASSERT_TRUE(pub.publish(Pose{1.5, 2.5, 0.25, 1000 + i}));
+  std::uint64_t expected = 1000;
+  while (expected < 1020) {
+    auto sample = sub.receive(2s);
+    ASSERT_TRUE(sample) << sample.error().message();
+    if ((*sample)->n < 1000) continue;
+    EXPECT_EQ((*sample)->n, expected);
+    EXPECT_EQ((*sample)->x, 1.5);
+    EXPECT_GT(sample->sequence(), 0u);
+    ++expected;
+  }
+  EXPECT_GE(sub.statistics().messages, 20u);
+  EXPECT_EQ(pub.options().transport, icom::Transport::dds);
+}
+
+TEST(DdsPubSub, FramesLargerThanADatagram) {
+  const auto system = unique("frames");
+  auto a = make_domain(system);
+  auto b = make_domain(system);
+  auto options = topic("camera/raw");
+  options.max_payload = 10u << 20;
+  options.policy = icom::Policy::block;
+  options.depth = 4;
+  auto sub = b.subscriber<icom::Frame>(options);
+  auto pub = a.publisher<icom::Frame>(options);
+  ASSERT_TRUE(eventually([&] {
+    icom::FrameHeader header{};
+    EXPECT_TRUE(pub.publish(header, {}));
+    return sub.receive(20ms).ok();
+  }));
+  for (const std::size_t size : {std::size_t{64}, std::size_t{4096}, std::size_t{65536}, std::size_t{1500000},
+                                 std::size_t{9u << 20}}) {
+    const auto payload = pattern_bytes(size, static_cast<std::uint8_t>(size));
+    auto loan = pub.loan(size);
+    ASSERT_TRUE(loan) << loan.error().message();
+    const std::uint32_t width = size >= 4096 ? 1024 : 16;
+    loan->header().width = width;
+    loan->header().height = static_cast<std::uint32_t>(size / width);
+    loan->header().stride = width;
+    loan->header().pixel_format = icom::PixelFormat::gray8;
+    loan->header().sequence = size;
+    loan->header().timestamp_ns = 42;
+    std::memcpy(loan->payload().data(), payload.data(), size);
+    auto published = pub.publish(std::move(*loan));
+    ASSERT_TRUE(published) << published.error().message();
+    icom::Result<icom::FrameSample> sample(icom::Errc::timeout);
+    do {
+      sample = sub.receive(5s);
+      ASSERT_TRUE(sample) << sample.error().message();
+    } while (sample->header().sequence == 0);  // the matching probes
+    EXPECT_EQ(sample->header().sequence, size);
+    EXPECT_EQ(sample->header().timestamp_ns, 42);
+    EXPECT_EQ(sample->header().payload_size, size);
+    ASSERT_EQ(sample->payload().size(), size);
+    EXPECT_EQ(std::memcmp(sample->payload().data(), payload.data(), size), 0);
+  }
+}
+
+TEST(DdsPubSub, TransientLocalLateJoinerGetsHistory) {
+  const auto system = unique("late");
+  auto a = make_domain(system);
+  auto b = make_domain(system);
+  auto options = topic("config");
+  options.durability = icom::Durability::transient_local;
+  options.depth = 3;
+  auto pub = a.publisher<Pose>(options);
+  for (std::uint64_t i = 1; i <= 5; ++i) ASSERT_TRUE(pub.publish(Pose{0, 0, 0, i}));
+  auto sub = b.subscriber<Pose>(options);  // after the fact
+  std::vector<std::uint64_t> got;
+  while (got.size() < 3) {
+    auto sample = sub.receive(5s);
+    ASSERT_TRUE(sample) << sample.error().message();
+    got.push_back((*sample)->n);
+  }
+  EXPECT_EQ(got, (std::vector<std::uint64_t>{3, 4, 5}));
+}
+
+TEST(DdsPubSub, ShutdownWakesReceive) {
+  auto a = make_domain(unique("stop"));
+  auto sub = a.subscriber<Pose>(topic("quiet"));
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(50ms);
+    a.shutdown();
+  });
+  const auto start = std::chrono::steady_clock::now();
+  auto sample = sub.receive(10s);
+  stopper.join();
+  ASSERT_FALSE(sample);
+  EXPECT_EQ(sample.error().code(), icom::Errc::stopped);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 5s);
+}
+
+TEST(DdsReqRep, SeveralRequestersEachGetTheirReplies) {
+  const auto system = unique("rpc");
+  auto server = make_domain(system);
+  auto client = make_domain(system);
+  auto options = topic("calc");
+  auto replier = server.replier<Query, Sum>(options);
+  std::atomic<bool> stop{false};
+  std::thread serving([&] {
+    while (!stop) (void)replier.serve([](const Query& q) { return Sum{q.a + q.b, 0}; }, 50ms);
+  });
+  constexpr int kRequesters = 3;
+  std::vector<std::thread> clients;
+  std::atomic<int> good{0};
+  for (int r = 0; r < kRequesters; ++r) {
+    clients.emplace_back([&, r] {
+      auto requester = client.requester<Query, Sum>(options);
+      for (int i = 0; i < 20; ++i) {
+        auto reply = requester.request(Query{r * 1000, i}, 3s);
+        if (!reply) {
+          ADD_FAILURE() << reply.error().message();
+          continue;
+        }
+        EXPECT_EQ((*reply)->value, r * 1000 + i);
+        ++good;
+      }
+    });
+  }
+  for (auto& thread : clients) thread.join();
+  stop = true;
+  serving.join();
+  EXPECT_EQ(good.load(), kRequesters * 20);
+}
+
+TEST(DdsReqRep, TimesOutWithoutReplier) {
+  auto client = make_domain(unique("lonely"));
+  auto options = topic("nobody");
+  options.block_timeout = 200ms;
+  auto requester = client.requester<Query, Sum>(options);
+  const auto start = std::chrono::steady_clock::now();
+  auto reply = requester.request(Query{1, 2}, 300ms);
+  ASSERT_FALSE(reply);
+  EXPECT_EQ(reply.error().code(), icom::Errc::timeout);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 2s);
+}
+
+TEST(DdsReqRep, SlowReplyTimesOutAndIsNotMistakenForTheNext) {
+  const auto system = unique("slow");
+  auto server = make_domain(system);
+  auto client = make_domain(system);
+  auto options = topic("slow");
+  auto replier = server.replier<Query, Sum>(options);
+  std::atomic<bool> stop{false};
+  std::thread serving([&] {
+    while (!stop) {
+      (void)replier.serve(
+          [](const Query& q) {
+            if (q.a == 1) std::this_thread::sleep_for(400ms);
+            return Sum{q.a, 0};
+          },
+          50ms);
+    }
+  });
+  auto requester = client.requester<Query, Sum>(options);
+  auto slow = requester.request(Query{1, 0}, 150ms);
+  ASSERT_FALSE(slow);
+  EXPECT_EQ(slow.error().code(), icom::Errc::timeout);
+  std::this_thread::sleep_for(400ms);  // the late reply arrives meanwhile
+  auto next = requester.request(Query{2, 0}, 3s);
+  ASSERT_TRUE(next) << next.error().message();
+  EXPECT_EQ((*next)->value, 2);
+  stop = true;
+  serving.join();
+}
+
+TEST(DdsPushPull, EachItemReachesExactlyOnePuller) {
+  const auto system = unique("work");
+  auto source = make_domain(system);
+  auto worker_a = make_domain(system);
+  auto worker_b = make_domain(system);
+  auto options = topic("jobs");
+  options.policy = icom::Policy::block;
+  options.depth = 16;
+  options.block_timeout = 5s;
+  auto puller_a = worker_a.puller<Item>(options);
+  auto puller_b = worker_b.puller<Item>(options);
+  auto pusher = source.pusher<Item>(options);
+  constexpr std::uint64_t kItems = 300;
+  std::mutex mutex;
+  std::map<std::uint64_t, int> seen;
+  std::atomic<int> per[2] = {0, 0};
+  std::atomic<bool> done{false};
+  auto work = [&](icom::Puller<Item>& puller, int who) {
+    while (!done) {
+      auto item = puller.receive(50ms);
+      if (!item) continue;
+      std::lock_guard lock(mutex);
+      ++seen[(*item)->id];
+      ++per[who];
+    }
+  };
+  std::thread ta(work, std::ref(puller_a), 0);
+  std::thread tb(work, std::ref(puller_b), 1);
+  for (std::uint64_t i = 1; i <= kItems; ++i) {
+    auto pushed = pusher.publish(Item{i});
+    ASSERT_TRUE(pushed) << pushed.error().message();
+  }
+  ASSERT_TRUE(eventually([&] {
+    std::lock_guard lock(mutex);
+    return seen.size() == kItems;
+  }));
+  std::this_thread::sleep_for(200ms);  // a duplicate would show up by now
+  done = true;
+  ta.join();
+  tb.join();
+  for (const auto& [id, times] : seen) EXPECT_EQ(times, 1) << "item " << id;
+  EXPECT_EQ(seen.size(), kItems);
+  EXPECT_GT(per[0].load(), 0);
+  EXPECT_GT(per[1].load(), 0);
+}
+
+TEST(DdsPushPull, KeepLatestWithoutPullerDropsAndCounts) {
+  auto source = make_domain(unique("nopull"));
+  auto pusher = source.pusher<Item>(topic("void"));
+  ASSERT_TRUE(pusher.publish(Item{1}));
+  EXPECT_EQ(pusher.statistics().dropped, 1u);
+}
+
+TEST(DdsRos2, FramesAsSensorMsgsImage) {
+  const auto system = unique("ros");
+  auto a = make_domain(system);
+  auto b = make_domain(system);
+  auto options = topic("camera/image");
+  options.ros2 = true;
+  options.ros2_frame_id = "cam0";
+  options.depth = 4;
+  auto sub = b.subscriber<icom::Frame>(options);
+  auto pub = a.publisher<icom::Frame>(options);
+  const auto payload = pattern_bytes(8 * 6 * 3, 9);
+  icom::FrameHeader header{};
+  header.width = 8;
+  header.height = 6;
+  header.stride = 24;
+  header.pixel_format = icom::PixelFormat::rgb8;
+  header.timestamp_ns = 1'500'000'007;
+  ASSERT_TRUE(eventually([&] {
+    EXPECT_TRUE(pub.publish(header, payload));
+    return sub.receive(20ms).ok();
+  }));
+  ASSERT_TRUE(pub.publish(header, payload));
+  auto sample = sub.receive(2s);
+  ASSERT_TRUE(sample) << sample.error().message();
+  EXPECT_EQ(sample->header().width, 8u);
+  EXPECT_EQ(sample->header().height, 6u);
+  EXPECT_EQ(sample->header().stride, 24u);
+  EXPECT_EQ(sample->header().pixel_format, icom::PixelFormat::rgb8);
+  EXPECT_EQ(sample->header().timestamp_ns, 1'500'000'007);
+  ASSERT_EQ(sample->payload().size(), payload.size());
+  EXPECT_EQ(std::memcmp(sample->payload().data(), payload.data(), payload.size()), 0);
+  // A struct topic cannot be marked ros2.
+  EXPECT_THROW((void)a.publisher<Pose>(options), icom::Error);
+}
+
+// Samples that a broken or hostile peer puts on the wire: written with Cyclone directly onto
+// the icom topic, they must be refused (logged, counted in the reader's `dropped`), never
+// delivered or crash the reader, and good samples after them still arrive.
+TEST(DdsBadInput, MalformedSamplesFromTheNetworkAreRejected) {
+  const auto system = unique("hostile");
+  std::mutex mutex;
+  std::vector<std::string> logged;
+  auto settings = dds_test::settings();
+  settings.log = [&](std::string_view line) {
+    std::lock_guard lock(mutex);
+    logged.emplace_back(line);
+  };
+  icom::Domain domain(system, icom::Transport::dds, settings);
+  auto options = topic("camera/bad");
+  options.max_payload = 1u << 20;
+  options.depth = 16;
+  options.policy = icom::Policy::block;
+  auto sub = domain.subscriber<icom::Frame>(options);
+
+  const dds_entity_t participant = dds_create_participant(static_cast<dds_domainid_t>(dds_test::domain_id()), nullptr, nullptr);
+  ASSERT_GT(participant, 0);
+  const dds_entity_t dds_topic = dds_create_topic(participant, &icom_dds_Envelope_desc, "icom/camera/bad", nullptr, nullptr);
+  ASSERT_GT(dds_topic, 0);
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
+  const std::string partition = "icom." + system;
+  dds_qset_partition1(qos, partition.c_str());
+  const dds_entity_t writer = dds_create_writer(participant, dds_topic, qos, nullptr);
+  dds_delete_qos(qos);
+  ASSERT_GT(writer, 0);
+  ASSERT_TRUE(eventually([&] {
+    dds_publication_matched_status_t status{};
+    dds_get_publication_matched_status(writer, &status);
+    return status.current_count > 0;
+  }));
+  std::this_thread::sleep_for(100ms);
+
+  namespace d = icom::internal::dds;
+  const std::uint64_t frame_type = d::type_id("icom::Frame", 0, 0, true, static_cast<int>(icom::Pattern::pub_sub));
+  std::vector<std::uint8_t> payload(256, 7);
+  auto envelope = [&](std::uint64_t type, std::uint64_t payload_size, std::uint32_t width, std::uint32_t height,
+                      std::uint32_t stride, std::uint32_t format, std::uint64_t tag) {
+    icom_dds_Envelope e{};
+    e.type_id = type;
+    e.seq = tag;
+    e.user_tag = tag;
+    e.flags = d::kFlagFrame;
+    e.payload_size = payload_size;
+    e.width = width;
+    e.height = height;
+    e.stride = stride;
+    e.pixel_format = format;
+    e.data._buffer = payload.data();
+    e.data._length = static_cast<std::uint32_t>(payload.size());
+    e.data._maximum = e.data._length;
+    return e;
+  };
+  const auto gray = static_cast<std::uint32_t>(icom::PixelFormat::gray8);
+  std::vector<icom_dds_Envelope> bad = {
+      envelope(frame_type ^ 1, 256, 16, 16, 16, gray, 1),         // another type
+      envelope(frame_type, 4096, 16, 16, 16, gray, 2),            // payload_size vs payload length
+      envelope(frame_type, 256, 1u << 30, 1u << 30, 0, gray, 3),  // absurd dimensions
+      envelope(frame_type, 256, 64, 64, 64, gray, 4),             // 64x64 in 256 bytes
+      envelope(frame_type, 256, 16, 16, 8, gray, 5),              // stride below the row
+      envelope(frame_type, 256, 16, 16, 16, 999, 6),              // unknown pixel format
+  };
+  for (auto& e : bad) ASSERT_EQ(dds_write(writer, &e), 0);
+  auto good = envelope(frame_type, 256, 16, 16, 16, gray, 77);
+  ASSERT_EQ(dds_write(writer, &good), 0);
+  auto sample = sub.receive(5s);
+  ASSERT_TRUE(sample) << sample.error().message();
+  EXPECT_EQ(sample->header().user_tag, 77u);
+  EXPECT_EQ(sample->payload().size(), 256u);
+  EXPECT_EQ(sub.statistics().dropped, bad.size());
+  {
+    std::lock_guard lock(mutex);
+    ASSERT_EQ(logged.size(), bad.size());
+    EXPECT_NE(logged[0].find("another message type"), std::string::npos) << logged[0];
+    EXPECT_NE(logged[1].find("size mismatch"), std::string::npos) << logged[1];
+    EXPECT_NE(logged[2].find("absurd"), std::string::npos) << logged[2];
+  }
+  dds_delete(participant);
+}
+
+}  // namespace
