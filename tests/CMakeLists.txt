@@ -1,6 +1,7 @@
 # Test suite. Every test is registered with ctest, has a TIMEOUT, and can run in parallel
-# with the others (no fixed names, ports or files). Labels: `core` tests also run under
-# AddressSanitizer+UBSan and ThreadSanitizer (scripts/test).
+# with the others (no fixed names, ports or files). Labels: `core` and `dds` tests also run
+# under AddressSanitizer+UBSan and ThreadSanitizer (scripts/test), except those labelled `ros2`
+# (a Python client from PyPI) and `fuzz` (clang's libFuzzer).
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
