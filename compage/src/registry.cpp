@@ -145,6 +145,8 @@ void ComponentRegistry::load(const fs::path& file) {
   if (!fs::is_regular_file(file, ec)) throw Error(fmt::format("{}: not a regular file", file.string()));
   const fs::path canonical = fs::canonical(file, ec);
   const fs::path key = ec ? file : canonical;
+  // A file is opened once per process: a refused one stays refused, with the same message.
+  if (const auto refused = refused_.find(key); refused != refused_.end()) throw Error(refused->second);
   if (std::find(loaded_files_.begin(), loaded_files_.end(), key) != loaded_files_.end()) return;
 
   loading_ = key;
@@ -152,7 +154,7 @@ void ComponentRegistry::load(const fs::path& file) {
   loading_count_ = 0;
   dlerror();
   void* handle = dlopen(key.c_str(), RTLD_NOW | RTLD_LOCAL);
-    loading_.clear();
+  loading_.clear();
   if (handle == nullptr) {
     const char* why = dlerror();
     throw Error(fmt::format("{}: cannot load plugin: {}", file.string(), why == nullptr ? "unknown dlopen error" : why));
@@ -161,12 +163,16 @@ void ComponentRegistry::load(const fs::path& file) {
   if (!loading_errors_.empty()) {
     std::string message = fmt::format("{}: plugin refused:", file.string());
     for (const auto& e : loading_errors_) message += "\n  " + e;
+    refused_[key] = message;
     throw Error(message);
   }
   if (loading_count_ == 0) {
-    throw Error(fmt::format("{}: holds no compage component (no COMPAGE_COMPONENT registration ran; "
-                            "is it a compage plugin, and was it loaded before under another path?)",
-                            file.string()));
+    const std::string message = fmt::format(
+        "{}: holds no compage component (no COMPAGE_COMPONENT registration ran; "
+        "is it a compage plugin, and was it loaded before under another path?)",
+        file.string());
+    refused_[key] = message;
+    throw Error(message);
   }
 }
 

@@ -3,6 +3,7 @@
 /// @brief Finding and loading component plugins.
 
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -79,6 +80,7 @@ class ComponentRegistry {
   mutable std::recursive_mutex mutex_;
   std::vector<std::unique_ptr<ComponentInfo>> components_;
   std::vector<std::filesystem::path> loaded_files_;
+  std::map<std::filesystem::path, std::string> refused_;  // opened, but refused: why
   std::vector<PluginFailure> failures_;
   // Set while a plugin is being opened: where its registrations come from, and what failed.
   std::filesystem::path loading_;

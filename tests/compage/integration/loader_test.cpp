@@ -94,6 +94,15 @@ TEST(Loader, AnotherAbiVersionIsRefusedNamingTheFileAndBothVersions) {
   EXPECT_EQ(registry().find("test_abi_mismatch"), nullptr);
 }
 
+TEST(Loader, ARefusedPluginStaysRefusedWhenLoadedAgain) {
+  TempDir dir;
+  const auto plugin = copy_of(dir, COMPAGE_TEST_ABI_PLUGIN, "abi999_twice.so");
+  const std::string first = error_message([&] { registry().load(plugin); });
+  const std::string second = error_message([&] { registry().load(plugin); });
+  EXPECT_THAT(first, HasSubstr("built against compage ABI version 999"));
+  EXPECT_EQ(first, second);
+}
+
 TEST(Loader, AnUndefinedSymbolIsRefusedNamingTheFileAndTheSymbol) {
   TempDir dir;
   const auto plugin = copy_of(dir, COMPAGE_TEST_UNDEFINED_PLUGIN, "unresolved.so");
