@@ -4,6 +4,7 @@
 # (a Python client from PyPI) and `fuzz` (clang's libFuzzer).
 find_package(GTest REQUIRED)
 include(GoogleTest)
+include_directories(${CMAKE_CURRENT_SOURCE_DIR}/support)  # helpers shared by the test programs
 
 add_subdirectory(compage)
 add_subdirectory(icom)

@@ -1,107 +1,23 @@
 #pragma once
-// PeerProcess: starts icom_test_peer (fork + exec), reads its lines, kills or waits for it.
+// PeerProcess: icom_test_peer started as a child process (see tests/support/child_process.hpp).
 
-#include <fcntl.h>
-#include <poll.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <chrono>
-#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "child_process.hpp"
 
 namespace icom_test {
 
-class PeerProcess {
+class PeerProcess : public test_support::ChildProcess {
  public:
-  explicit PeerProcess(std::vector<std::string> args) {
-    args.insert(args.begin(), ICOM_TEST_PEER);
-    std::vector<char*> argv;
-    for (auto& arg : args) argv.push_back(arg.data());
-    argv.push_back(nullptr);
-    int fds[2];
-    if (::pipe2(fds, O_CLOEXEC) != 0) return;
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      ::dup2(fds[1], STDOUT_FILENO);
-      ::execv(argv[0], argv.data());
-      ::_exit(127);
-    }
-    ::close(fds[1]);
-    out_ = fds[0];
-  }
-  ~PeerProcess() {
-    if (pid_ > 0 && !reaped_) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-    if (out_ >= 0) ::close(out_);
-  }
-  PeerProcess(const PeerProcess&) = delete;
-  PeerProcess& operator=(const PeerProcess&) = delete;
-
-  pid_t pid() const { return pid_; }
-
-  // The next line it prints, or nothing after `timeout`.
-  std::optional<std::string> line(std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    for (;;) {
-      if (const auto end = buffer_.find('\n'); end != std::string::npos) {
-        std::string text = buffer_.substr(0, end);
-        buffer_.erase(0, end + 1);
-        return text;
-      }
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-      if (left.count() <= 0) return std::nullopt;
-      pollfd poll_fd{out_, POLLIN, 0};
-      if (::poll(&poll_fd, 1, static_cast<int>(left.count())) <= 0) continue;
-      char chunk[512];
-      const ssize_t got = ::read(out_, chunk, sizeof chunk);
-      if (got <= 0) return std::nullopt;  // it exited
-      buffer_.append(chunk, static_cast<std::size_t>(got));
-    }
-  }
-
-  // Reads lines until one starts with `prefix`; returns it (or nothing).
-  std::optional<std::string> expect(const std::string& prefix, std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
-    while (auto text = line(timeout)) {
-      if (text->rfind(prefix, 0) == 0) return text;
-      lines_.push_back(*text);
-    }
-    return std::nullopt;
-  }
-  // Lines skipped by expect().
-  const std::vector<std::string>& other_lines() const { return lines_; }
-
-  void kill9() {
-    ::kill(pid_, SIGKILL);
-    ::waitpid(pid_, nullptr, 0);
-    reaped_ = true;
-  }
-
-  // Exit status, or -1 if it did not exit in time (then it is killed).
-  int wait(std::chrono::milliseconds timeout = std::chrono::seconds(20)) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < deadline) {
-      int status = 0;
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        reaped_ = true;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      ::usleep(2000);
-    }
-    kill9();
-    return -1;
-  }
+  explicit PeerProcess(std::vector<std::string> args) : ChildProcess(with_peer(std::move(args))) {}
 
  private:
-  pid_t pid_ = -1;
-  int out_ = -1;
-  bool reaped_ = false;
-  std::string buffer_;
-  std::vector<std::string> lines_;
+  static std::vector<std::string> with_peer(std::vector<std::string> args) {
+    args.insert(args.begin(), ICOM_TEST_PEER);
+    return args;
+  }
 };
 
 }  // namespace icom_test
