@@ -23,12 +23,6 @@ constexpr auto reap_interval = std::chrono::milliseconds(20);
 // long belongs to a stopped process or a scribbled-over segment.
 constexpr time_t lock_timeout_seconds = 2;
 
-std::int64_t monotonic_ns() noexcept {
-  timespec now{};
-  clock_gettime(CLOCK_MONOTONIC, &now);
-  return static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
-}
-
 constexpr std::uint32_t state(SlotState value) noexcept { return static_cast<std::uint32_t>(value); }
 // A lock-free take that keeps losing races to writers recycling slots under it goes through
 // the lock instead (where writers cannot interfere) after this many tries.
@@ -376,7 +370,7 @@ SlotView Channel::view_of(std::uint32_t lane, std::uint32_t index) const noexcep
   SlotView view;
   view.data = payload(lane, index);
   view.capacity = static_cast<std::size_t>(geometry_.message_size[lane]);
-  view.size = static_cast<std::size_t>(sh.size);
+  view.size = static_cast<std::size_t>(size_of(lane, index).load(std::memory_order_relaxed));
   view.sequence = sequence_of(lane, index).load(std::memory_order_relaxed);
   view.publish_time_ns = sh.publish_time_ns;
   view.correlation = sh.correlation;
@@ -393,12 +387,14 @@ bool Channel::check_lane_locked(std::uint32_t lane) const noexcept {
     const std::uint32_t st = state_of(lane, s).load(std::memory_order_acquire);
     if (st > state(SlotState::retired)) return false;
     if (st == state(SlotState::free)) continue;
-    if (sh.size > geometry_.message_size[lane]) return false;
+    // Relaxed: a loaned slot's size may be stored right now by its owner's lock-free publish.
+    const std::uint64_t size = size_of(lane, s).load(std::memory_order_relaxed);
+    if (size > geometry_.message_size[lane]) return false;
     if (st == state(SlotState::loaned) && sh.owner >= geometry_.participant_capacity) return false;
     if (st != state(SlotState::loaned) && geometry_.frame && lane == 0) {
-      if (sh.size < sizeof(FrameHeader)) return false;
+      if (size < sizeof(FrameHeader)) return false;
       const auto* frame = reinterpret_cast<const FrameHeader*>(payload(lane, s));
-      if (frame->payload_size != sh.size - sizeof(FrameHeader)) return false;
+      if (frame->payload_size != size - sizeof(FrameHeader)) return false;
     }
   }
   return true;
@@ -436,7 +432,7 @@ std::uint32_t Channel::oldest_queued_locked(std::uint32_t lane, bool unheld_only
 void Channel::free_slot_locked(std::uint32_t lane, std::uint32_t index) noexcept {
   SlotHeader& sh = slot(lane, index);
   sh.owner = none;
-  sh.size = 0;
+  size_of(lane, index).store(0, std::memory_order_relaxed);
   state_of(lane, index).store(state(SlotState::free));
   lane_header(lane).released.fetch_add(1, std::memory_order_seq_cst);
 }
@@ -499,7 +495,7 @@ Result<SlotView> Channel::loan(std::uint32_t p, Lane lane_id, std::size_t size, 
       if (chosen != none) {
         SlotHeader& sh = slot(lane, chosen);
         sh.owner = p;
-        sh.size = size;
+        size_of(lane, chosen).store(size, std::memory_order_relaxed);
         sh.correlation = 0;
         sh.peer = none;
         sequence_of(lane, chosen).store(0, std::memory_order_relaxed);
@@ -548,12 +544,56 @@ Channel::Room Channel::make_room_locked(std::uint32_t lane, SlotView& view, std:
   return Room::ready;
 }
 
+// Draws the next sequence for the slot at `index`, which becomes the head (see LaneHeader):
+// the index is stored first, so a reader that acquires the sequence finds at least that
+// index (a torn pair, writers racing, fails the reader's check). The slot is not queued yet:
+// a reader that looks before `published` moves finds the head's check failing, and nothing
+// newer than what is queued.
+std::uint64_t Channel::advance_head(LaneHeader& lh, std::uint32_t index) noexcept {
+  lh.head_index.store(index, std::memory_order_relaxed);
+  return lh.last_sequence.fetch_add(1, std::memory_order_acq_rel) + 1;
+}
+
+// keep_latest, lane 0 of PUB-SUB and PUSH-PULL (see channel.hpp): the writer never waits and
+// nothing but its own loaned slot changes, so no lock until the push-out, after readers were
+// woken.
+Result<void> Channel::publish_lock_free(std::uint32_t p, SlotView& view) noexcept {
+  constexpr std::uint32_t lane = 0;
+  const SegmentHeader& h = header();
+  if (h.magic.load(std::memory_order_relaxed) != segment_magic || h.version != layout_version) {
+    return Result<void>(error(Errc::corrupt));
+  }
+  SlotHeader& sh = slot(lane, view.index);
+  // Our loan: only we change it (a reaper frees it only once we are dead).
+  if (state_of(lane, view.index).load(std::memory_order_acquire) != state(SlotState::loaned) || sh.owner != p ||
+      view.size > geometry_.message_size[lane]) {
+    return Result<void>(error(Errc::corrupt));
+  }
+  LaneHeader& lh = lane_header(lane);
+  size_of(lane, view.index).store(view.size, std::memory_order_relaxed);
+  sh.publish_time_ns = clock_.now();
+  // From here to the bump of `published`, the line readers poll is ours: keep it short.
+  const std::uint64_t sequence = advance_head(lh, view.index);
+  sequence_of(lane, view.index).store(sequence, std::memory_order_relaxed);
+  // Release: a reader that sees `queued` sees everything written into the slot.
+  state_of(lane, view.index).store(state(SlotState::queued), std::memory_order_release);
+  view.sequence = sequence;
+  lh.published.fetch_add(1, std::memory_order_seq_cst);
+  wake_waiters(lh.published, lh.published_waiters);
+  // Push the oldest out only now, with readers already on their way (the latency-critical
+  // part is over); until then the queue holds depth + 1 messages, which readers cannot tell
+  // from a reader having been a moment faster.
+  if (auto guard = lock()) make_room_locked(lane, view, geometry_.depth);
+  return Result<void>();
+}
+
 Result<void> Channel::publish(std::uint32_t p, SlotView& view, const WaitContext& wait) noexcept {
   if (!valid_view(p, view)) return Result<void>(error(Errc::corrupt));
   const std::uint32_t lane = view.lane;
   LaneHeader& lh = lane_header(lane);
   const bool requests = geometry_.pattern == static_cast<std::uint32_t>(Pattern::req_rep);
   const bool block = geometry_.policy == static_cast<std::uint32_t>(Policy::block);
+  if (!block && !requests && lane == 0) return publish_lock_free(p, view);
   Clock::time_point deadline;  // fixed when we first have to wait
   bool deadline_set = false;
   for (;;) {
@@ -569,7 +609,7 @@ Result<void> Channel::publish(std::uint32_t p, SlotView& view, const WaitContext
       }
       // No check_lane_locked() here: loan() just checked, and nothing read below indexes
       // memory (counts and comparisons only), so a scribble in between cannot hurt.
-      sh.size = view.size;
+      size_of(lane, view.index).store(view.size, std::memory_order_relaxed);
       Room room = Room::ready;
       if (lane == 1) {
         // A reply: addressed to a requester, which must still be the one that asked.
@@ -597,8 +637,8 @@ Result<void> Channel::publish(std::uint32_t p, SlotView& view, const WaitContext
         }
       }
       if (room == Room::ready) {
-        const std::uint64_t sequence = ++lh.last_sequence;
-        sh.publish_time_ns = monotonic_ns();
+        sh.publish_time_ns = clock_.now();
+        const std::uint64_t sequence = advance_head(lh, view.index);
         sequence_of(lane, view.index).store(sequence, std::memory_order_relaxed);
         // Release: a reader that sees `queued` sees everything written into the slot.
         state_of(lane, view.index).store(state(SlotState::queued), std::memory_order_release);
@@ -610,9 +650,7 @@ Result<void> Channel::publish(std::uint32_t p, SlotView& view, const WaitContext
     if (queued) {
       wake_waiters(lh.published, lh.published_waiters);
       if (!block && lane == 0) {
-        // keep_latest: push the oldest out only now, with readers already on their way (the
-        // latency-critical part is over); until then the queue holds depth + 1 messages,
-        // which readers cannot tell from a reader having been a moment faster.
+        // keep_latest requests: push the oldest out only now (as publish_lock_free does).
         auto guard = lock();
         if (guard) make_room_locked(lane, view, geometry_.depth);
       }
@@ -689,6 +727,63 @@ Channel::Take Channel::take_lock_free(std::uint32_t p, std::uint32_t lane, SlotV
   if (header().magic.load(std::memory_order_relaxed) != segment_magic || header().version != layout_version) {
     return Take::corrupt;
   }
+  // Announces our hold on slot `s` (chosen with `sequence`), re-checks it and hands it out.
+  enum class Try { took, lost, corrupt };
+  auto try_take = [&](std::uint32_t s, std::uint64_t sequence, std::uint64_t cursor) {
+    // Announce, then re-check: still queued, still the message we chose (not a recycled slot).
+    hold(p, lane, s).fetch_add(1, std::memory_order_seq_cst);
+    if (state_of(lane, s).load() != state(SlotState::queued) ||
+        sequence_of(lane, s).load(std::memory_order_acquire) != sequence) {
+      back_out(s);
+      return Try::lost;
+    }
+    // Held and queued: nobody recycles it now. A work item is claimed by exactly one puller.
+    if (!pub_sub) {
+      std::uint32_t expected = state(SlotState::queued);
+      if (!state_of(lane, s).compare_exchange_strong(expected, state(SlotState::retired))) {
+        back_out(s);  // another puller (or the writer, dropping it) was first
+        return Try::lost;
+      }
+    }
+    // Check what the slot claims before handing it out.
+    const std::uint64_t size = size_of(lane, s).load(std::memory_order_relaxed);
+    bool sane = size <= geometry_.message_size[lane];
+    if (sane && geometry_.frame && lane == 0) {
+      const auto* frame = reinterpret_cast<const FrameHeader*>(payload(lane, s));
+      sane = size >= sizeof(FrameHeader) && frame->payload_size == size - sizeof(FrameHeader);
+    }
+    if (!sane) {
+      back_out(s);
+      return Try::corrupt;
+    }
+    view = view_of(lane, s);
+    if (pub_sub) {
+      view.skipped = cursor != 0 && sequence > cursor ? sequence - cursor : 0;
+      cursor_of(p).store(sequence + 1, std::memory_order_release);
+    }
+    return Try::took;
+  };
+  if (pub_sub) {
+    // The head (see channel.hpp): nothing new, or straight to the newest message when that is
+    // the one we want (keep_latest: always; block: when it is the next in order).
+    const LaneHeader& lh = lane_header(lane);
+    const std::uint64_t cursor = cursor_of(p).load(std::memory_order_relaxed);
+    const std::uint64_t newest = lh.last_sequence.load(std::memory_order_acquire);
+    if (newest == 0 || newest < cursor) return Take::empty;
+    if (latest || newest == cursor) {
+      const std::uint32_t s = lh.head_index.load(std::memory_order_relaxed);
+      if (s < geometry_.slot_count) {
+        // Its header and the message's first line, fetched while the hold's RMW waits.
+        __builtin_prefetch(&slot(lane, s));
+        __builtin_prefetch(payload(lane, s));
+        switch (try_take(s, newest, cursor)) {
+          case Try::took: return Take::took;
+          case Try::corrupt: return Take::corrupt;
+          case Try::lost: break;  // recycled or torn: scan
+        }
+      }
+    }
+  }
   // Under the lock only pullers can still move slots, and each claim shrinks the queue.
   for (int attempt = 0; locked || attempt < lock_free_attempts; ++attempt) {
     // PUB-SUB: the oldest not yet seen (block), or the newest (keep_latest). PUSH-PULL: the
@@ -708,38 +803,11 @@ Channel::Take Channel::take_lock_free(std::uint32_t p, std::uint32_t lane, SlotV
       }
     }
     if (found == none) return Take::empty;
-    // Announce, then re-check: still queued, still the message we chose (not a recycled slot).
-    hold(p, lane, found).fetch_add(1, std::memory_order_seq_cst);
-    if (state_of(lane, found).load() != state(SlotState::queued) ||
-        sequence_of(lane, found).load(std::memory_order_acquire) != found_sequence) {
-      back_out(found);
-      continue;
+    switch (try_take(found, found_sequence, cursor)) {
+      case Try::took: return Take::took;
+      case Try::corrupt: return Take::corrupt;
+      case Try::lost: continue;
     }
-    // Held and queued: nobody recycles it now. A work item is claimed by exactly one puller.
-    if (!pub_sub) {
-      std::uint32_t expected = state(SlotState::queued);
-      if (!state_of(lane, found).compare_exchange_strong(expected, state(SlotState::retired))) {
-        back_out(found);  // another puller (or the writer, dropping it) was first
-        continue;
-      }
-    }
-    // Check what the slot claims before handing it out.
-    const SlotHeader& sh = slot(lane, found);
-    bool sane = sh.size <= geometry_.message_size[lane];
-    if (sane && geometry_.frame && lane == 0) {
-      const auto* frame = reinterpret_cast<const FrameHeader*>(payload(lane, found));
-      sane = sh.size >= sizeof(FrameHeader) && frame->payload_size == sh.size - sizeof(FrameHeader);
-    }
-    if (!sane) {
-      back_out(found);
-      return Take::corrupt;
-    }
-    view = view_of(lane, found);
-    if (pub_sub) {
-      view.skipped = cursor != 0 && found_sequence > cursor ? found_sequence - cursor : 0;
-      cursor_of(p).store(found_sequence + 1, std::memory_order_release);
-    }
-    return Take::took;
   }
   return Take::contended;
 }

@@ -22,6 +22,20 @@
 //  instant a process dies at, the hold matrix still says exactly what it held.
 // The shared words involved (slot state and sequence, hold cells, cursors) are accessed only
 // through std::atomic_ref.
+//
+// keep_latest writers of PUB-SUB and PUSH-PULL publish without the mutex too: the slot is
+// theirs (loaned, owner recorded under the lock at loan), the sequence comes from a
+// fetch_add, and the slot goes loaned -> queued by one release store, so whatever instant
+// the writer dies at, the slot is either its loan (reclaimed by whoever reaps it) or an
+// ordinary queued message. The push-out of the oldest message (and every reclamation) still
+// happens under the mutex, after readers were woken. Policy::block and REQ-REP publish under
+// the mutex (room and order must be decided atomically there).
+//
+// The lane's head (the slot of the newest publish and the sequence counter, on the cache line
+// readers poll) lets a subscriber go straight to the newest message: it announces its hold
+// on that slot and checks it is queued with the last sequence drawn; anything else (a race,
+// a publish in progress, a torn or scribbled hint) falls back to the scan of the slot table.
+// A last sequence below the subscriber's cursor means nothing new: no scan.
 
 #include <atomic>
 #include <chrono>
@@ -34,6 +48,7 @@
 #include "icom/result.hpp"
 #include "layout.hpp"
 #include "process_identity.hpp"
+#include "publish_clock.hpp"
 
 namespace icom::internal {
 
@@ -49,7 +64,9 @@ struct WaitContext {
   }
 };
 
-class Channel {
+// Hidden: internal to the library, so its calls are direct and may be inlined (with -fPIC,
+// a default-visibility member is interposable: every call goes through the PLT, none inlines).
+class __attribute__((visibility("hidden"))) Channel {
  public:
   enum class AttachOutcome {
     joined,     // `participant` is ours
@@ -78,6 +95,7 @@ class Channel {
 
   Result<SlotView> loan(std::uint32_t participant, Lane lane, std::size_t size, const WaitContext& wait) noexcept;
   Result<void> publish(std::uint32_t participant, SlotView& slot, const WaitContext& wait) noexcept;
+
   void discard(std::uint32_t participant, const SlotView& slot) noexcept;
   Result<SlotView> take(std::uint32_t participant, Lane lane, std::uint64_t correlation,
                         const WaitContext& wait) noexcept;
@@ -125,6 +143,9 @@ class Channel {
   std::atomic_ref<std::uint64_t> sequence_of(std::uint32_t lane, std::uint32_t s) const noexcept {
     return std::atomic_ref<std::uint64_t>(slot(lane, s).sequence);
   }
+  std::atomic_ref<std::uint64_t> size_of(std::uint32_t lane, std::uint32_t s) const noexcept {
+    return std::atomic_ref<std::uint64_t>(slot(lane, s).size);
+  }
   std::atomic_ref<std::uint64_t> cursor_of(std::uint32_t p) const noexcept {
     return std::atomic_ref<std::uint64_t>(participant(p).cursor);
   }
@@ -140,6 +161,8 @@ class Channel {
   enum class Take { took, empty, contended, corrupt };
   Take take_lock_free(std::uint32_t participant, std::uint32_t lane, SlotView& view, bool& freed, bool locked) noexcept;
   bool unhold(std::uint32_t participant, std::uint32_t lane, std::uint32_t slot) noexcept;
+  Result<void> publish_lock_free(std::uint32_t participant, SlotView& view) noexcept;
+  std::uint64_t advance_head(LaneHeader& lane, std::uint32_t index) noexcept;
   bool free_if_unheld_locked(std::uint32_t lane, std::uint32_t index) noexcept;
   void free_slot_locked(std::uint32_t lane, std::uint32_t index) noexcept;
   bool retire_locked(std::uint32_t lane, std::uint32_t index) noexcept;
@@ -155,6 +178,7 @@ class Channel {
   std::string topic_;
   bool cross_process_;
   pid_t own_pid_;
+  PublishClock clock_;  // publish_time_ns; publish runs on the endpoint's thread only
 };
 
 }  // namespace icom::internal

@@ -15,7 +15,7 @@
 
 namespace icom::internal {
 
-class ChannelTransport : public TopicTransport {
+class __attribute__((visibility("hidden"))) ChannelTransport : public TopicTransport {
  public:
   // Takes over `participant`, already joined to the channel in `memory`.
   ChannelTransport(std::shared_ptr<ChannelMemory> memory, TopicOptions options, std::uint32_t participant,
@@ -39,8 +39,10 @@ class ChannelTransport : public TopicTransport {
   WaitContext wait_for(std::chrono::nanoseconds timeout) const noexcept {
     return {Clock::time_point{}, options_.wait, &closed_, std::max(timeout, std::chrono::nanoseconds::zero())};
   }
+  // Only the endpoint's thread counts (loan, publish, receive), statistics() only reads: a
+  // load and a store, not a locked read-modify-write, on the hot path.
   void count(std::atomic<std::uint64_t>& counter, std::uint64_t amount = 1) noexcept {
-    counter.fetch_add(amount, std::memory_order_relaxed);
+    if (amount != 0) counter.store(counter.load(std::memory_order_relaxed) + amount, std::memory_order_relaxed);
   }
   void count_error(const ErrorInfo& error) noexcept;
 

@@ -17,7 +17,7 @@ struct InprocRegistry {
   std::map<std::string, std::weak_ptr<ChannelMemory>, std::less<>> topics;
 };
 
-class InprocTransport final : public ChannelTransport {
+class __attribute__((visibility("hidden"))) InprocTransport final : public ChannelTransport {
  public:
   // Attaches to the topic, creating it if it is new. @throws Error on a mismatch.
   static std::shared_ptr<InprocTransport> open(InprocRegistry& registry, const TopicOptions& options,

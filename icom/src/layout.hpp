@@ -16,6 +16,14 @@
 // old `holders` field is unused), each slot's column has its own cache line(s), and a
 // lane's `published` word (polled by readers) and `released` word (polled by writers) sit
 // on separate cache lines.
+//
+// Layout 3 (lock-free keep_latest publish, see channel.hpp): a lane's first cache line also
+// carries the head (the slot of the newest publish, and the sequence counter), so a polling
+// subscriber finds the newest message without scanning the slot table, and of the lane
+// header a publish writes only the line readers poll, with two atomic read-modify-writes
+// (sequence drawn, `published` bumped) close together. (Measured: a head on a line of its own, which spinning
+// readers poll instead, costs more: a read-modify-write of a line a reader spins on is what
+// is expensive, and the head needs one to stay monotonic with several lock-free writers.)
 
 #include <pthread.h>
 
@@ -27,7 +35,7 @@
 namespace icom::internal {
 
 inline constexpr std::uint64_t segment_magic = 0x314745534d4f4349ULL;  // "ICOMSEG1"
-inline constexpr std::uint32_t layout_version = 2;
+inline constexpr std::uint32_t layout_version = 3;
 inline constexpr std::size_t identity_capacity = 128;
 inline constexpr std::uint32_t max_lanes = 2;
 inline constexpr std::size_t cache_line = 64;
@@ -88,15 +96,21 @@ struct alignas(cache_line) LaneHeader {
   // sleep). Kept apart from `released` so freeing a slot does not disturb polling readers.
   std::atomic<std::uint32_t> published;  // futex word: +1 per publish (readers wait on it)
   std::atomic<std::uint32_t> published_waiters;
-  std::uint64_t last_sequence;           // under the lock
+  // The head: the slot of the newest publish, stored just before its sequence is drawn (a
+  // fetch_add of `last_sequence`). A hint: a reader takes that slot only after checking
+  // (hold announced) that it is queued with sequence `last_sequence`, else it scans.
+  std::atomic<std::uint32_t> head_index;
+  std::uint32_t reserved;
+  std::atomic<std::uint64_t> last_sequence;  // the last sequence handed out
   // Second cache line: what writers waiting for room poll.
   alignas(cache_line) std::atomic<std::uint32_t> released;  // futex word: +1 when a slot or queue room frees up
   std::atomic<std::uint32_t> released_waiters;
 };
 
 // `state` and `sequence` are read by lock-free readers: always accessed through atomic_ref.
-// The rest is written under the lock while the slot is free or loaned (nobody reads it then)
-// and read after an acquire load of `state` saw it queued.
+// The rest is written while the slot is free or loaned (under the lock, or by its owner in a
+// lock-free publish) and read after an acquire load of `state` saw it queued; `size` is also
+// read under the lock while loaned (checks), so it too goes through atomic_ref.
 struct alignas(cache_line) SlotHeader {
   std::uint32_t state;    // SlotState (atomic_ref)
   std::uint32_t owner;    // participant that loaned it (state loaned)

@@ -11,7 +11,7 @@
 
 namespace icom::internal {
 
-class ShmTransport final : public ChannelTransport {
+class __attribute__((visibility("hidden"))) ShmTransport final : public ChannelTransport {
  public:
   // Attaches to (or creates) the segment of `options.name` in `system`. @throws Error.
   static std::shared_ptr<ShmTransport> open(std::string_view system, const TopicOptions& options, Pattern pattern,

@@ -14,14 +14,14 @@ enum class WaitOutcome { changed, timeout, slice, stopped };
 // Returns when `word` no longer holds `seen` (changed; spurious returns are allowed), at
 // `deadline` (timeout), at `slice_end` (slice: the caller does housekeeping and waits
 // again) or when `stop` is set. `waiters` counts sleepers so wakers can skip the syscall.
-WaitOutcome wait_for_change(std::atomic<std::uint32_t>& word, std::atomic<std::uint32_t>& waiters,
+__attribute__((visibility("hidden"))) WaitOutcome wait_for_change(std::atomic<std::uint32_t>& word, std::atomic<std::uint32_t>& waiters,
                             std::uint32_t seen, std::chrono::steady_clock::time_point deadline,
                             std::chrono::steady_clock::time_point slice_end, WaitStrategy strategy,
                             const std::atomic<bool>& stop) noexcept;
 
 // Bumps `word` and wakes every sleeper on it (in any process).
-void bump_and_wake(std::atomic<std::uint32_t>& word, std::atomic<std::uint32_t>& waiters) noexcept;
+__attribute__((visibility("hidden"))) void bump_and_wake(std::atomic<std::uint32_t>& word, std::atomic<std::uint32_t>& waiters) noexcept;
 // Wakes sleepers after the caller bumped `word` (under its lock).
-void wake_waiters(std::atomic<std::uint32_t>& word, std::atomic<std::uint32_t>& waiters) noexcept;
+__attribute__((visibility("hidden"))) void wake_waiters(std::atomic<std::uint32_t>& word, std::atomic<std::uint32_t>& waiters) noexcept;
 
 }  // namespace icom::internal

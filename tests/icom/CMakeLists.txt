@@ -24,3 +24,11 @@ target_include_directories(icom_integration_tests PRIVATE ${PROJECT_SOURCE_DIR}/
 add_dependencies(icom_integration_tests icom_test_peer)
 compage_target_warnings(icom_integration_tests)
 gtest_discover_tests(icom_integration_tests DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 60)
+
+# The lock-free fast paths (racing keep_latest writers, the lane head, the publish clock);
+# white-box like the corruption tests.
+add_executable(icom_fastpath_tests fastpath_test.cpp)
+target_link_libraries(icom_fastpath_tests PRIVATE icom::icom GTest::gtest_main)
+target_include_directories(icom_fastpath_tests PRIVATE ${PROJECT_SOURCE_DIR}/icom/src)
+compage_target_warnings(icom_fastpath_tests)
+gtest_discover_tests(icom_fastpath_tests DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 60)
