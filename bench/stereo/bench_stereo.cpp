@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -31,19 +32,30 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
 
+// CPU time of the whole process (all threads, OpenCV's included), in milliseconds: on a shared
+// machine it shows the work done, where wall time also shows what other processes took.
+double cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) / 1e6;
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
 template <typename F>
-double time_median(int runs, F&& f) {
-  std::vector<double> t;
+double time_median(int runs, F&& f, double* cpu = nullptr) {
+  std::vector<double> t, c;
   for (int i = 0; i < runs; ++i) {
     const auto a = Clock::now();
+    const double c0 = cpu_ms();
     f();
+    c.push_back(cpu_ms() - c0);
     t.push_back(ms(a, Clock::now()));
   }
+  if (cpu) *cpu = median(c);
   return median(t);
 }
 
@@ -107,9 +119,10 @@ int main(int argc, char** argv) {
     mp.speckle_window = 0;  // the FPGA chain has no speckle filter
     stereo::CensusMatcher census(mp, {}, resolved);
     cv::Mat gray_l(size, CV_8UC1), gray_r(size, CV_8UC1), rect_l(size, CV_8UC1), rect_r(size, CV_8UC1), disp(size, CV_16UC1);
-    std::vector<double> t_demosaic, t_rectify, t_features, t_matching, t_total;
+    std::vector<double> t_demosaic, t_rectify, t_features, t_matching, t_total, c_total;
     for (int f = 0; f < frames + 2; ++f) {
       const auto t0 = Clock::now();
+      const double c0 = cpu_ms();
       stereo::demosaic_gray_lightness(bayer_l, stereo::BayerPattern::rggb, gray_l, resolved, &pool);
       stereo::demosaic_gray_lightness(bayer_r, stereo::BayerPattern::rggb, gray_r, resolved, &pool);
       const auto t1 = Clock::now();
@@ -117,7 +130,9 @@ int main(int argc, char** argv) {
       const auto t2 = Clock::now();
       census.compute(rect_l, rect_r, disp);
       const auto t3 = Clock::now();
+      const double c3 = cpu_ms();
       if (f < 2) continue;  // warm-up
+      c_total.push_back(c3 - c0);
       t_demosaic.push_back(ms(t0, t1));
       t_rectify.push_back(ms(t1, t2));
       t_features.push_back(census.timings().features);
@@ -131,8 +146,10 @@ int main(int argc, char** argv) {
     cv::Mat d_bm, d_sgbm;
     const int cv_runs = std::max(3, frames / 3);
     bm.compute(rect_l, rect_r, d_bm);
-    const double bm_ms = time_median(cv_runs, [&] { bm.compute(rect_l, rect_r, d_bm); });
-    const double sgbm_ms = time_median(cv_runs, [&] { sgbm.compute(rect_l, rect_r, d_sgbm); });
+    double bm_cpu = 0, sgbm_cpu = 0;
+    const double bm_ms = time_median(cv_runs, [&] { bm.compute(rect_l, rect_r, d_bm); }, &bm_cpu);
+    const double sgbm_ms = time_median(cv_runs, [&] { sgbm.compute(rect_l, rect_r, d_sgbm); }, &sgbm_cpu);
+    const double total_cpu = median(c_total);
     const double total = median(t_total);
     const stereo::Evaluation syn = stereo::evaluate(disp, scene.disparity);
     std::printf("### (a) synthetic 1440x1080 Bayer (RGGB), 128 disparities, window %d\n\n", window);
@@ -145,7 +162,10 @@ int main(int argc, char** argv) {
     std::printf("| cv::StereoBM on the rectified pair, same run | %.2f |\n", bm_ms);
     std::printf("| cv::StereoSGBM MODE_SGBM_3WAY on the rectified pair, same run | %.2f |\n", sgbm_ms);
     std::printf("| census end-to-end / StereoBM (target < 0.6) | %.2f |\n", total / bm_ms);
-    std::printf("| census end-to-end / StereoSGBM | %.2f |\n\n", total / sgbm_ms);
+    std::printf("| census end-to-end / StereoSGBM | %.2f |\n", total / sgbm_ms);
+    std::printf("| CPU time (all threads): census end-to-end / StereoBM / StereoSGBM | %.1f / %.1f / %.1f |\n", total_cpu,
+                bm_cpu, sgbm_cpu);
+    std::printf("| CPU time: census end-to-end / StereoBM | %.2f |\n\n", total_cpu / bm_cpu);
     std::printf("Synthetic scene (through the distortion+rectification, so only indicative): density %.1f%%, bad-2 %.2f%%.\n\n",
                 100 * syn.density, 100 * syn.bad2);
 

@@ -6,6 +6,8 @@
 #include <CLI/CLI.hpp>
 
 #include <csignal>
+#include <sys/prctl.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -16,6 +18,7 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include "compage/component.hpp"
@@ -23,6 +26,7 @@
 #include "compage/error.hpp"
 #include "compage/registry.hpp"
 #include "compage/system.hpp"
+#include "launcher.hpp"
 #include "signal_waiter.hpp"
 
 namespace fs = std::filesystem;
@@ -117,6 +121,11 @@ int command_reference(const PluginOptions& plugins, bool with_components) {
              "| `wait.PORT` | the endpoint's wait strategy: block, spin_then_block, busy_poll |\n\n");
   fmt::print("### [topic:NAME]\n\n{}\nand icom's topic keys: {} (see icom.md).\n",
              compage::markdown_table(compage::topic_schema()), icom::option_keys());
+  fmt::print("\n### [process:NAME]\n\nThe restart policy of a process group (also settable on its instances; see "
+             "placement.md).\n\n{}",
+             compage::markdown_table(compage::process_schema()));
+  fmt::print("\n### [dds]\n\nicom's DDS settings (icom::set_dds_option): {} (see icom.md).\n",
+             icom::dds_option_keys());
   if (with_components) {
     auto& registry = load_plugins(plugins, true);
     for (const auto& c : registry.components()) {
@@ -132,14 +141,22 @@ struct RunOptions {
   std::vector<std::string> overrides;
   std::string log_level;
   std::string duration;
+  std::string group;      // run-group: the process group to run
+  int parent_pid = 0;     // run-group: the launcher; this process exits if it is not its parent
 };
+
+std::vector<std::string> all_overrides(const RunOptions& options) {
+  std::vector<std::string> overrides;
+  if (!options.log_level.empty()) overrides.push_back("system.log_level=" + options.log_level);
+  if (!options.duration.empty()) overrides.push_back("system.duration=" + options.duration);
+  overrides.insert(overrides.end(), options.overrides.begin(), options.overrides.end());
+  return overrides;
+}
 
 compage::SystemConfig load(const PluginOptions& plugins, const RunOptions& options) {
   auto& registry = load_plugins(plugins, true);
   compage::ConfigOptions config_options;
-  if (!options.log_level.empty()) config_options.overrides.push_back("system.log_level=" + options.log_level);
-  if (!options.duration.empty()) config_options.overrides.push_back("system.duration=" + options.duration);
-  config_options.overrides.insert(config_options.overrides.end(), options.overrides.begin(), options.overrides.end());
+  config_options.overrides = all_overrides(options);
   return compage::load_system_config(options.file, registry, config_options);
 }
 
@@ -149,10 +166,17 @@ int command_validate(const PluginOptions& plugins, const RunOptions& options) {
     fmt::print("{}: ok: system '{}' with {} instance{}\n", options.file, config.name, config.instances.size(),
                config.instances.size() == 1 ? "" : "s");
     for (const auto& instance : config.instances) {
-      fmt::print("  {:<24} {:<16} {}\n", instance.name, instance.component,
+      fmt::print("  {:<24} {:<16} {}{}\n", instance.name, instance.component,
                  instance.period.count() > 0
                      ? fmt::format("every {}", compage::format_value(compage::Value(instance.period)))
-                     : std::string("free-running"));
+                     : std::string("free-running"),
+                 instance.process.empty() ? std::string() : fmt::format(", process {}", instance.process));
+    }
+    for (const auto& process : config.processes) {
+      fmt::print("  process {:<28} restart {}, backoff {}, max_restarts {}: {}\n", process.name,
+                 compage::to_string(process.restart),
+                 compage::format_value(compage::Value(process.restart_backoff)), process.max_restarts,
+                 fmt::join(process.instances, ", "));
     }
     for (const auto& topic : config.topics) {
       fmt::print("  topic {:<30} {:<9} {:<8} depth {} {}{}\n", topic.name, icom::to_string(topic.options.pattern),
@@ -166,6 +190,8 @@ int command_validate(const PluginOptions& plugins, const RunOptions& options) {
   }
 }
 
+int run_system(const std::string& group, compage::SystemConfig config);
+
 int command_run(const PluginOptions& plugins, const RunOptions& options) {
   compage::SystemConfig config;
   try {
@@ -178,6 +204,25 @@ int command_run(const PluginOptions& plugins, const RunOptions& options) {
     print_error(fmt::format("{}: no enabled instance to run", options.file));
     return exit_bad_input;
   }
+  if (!config.processes.empty()) {
+    compage::cli::ChildCommand child;
+    std::error_code ec;
+    child.executable = fs::read_symlink("/proc/self/exe", ec).string();
+    if (ec) {
+      print_error(fmt::format("cannot find this program (/proc/self/exe): {}", ec.message()));
+      return exit_runtime_failure;
+    }
+    child.file = fs::absolute(options.file).string();
+    child.plugin_paths = plugins.paths;
+    child.overrides = all_overrides(options);
+    return compage::cli::run_launcher(config, child);
+  }
+  return run_system(options.group, std::move(config));
+}
+
+// Runs `config`'s instances in this process until a signal, the duration, or all done.
+// `group`: this is a child of a launcher running that process group.
+int run_system(const std::string& group, compage::SystemConfig config) {
   // The waiter thread and this one share `running` under a lock: a signal that arrives before
   // the system exists is remembered rather than lost, and one that arrives while the system
   // is destroyed never reaches it.
@@ -199,7 +244,12 @@ int command_run(const PluginOptions& plugins, const RunOptions& options) {
     stop_signalled = true;
     if (running != nullptr) running->request_stop();
   });
-  compage::System system(config);
+  spdlog::sink_ptr sink;
+  if (!group.empty()) {
+    sink = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
+    sink->set_pattern(compage::cli::child_log_pattern(group));
+  }
+  compage::System system(config, sink);
   set_running(&system);
   try {
     system.start();
@@ -225,6 +275,32 @@ int command_run(const PluginOptions& plugins, const RunOptions& options) {
   return report.clean() ? exit_ok : exit_runtime_failure;
 }
 
+// The hidden `run-group` subcommand: one process group of a system, started by the launcher.
+int command_run_group(const PluginOptions& plugins, const RunOptions& options) {
+  // Dies with the launcher (set before exec too; this covers a launcher that died before).
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (options.parent_pid != 0 && ::getppid() != options.parent_pid) {
+    print_error(fmt::format("process group '{}': the launcher (pid {}) is gone", options.group, options.parent_pid));
+    return exit_runtime_failure;
+  }
+  compage::SystemConfig config;
+  try {
+    config = load(plugins, options);
+  } catch (const compage::Error& e) {
+    print_error(e.what());
+    return exit_bad_input;
+  }
+  if (config.process(options.group) == nullptr) {
+    std::vector<std::string> names;
+    for (const auto& p : config.processes) names.push_back(p.name);
+    print_error(fmt::format("{}: no process group '{}'{}", options.file, options.group,
+                            compage::did_you_mean(options.group, names)));
+    return exit_bad_input;
+  }
+  std::erase_if(config.instances, [&](const compage::InstanceConfig& i) { return i.process != options.group; });
+  return run_system(options.group, std::move(config));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -244,6 +320,14 @@ int main(int argc, char** argv) {
   run->add_option("-l,--log-level", options.log_level, "default log level: trace, debug, info, warn, error, critical, off");
   run->add_option("-d,--duration", options.duration, "stop after this long (e.g. 10s, 500ms)");
   plugins.add_to(*run);
+
+  auto* run_group = app.add_subcommand("run-group", "internal: run one process group of a system (started by run)");
+  run_group->group("");  // hidden
+  run_group->add_option("file", options.file, "the system's .ini file")->required();
+  run_group->add_option("--group", options.group, "the process group")->required();
+  run_group->add_option("--parent-pid", options.parent_pid, "the launcher's pid");
+  run_group->add_option("-s,--set", options.overrides, "override a key")->allow_extra_args(false);
+  plugins.add_to(*run_group);
 
   auto* validate = app.add_subcommand("validate", "check a system's .ini file against the components' schemas, run nothing");
   validate->add_option("file", options.file, "the system's .ini file")->required();
@@ -276,6 +360,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run) return command_run(plugins, options);
+    if (*run_group) return command_run_group(plugins, options);
     if (*validate) return command_validate(plugins, options);
     if (*list) return command_list(plugins);
     if (*config) return command_config(plugins, component);

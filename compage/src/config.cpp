@@ -58,10 +58,10 @@ icom::Pattern pattern_of(PortKind kind) {
   return icom::Pattern::pub_sub;
 }
 
-std::vector<std::string> icom_option_keys() {
+std::vector<std::string> split_keys(std::string_view text) {
   std::vector<std::string> keys;
   std::string current;
-  for (const char c : icom::option_keys()) {
+  for (const char c : text) {
     if (c == ',' || c == ' ') {
       if (!current.empty()) keys.push_back(current);
       current.clear();
@@ -72,6 +72,8 @@ std::vector<std::string> icom_option_keys() {
   if (!current.empty()) keys.push_back(current);
   return keys;
 }
+
+std::vector<std::string> icom_option_keys() { return split_keys(icom::option_keys()); }
 
 // One key=value with where it came from; overrides from the command line carry their text.
 struct Setting {
@@ -127,8 +129,8 @@ class Validator {
         targets.push_back(instance);
         if (section.name == target || instance == target) found = &section;
       }
-      if (found == nullptr && target == "system") {
-        sections.insert(sections.begin(), Section{"system", 0, {}});
+      if (found == nullptr && (target == "system" || target == "dds")) {
+        sections.insert(sections.begin(), Section{target, 0, {}});
         found = &sections.front();
       }
       if (found == nullptr) {
@@ -176,6 +178,74 @@ class Validator {
       if (s.key == "print_statistics") config.print_statistics = std::get<bool>(*value);
       if (s.key == "on_failure") system_failure_ = std::get<std::string>(*value);
     }
+  }
+
+  // [dds]: every key goes through icom::set_dds_option (icom::DdsSettings).
+  void read_dds(const Section& section, SystemConfig& config) {
+    const auto known = split_keys(icom::dds_option_keys());
+    for (const auto& s : section.settings) {
+      if (std::find(known.begin(), known.end(), s.key) == known.end()) {
+        error(fmt::format("{}: [dds] unknown key '{}'{}; [dds] keys: {}", where(s), s.key,
+                          detail::did_you_mean(s.key, known), detail::join(known, ", ")));
+        continue;
+      }
+      try {
+        icom::set_dds_option(config.dds, s.key, detail::trim(s.value));
+      } catch (const icom::Error& e) {
+        error(fmt::format("{}: [dds] {}: {}", where(s), s.key, e.what()));
+      }
+    }
+    try {
+      config.dds.validate();
+    } catch (const icom::Error& e) {
+      error(fmt::format("{}: [dds] {}", where(section), e.what()));
+    }
+  }
+
+  // [process:NAME]: the restart policy of a process group.
+  void read_process_section(const Section& section) {
+    const std::string name = section.name.substr(section.name.find(':') + 1);
+    if (!is_instance_name(name)) {
+      error(fmt::format("{}: [{}] process name '{}' must be letters, digits, '_' or '-'", where(section),
+                        section.name, name));
+      return;
+    }
+    auto& group = groups_[name];
+    group.section_line = section.line;
+    const Schema& schema = process_schema();
+    for (const auto& s : section.settings) {
+      const auto it = std::find_if(schema.begin(), schema.end(), [&](const Parameter& p) { return p.name() == s.key; });
+      if (it == schema.end()) {
+        unknown_key(section, s, {&schema});
+        continue;
+      }
+      if (auto v = parse(section, s, *it)) set_group_key(group, s.key, *v, where(s), section.name);
+    }
+  }
+
+  struct GroupKey {
+    Value value;
+    std::string where;
+    std::string section;
+  };
+  struct Group {
+    int section_line = 0;              // its [process:NAME] section, 0: none
+    bool used = false;
+    std::map<std::string, GroupKey> keys;  // restart, restart_backoff, max_restarts
+  };
+
+  // A restart key given for a group by its section or by one of its instances; two places
+  // giving different values are an error naming both.
+  void set_group_key(Group& group, const std::string& key, const Value& value, const std::string& at,
+                     const std::string& section) {
+    const auto it = group.keys.find(key);
+    if (it != group.keys.end() && format_value(it->second.value) != format_value(value)) {
+      error(fmt::format("{}: [{}] {} = {} conflicts with {} = {} for the same process group at {} ([{}])", at,
+                        section, key, format_value(value), key, format_value(it->second.value), it->second.where,
+                        it->second.section));
+      return;
+    }
+    group.keys[key] = {value, at, section};
   }
 
   // `in.PORT`, `out.PORT` (the topic) and `wait.PORT` (the endpoint's wait strategy).
@@ -308,8 +378,38 @@ class Validator {
                           "[topic:{}] with external = true",
                           section_text, describe(uses.front()), name));
       }
+      // `auto` from the placement of the endpoints: one process inproc, several shm.
+      const TopicUse* first_use = nullptr;
+      const std::pair<std::string, std::string>* first_end = nullptr;
+      const TopicUse* other_use = nullptr;
+      const std::pair<std::string, std::string>* other_end = nullptr;
+      for (const auto& u : uses) {
+        for (const auto& end : u.placed) {
+          if (first_end == nullptr) {
+            first_use = &u;
+            first_end = &end;
+          } else if (other_end == nullptr && end.second != first_end->second) {
+            other_use = &u;
+            other_end = &end;
+          }
+        }
+      }
+      const bool spans_processes = other_end != nullptr;
       if (topic.options.transport == icom::Transport::automatic) {
-        topic.options.transport = topic.external ? icom::Transport::shm : icom::Transport::inproc;
+        topic.options.transport =
+            topic.external || spans_processes ? icom::Transport::shm : icom::Transport::inproc;
+      } else if (topic.options.transport == icom::Transport::inproc && spans_processes && !topic.external) {
+        const auto in = [](const std::string& group) {
+          return group.empty() ? std::string("the main process") : fmt::format("process '{}'", group);
+        };
+        const auto section = topic_sections_.find(name);
+        const std::string at = section != topic_sections_.end() && section->second.transport_line > 0
+                                   ? fmt::format("{}:{}: [topic:{}]", file_, section->second.transport_line, name)
+                                   : section_text;
+        error(fmt::format("{} transport = inproc cannot connect instance '{}' ({} '{}', in {}) and instance '{}' "
+                          "({} '{}', in {}): they run in different processes; use shm or auto",
+                          at, first_end->first, to_string(first_use->kind), first_use->port, in(first_end->second),
+                          other_end->first, to_string(other_use->kind), other_use->port, in(other_end->second)));
       }
       if (topic.options.transport == icom::Transport::inproc && topic.external) {
         error(fmt::format("{}: transport = inproc cannot reach endpoints outside this process (external = true); "
@@ -386,6 +486,11 @@ class Validator {
     std::string sched = "other";
     const Setting* priority_setting = nullptr;
     const Setting* sched_setting = nullptr;
+    std::string process;
+    const Setting* process_setting = nullptr;
+    const Setting* per_replica_setting = nullptr;
+    bool per_replica = false;
+    std::vector<std::pair<const Setting*, Value>> restart_settings;
 
     const Schema& builtins = builtin_instance_schema();
     const Schema& periodic = periodic_schema();
@@ -453,6 +558,23 @@ class Validator {
         priority_setting = &s;
       }
       if (s.key == "mlock") base.thread.mlock = std::get<bool>(*v);
+      if (s.key == "process") {
+        process = std::string(detail::trim(std::get<std::string>(*v)));
+        process_setting = &s;
+      }
+      if (s.key == "process_per_replica") {
+        per_replica = std::get<bool>(*v);
+        per_replica_setting = &s;
+      }
+      if (s.key == "host" && !std::get<std::string>(*v).empty()) {
+        error(fmt::format("{}: [{}] host = {}: host placement is not supported yet (every instance runs on the "
+                          "host that runs `compage run`; see docs/placement.md)",
+                          where(s), section.name, std::get<std::string>(*v)));
+        ok = false;
+      }
+      if (s.key == "restart" || s.key == "restart_backoff" || s.key == "max_restarts") {
+        restart_settings.emplace_back(&s, *v);
+      }
       if (s.key == "log_level") base.log_level = std::get<std::string>(*v);
       if (s.key == "on_failure") {
         base.on_failure = std::get<std::string>(*v) == "continue" ? FailurePolicy::continue_ : FailurePolicy::stop;
@@ -515,20 +637,94 @@ class Validator {
         ok = false;
       }
     }
+    // Placement: the process group of every replica ("" = the main process).
+    const auto count = static_cast<std::size_t>(replicas);
+    if (!process.empty() && !is_instance_name(process)) {
+      error(fmt::format("{}: [{}] process: '{}' must be letters, digits, '_' or '-'", where(*process_setting),
+                        section.name, process));
+      ok = false;
+    }
+    if (process.empty() && per_replica) {
+      error(fmt::format("{}: [{}] process_per_replica needs process = NAME", where(*per_replica_setting),
+                        section.name));
+      ok = false;
+    }
+    if (process.empty()) {
+      for (const auto& [setting, value] : restart_settings) {
+        error(fmt::format("{}: [{}] {} needs process = NAME: an instance of the main process is a thread, "
+                          "restarted never (see on_failure)",
+                          where(*setting), section.name, setting->key));
+        ok = false;
+      }
+    }
+    std::vector<std::pair<std::string, std::string>> placed;  // instance, process
+    for (std::size_t i = 0; i < count; ++i) {
+      const std::string name = count > 1 ? fmt::format("{}#{}", instance, i) : instance;
+      std::string group = process;
+      if (!process.empty() && per_replica && count > 1) group = fmt::format("{}#{}", process, i);
+      placed.emplace_back(name, group);
+    }
     for (const auto& port : *info->ports) {
       const auto wired = base.wiring.find(port.name);
       if (wired == base.wiring.end()) continue;
       auto& uses = enabled ? topic_uses_[wired->second] : disabled_topic_uses_[wired->second];
-      uses.push_back({section.name, port.name, port.kind, port.type, where_wired(section, port.name)});
+      uses.push_back({section.name, port.name, port.kind, port.type, where_wired(section, port.name), placed});
+    }
+    if (!process.empty() && enabled && ok) {
+      auto& group = groups_[process];
+      group.used = true;
+      for (const auto& [setting, value] : restart_settings) {
+        set_group_key(group, setting->key, value, where(*setting), section.name);
+      }
     }
     if (!ok || !enabled) return;
-    const auto count = static_cast<std::size_t>(replicas);
     for (std::size_t i = 0; i < count; ++i) {
       InstanceConfig instance_config = base;
       instance_config.replica = i;
       instance_config.replicas = count;
-      instance_config.name = count > 1 ? fmt::format("{}#{}", instance, i) : instance;
+      instance_config.name = placed[i].first;
+      instance_config.process = placed[i].second;
+      if (!instance_config.process.empty()) group_base_[instance_config.process] = process;
       config.instances.push_back(std::move(instance_config));
+    }
+  }
+
+  // The process groups, in order of first use, with their restart settings.
+  void build_processes(SystemConfig& config) {
+    for (const auto& instance : config.instances) {
+      if (instance.process.empty()) continue;
+      auto it = std::find_if(config.processes.begin(), config.processes.end(),
+                             [&](const ProcessConfig& p) { return p.name == instance.process; });
+      if (it == config.processes.end()) {
+        ProcessConfig group;
+        group.name = instance.process;
+        group.origin = instance.origin;
+        const auto& keys = groups_[group_base_[instance.process]].keys;
+        if (const auto k = keys.find("restart"); k != keys.end()) {
+          const auto& text = std::get<std::string>(k->second.value);
+          group.restart = text == "always"       ? RestartPolicy::always
+                          : text == "on-failure" ? RestartPolicy::on_failure
+                                                 : RestartPolicy::never;
+        }
+        if (const auto k = keys.find("restart_backoff"); k != keys.end()) {
+          group.restart_backoff = std::get<Duration>(k->second.value);
+        }
+        if (const auto k = keys.find("max_restarts"); k != keys.end()) {
+          group.max_restarts = std::get<std::int64_t>(k->second.value);
+        }
+        config.processes.push_back(std::move(group));
+        it = config.processes.end() - 1;
+      }
+      it->instances.push_back(instance.name);
+    }
+    std::vector<std::string> used;
+    for (const auto& [name, group] : groups_) {
+      if (group.used) used.push_back(name);
+    }
+    for (const auto& [name, group] : groups_) {
+      if (group.used || group.section_line == 0) continue;
+      error(fmt::format("{}:{}: [process:{}] no instance has process = {}{}", file_, group.section_line, name, name,
+                        detail::did_you_mean(name, used)));
     }
   }
 
@@ -546,18 +742,33 @@ class Validator {
     }
     for (const auto& section : sections) {
       if (section.name == "system") continue;
+      if (section.name == "dds") {
+        read_dds(section, config);
+        continue;
+      }
       if (section.name.rfind("topic:", 0) == 0) {
         read_topic(section);
         continue;
       }
+      if (section.name.rfind("process:", 0) == 0) {
+        read_process_section(section);
+        continue;
+      }
+      if (section.name.rfind("host:", 0) == 0) {
+        error(fmt::format("{}: [{}] host placement is not supported yet (every instance runs on the host that "
+                          "runs `compage run`; see docs/placement.md)",
+                          where(section), section.name));
+        continue;
+      }
       const auto colon = section.name.find(':');
       if (colon == std::string::npos || colon == 0) {
-        error(fmt::format("{}: unknown section [{}]: expected [system] or [component:instance]{}", where(section),
-                          section.name, detail::did_you_mean(section.name, {"system"})));
+        error(fmt::format("{}: unknown section [{}]: expected [system], [dds] or [component:instance]{}",
+                          where(section), section.name, detail::did_you_mean(section.name, {"system", "dds"})));
         continue;
       }
       if (section.name.rfind("topic:", 0) != 0) read_instance(section, config);
     }
+    build_processes(config);
     check_topics(config);
     if (!errors_.empty()) throw Error(detail::join(errors_, "\n"));
     return config;
@@ -576,7 +787,10 @@ class Validator {
     PortKind kind;
     std::string type;
     std::string where;
+    std::vector<std::pair<std::string, std::string>> placed;  // each replica: instance, process group
   };
+  std::map<std::string, Group> groups_;            // by `process =` value
+  std::map<std::string, std::string> group_base_;  // group name ("w#1") -> `process =` value ("w")
   struct TopicSection {
     TopicConfig config;
     int line = 0;
@@ -599,6 +813,20 @@ std::vector<Section> to_sections(const detail::IniDocument& document) {
   return out;
 }
 
+const Schema& restart_parameters() {
+  static const Schema schema{
+      Parameter::string("restart", "never",
+                        "when the process group's process ends: restart it never, on-failure (exit code not 0, "
+                        "or a signal) or always; needs process = NAME")
+          .choices({"never", "on-failure", "always"}),
+      Parameter::duration("restart_backoff", 500ms, "delay before the first restart; doubles with each, at most 30s")
+          .range(0, 3600),
+      Parameter::integer("max_restarts", 10, "restarts before the process group stays down; 0 = no limit")
+          .range(0, 1000000),
+  };
+  return schema;
+}
+
 }  // namespace
 
 const Schema& builtin_instance_schema() {
@@ -614,10 +842,21 @@ const Schema& builtin_instance_schema() {
         Parameter::string("log_level", "info", "log level of this instance (default: the system's)").choices(log_levels),
         Parameter::string("on_failure", "stop", "when this instance fails: stop the system or continue without it")
             .choices({"stop", "continue"}),
+        Parameter::string("process", "",
+                          "process group to run in: a child process that compage run starts and supervises; "
+                          "empty = a thread of the main process"),
+        Parameter::boolean("process_per_replica", false,
+                           "with replicas above 1 and process = NAME: one process per replica, NAME#0 .. NAME#N-1"),
+        Parameter::string("host", "", "host to run on (not supported yet; empty = this host)"),
+        restart_parameters()[0],
+        restart_parameters()[1],
+        restart_parameters()[2],
     };
   }();
   return schema;
 }
+
+const Schema& process_schema() { return restart_parameters(); }
 
 const Schema& periodic_schema() {
   static const Schema schema{
@@ -633,6 +872,22 @@ const Schema& topic_schema() {
                          "endpoints outside this .ini file (another compage process or icom program) use this topic"),
   };
   return schema;
+}
+
+const ProcessConfig* SystemConfig::process(std::string_view process_name) const {
+  for (const auto& p : processes) {
+    if (p.name == process_name) return &p;
+  }
+  return nullptr;
+}
+
+const char* to_string(RestartPolicy policy) noexcept {
+  switch (policy) {
+    case RestartPolicy::never: return "never";
+    case RestartPolicy::on_failure: return "on-failure";
+    case RestartPolicy::always: return "always";
+  }
+  return "?";
 }
 
 const TopicConfig* SystemConfig::topic(std::string_view topic_name) const {

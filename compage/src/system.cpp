@@ -227,7 +227,10 @@ System::System(SystemConfig config, spdlog::sink_ptr sink) : impl_(std::make_uni
   impl_->log = std::make_shared<spdlog::logger>(impl_->config.name, impl_->sink);
   impl_->log->set_level(level_of(impl_->config.log_level));
   impl_->log->flush_on(spdlog::level::warn);
-  impl_->domain = std::make_unique<icom::Domain>(domain_name(impl_->config.name), icom::Transport::shm);
+  // `auto` is resolved per topic by the Validator; the Domain's own default only serves
+  // topics without options. The [dds] section decides how `dds` topics reach other hosts.
+  impl_->domain = std::make_unique<icom::Domain>(domain_name(impl_->config.name), icom::Transport::shm,
+                                                 impl_->config.dds);
   for (const auto& instance : impl_->config.instances) {
     auto logger = std::make_shared<spdlog::logger>(instance.name, impl_->sink);
     logger->set_level(level_of(instance.log_level));

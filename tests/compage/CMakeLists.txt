@@ -22,6 +22,7 @@ endfunction()
 compage_test_program(compage_unit_tests
   unit/config_test.cpp
   unit/parameter_test.cpp
+  unit/placement_config_test.cpp
   unit/statistics_test.cpp)
 gtest_discover_tests(compage_unit_tests
   TEST_PREFIX "compage.unit."
@@ -31,13 +32,21 @@ gtest_discover_tests(compage_unit_tests
 compage_test_program(compage_integration_tests
   integration/cli_test.cpp
   integration/loader_test.cpp
+  integration/placement_test.cpp
   integration/system_test.cpp
   integration/wiring_test.cpp)
 target_compile_definitions(compage_integration_tests PRIVATE COMPAGE_TEST_CLI="$<TARGET_FILE:compage_cli>")
 add_dependencies(compage_integration_tests compage_cli demo)  # the demo systems run too
+# DdsTopic.* runs Cyclone DDS in the test process: under TSan its uninstrumented internals are
+# suppressed with the DDS tests' file (which says why; reports involving our code still fail).
+set(COMPAGE_INTEGRATION_ENV "")
+if(COMPAGE_SANITIZE MATCHES "thread")
+  set(COMPAGE_INTEGRATION_ENV ENVIRONMENT
+      "TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=${PROJECT_SOURCE_DIR}/tests/dds/tsan.supp")
+endif()
 gtest_discover_tests(compage_integration_tests
   TEST_PREFIX "compage.integration."
   DISCOVERY_MODE PRE_TEST
-  PROPERTIES TIMEOUT 60 LABELS core)
+  PROPERTIES TIMEOUT 60 LABELS core ${COMPAGE_INTEGRATION_ENV})
 
 add_subdirectory(consumer)

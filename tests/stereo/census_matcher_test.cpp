@@ -102,6 +102,10 @@ TEST_P(CensusMatching, MatchesThePlainReferenceBitExact) {
       {3, 48, 9, 0, 0, false, {}},
       {0, 16, 3, 15, -1, true, {2, 1, 20, 2, 30}},
       {1, 64, 7, 5, 2, true, {6, 0, 32, 3, 30}},
+      // Window radius not specialised at compile time (the run-time horizontal sum).
+      {2, 16, 17, 10, 1, true, {}},
+      // All three cost terms and a large uniqueness ratio.
+      {5, 80, 11, 40, 0, true, {3, 2, 40, 1, 30}},
   };
   for (const Case& k : cases) {
     MatcherParameters p;
@@ -141,6 +145,40 @@ TEST_P(CensusMatching, SimdPathEqualsScalarPathOnLargerImages) {
   scalar.compute(scene.left, scene.right, a);
   simd.compute(scene.left, scene.right, b);
   EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);
+}
+
+TEST_P(CensusMatching, SimdPathEqualsScalarPathOnOddWidthsWithRightDisparities) {
+  if (GetParam() == Isa::scalar) GTEST_SKIP() << "reference path";
+  // Widths that are not a multiple of any vector width, so every tail path runs.
+  for (const int width : {333, 161}) {
+    const cv::Size s(width, 45);
+    cv::Mat left = test::smooth_random_image({s.width + 40, s.height}, 5);
+    cv::Mat right = left(cv::Rect(17, 0, s.width, s.height)).clone();
+    left = left(cv::Rect(0, 0, s.width, s.height)).clone();
+    cv::Mat noise = test::random_image(s, 6);
+    cv::addWeighted(right, 0.85, noise, 0.15, 0, right);
+    for (const int window : {13, 9, 19}) {
+      MatcherParameters p;
+      p.min_disparity = 7;
+      p.num_disparities = 96;
+      p.window_size = window;
+      p.uniqueness_ratio = 5;
+      p.lr_tolerance = 1;
+      p.subpixel = true;
+      p.threads = 2;
+      const CensusCost cost{4, 1, 16, 1, 40};
+      CensusMatcher scalar(p, cost, Isa::scalar), simd(p, cost, GetParam());
+      FeatureImage fl, fr;
+      scalar.compute_features(view<const std::uint8_t>(left), fl);
+      scalar.compute_features(view<const std::uint8_t>(right), fr);
+      cv::Mat a(s, CV_16UC1), b(s, CV_16UC1), ra(s, CV_16SC1), rb(s, CV_16SC1);
+      scalar.match(fl, fr, view<std::uint16_t>(a), view<std::int16_t>(ra));
+      simd.match(fl, fr, view<std::uint16_t>(b), view<std::int16_t>(rb));
+      EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0) << "width " << width << " window " << window;
+      EXPECT_EQ(cv::norm(ra, rb, cv::NORM_INF), 0.0) << "width " << width << " window " << window;
+      EXPECT_GT(cv::countNonZero(a), s.area() / 4);
+    }
+  }
 }
 
 TEST_P(CensusMatching, RecoversTheSyntheticSceneExactlyWhereVisible) {

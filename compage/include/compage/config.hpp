@@ -27,6 +27,14 @@ enum class FailurePolicy {
   continue_  ///< log, mark the instance failed, keep the others running
 };
 
+/// What the launcher does when a process group's process ends (see docs/placement.md).
+enum class RestartPolicy {
+  never,       ///< leave it down (default)
+  on_failure,  ///< restart it when it exits with a code other than 0 or is killed by a signal
+  always       ///< restart it whenever it ends, until the system stops
+};
+const char* to_string(RestartPolicy policy) noexcept;
+
 /// Scheduling policy of an instance's thread.
 enum class SchedPolicy { other, fifo, rr };
 
@@ -57,6 +65,20 @@ struct InstanceConfig {
   std::map<std::string, std::string, std::less<>> wiring;
   /// Port name -> wait strategy, from `wait.NAME`.
   std::map<std::string, icom::WaitStrategy, std::less<>> waits;
+  /// The process group it runs in (`process = NAME`, or `NAME#i` with process_per_replica);
+  /// empty: a thread of the main `compage run` process.
+  std::string process;
+};
+
+/// @brief A process group: instances that run as threads of one child process that
+/// `compage run` starts (`compage run-group FILE --group NAME`) and supervises.
+struct ProcessConfig {
+  std::string name;                        ///< "worker", or "worker#0".. with process_per_replica
+  RestartPolicy restart = RestartPolicy::never;
+  Duration restart_backoff = std::chrono::milliseconds(500);  ///< first delay; doubles per restart, at most 30 s
+  std::int64_t max_restarts = 10;          ///< restarts before it stays down; 0 = no limit
+  std::vector<std::string> instances;      ///< instance names, file order
+  Origin origin;                           ///< the first section placed in it
 };
 
 /// @brief A topic: its icom options, from a `[topic:NAME]` section or the defaults.
@@ -78,8 +100,12 @@ struct SystemConfig {
   bool print_statistics = true;
   std::vector<InstanceConfig> instances;
   std::vector<TopicConfig> topics;       ///< every topic a port is wired to
+  std::vector<ProcessConfig> processes;  ///< process groups, in order of first use
+  icom::DdsSettings dds;                 ///< the [dds] section: how `dds` topics reach other hosts
   /// @brief nullptr when no port uses `name`.
   const TopicConfig* topic(std::string_view name) const;
+  /// @brief nullptr when there is no process group `name`.
+  const ProcessConfig* process(std::string_view name) const;
 };
 
 /// @brief Options of load_system_config().
@@ -108,6 +134,8 @@ const Schema& periodic_schema();
 const Schema& topic_schema();
 /// @brief Keys of the [system] section.
 const Schema& system_schema();
+/// @brief Keys of a [process:NAME] section (the restart policy of a process group).
+const Schema& process_schema();
 
 /// @brief A Markdown table of a schema (key, type and constraints, default, description), as
 /// used by `compage reference` and docs/configuration.md.

@@ -222,10 +222,10 @@ TEST_F(Config, ReplicasOutOfRange) {
 
 TEST_F(Config, UnknownSection) {
   EXPECT_EQ(error_of(lines({"[system]", "[bogus]"})),
-            "sys.ini:2: unknown section [bogus]: expected [system] or [component:instance]");
+            "sys.ini:2: unknown section [bogus]: expected [system], [dds] or [component:instance]");
   EXPECT_EQ(error_of(lines({"[sytem]"})),
-            "sys.ini:1: unknown section [sytem]: expected [system] or [component:instance] (did you mean 'system'?)");
-  EXPECT_EQ(error_of(lines({"[:x]"})), "sys.ini:1: unknown section [:x]: expected [system] or [component:instance]");
+            "sys.ini:1: unknown section [sytem]: expected [system], [dds] or [component:instance] (did you mean 'system'?)");
+  EXPECT_EQ(error_of(lines({"[:x]"})), "sys.ini:1: unknown section [:x]: expected [system], [dds] or [component:instance]");
 }
 
 TEST_F(Config, UnknownComponentWithASuggestion) {
@@ -557,7 +557,8 @@ TEST(Schemas, BuiltinKeysAreDeclared) {
   };
   EXPECT_THAT(names(compage::builtin_instance_schema()),
               testing::UnorderedElementsAre("enabled", "replicas", "cpu", "sched", "priority", "mlock", "log_level",
-                                            "on_failure"));
+                                            "on_failure", "process", "process_per_replica", "host", "restart",
+                                            "restart_backoff", "max_restarts"));
   EXPECT_THAT(names(compage::periodic_schema()), testing::UnorderedElementsAre("rate_hz", "period"));
   EXPECT_THAT(names(compage::system_schema()),
               testing::UnorderedElementsAre("name", "log_level", "stop_timeout", "duration", "strict_realtime",

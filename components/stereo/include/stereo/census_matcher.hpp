@@ -13,7 +13,7 @@
 /// right->left takes, for right pixel xr, the smallest cost over d of the same volume at
 /// (xr + d, d). Then: uniqueness (OpenCV's rule), LR check, parabola subpixel, speckle filter
 /// (cv::filterSpeckles). The whole volume is never stored: rows are processed in bands and
-/// each band keeps window_size + 1 rows of costs.
+/// each band keeps window_size rows of raw costs and one row of column sums per disparity.
 
 #include <memory>
 #include <vector>

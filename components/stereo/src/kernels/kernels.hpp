@@ -41,13 +41,11 @@ class AlignedBuffer {
 
 /// Scratch memory of one band of the census matcher, kept between frames.
 struct CensusWorkspace {
-  AlignedBuffer<std::uint8_t> ring;           // (window + 1) rows of raw costs, 8-bit
-  AlignedBuffer<std::uint16_t> vertical;      // column sums, width x padded disparities
-  AlignedBuffer<std::uint16_t> right_rows;    // reversed right features of one row, 5 planes
-  AlignedBuffer<std::uint16_t> lane_scratch;  // aggregated costs, right WTA state
+  AlignedBuffer<std::uint8_t> ring;           // window rows of raw costs, 8-bit
+  AlignedBuffer<std::uint16_t> vertical;      // column sums, one padded row per disparity
+  AlignedBuffer<std::uint16_t> right_rows;    // left and right features of one row, 5 planes each
+  AlignedBuffer<std::uint16_t> lane_scratch;  // WTA state, aggregated costs of a disparity group
   AlignedBuffer<std::int16_t> right_disparity;  // one row
-  AlignedBuffer<std::int16_t> left_best;        // one row
-  AlignedBuffer<std::int32_t> left_value;       // one row, disparity x 256 before LR check
 };
 
 struct CensusBandArgs {

@@ -184,7 +184,7 @@ void feature_rows(ConstGrayView gray, FeatureImage& f, int y0, int y1) {
   }
 }
 
-// ---- lanes: 16-bit vectors of the census matcher -----------------------------------------
+// ---- lanes: 16-bit vectors of the census matcher (lane = pixel) ---------------------------
 
 #if defined(__AVX512BW__)
 struct Lanes {
@@ -214,31 +214,15 @@ struct Lanes {
 #endif
   }
   static M less(V a, V b) { return _mm512_cmplt_epu16_mask(a, b); }
-  static M less_equal(V a, V b) { return _mm512_cmple_epu16_mask(a, b); }
+  static M mask_and(M a, M b) { return static_cast<M>(a & b); }
   static M equal(V a, V b) { return _mm512_cmpeq_epi16_mask(a, b); }
   static V select(M m, V if_true, V if_false) { return _mm512_mask_mov_epi16(if_false, m, if_true); }
-  static int count(M m) { return __builtin_popcount(m); }
-  static int first(M m) { return m ? __builtin_ctz(m) : -1; }
   // Lanes [lo, hi) of a vector whose lane 0 is number `base`.
   static M range(int base, int lo, int hi) {
     const int a = std::clamp(lo - base, 0, 32), b = std::clamp(hi - base, 0, 32);
     const std::uint64_t upto_b = b >= 32 ? 0xffffffffull : ((1ull << b) - 1);
     const std::uint64_t upto_a = a >= 32 ? 0xffffffffull : ((1ull << a) - 1);
     return static_cast<M>(upto_b & ~upto_a);
-  }
-  // Lane 0 = top lane of prev, lane i = cur[i - 1].
-  static V shift_up(V prev, V cur) {
-    const V idx = _mm512_set_epi16(30, 29, 28, 27, 26, 25, 24, 23, 22, 21, 20, 19, 18, 17, 16, 15, 14, 13, 12, 11, 10, 9,
-                                   8, 7, 6, 5, 4, 3, 2, 1, 0, 63);
-    return _mm512_permutex2var_epi16(cur, idx, prev);
-  }
-  static std::uint16_t lane(V v, int i) {
-    return static_cast<std::uint16_t>(_mm_cvtsi128_si32(_mm512_castsi512_si128(_mm512_permutexvar_epi16(_mm512_set1_epi16(static_cast<short>(i)), v))));
-  }
-  static std::uint16_t hmin(V v) {
-    const __m256i m = _mm256_min_epu16(_mm512_castsi512_si256(v), _mm512_extracti64x4_epi64(v, 1));
-    const __m128i m2 = _mm_min_epu16(_mm256_castsi256_si128(m), _mm256_extracti128_si256(m, 1));
-    return static_cast<std::uint16_t>(_mm_cvtsi128_si32(_mm_minpos_epu16(m2)));
   }
 };
 #elif defined(__AVX2__)
@@ -272,33 +256,15 @@ struct Lanes {
   static M less(V a, V b) {  // unsigned a < b  <=>  min(a, b) != b
     return _mm256_xor_si256(_mm256_cmpeq_epi16(_mm256_min_epu16(a, b), b), _mm256_set1_epi16(-1));
   }
-  static M less_equal(V a, V b) { return _mm256_cmpeq_epi16(_mm256_min_epu16(a, b), a); }
+  static M mask_and(M a, M b) { return _mm256_and_si256(a, b); }
   static M equal(V a, V b) { return _mm256_cmpeq_epi16(a, b); }
   static V select(M m, V if_true, V if_false) { return _mm256_blendv_epi8(if_false, if_true, m); }
-  static unsigned bits(M m) { return static_cast<unsigned>(_pext_u32(static_cast<unsigned>(_mm256_movemask_epi8(m)), 0x55555555u)); }
-  static int count(M m) { return __builtin_popcount(bits(m)); }
-  static int first(M m) {
-    const unsigned b = bits(m);
-    return b ? __builtin_ctz(b) : -1;
-  }
   static M range(int base, int lo, int hi) {
     const V iota = _mm256_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
     const V a = _mm256_set1_epi16(static_cast<short>(std::clamp(lo - base, -1, 16)));
     const V b = _mm256_set1_epi16(static_cast<short>(std::clamp(hi - base, -1, 16)));
     // a <= i < b  (signed)
     return _mm256_andnot_si256(_mm256_cmpgt_epi16(a, iota), _mm256_cmpgt_epi16(b, iota));
-  }
-  static V shift_up(V prev, V cur) {
-    const V carry = _mm256_permute2x128_si256(prev, cur, 0x21);  // [prev.hi, cur.lo]
-    return _mm256_alignr_epi8(cur, carry, 14);
-  }
-  static std::uint16_t lane(V v, int i) {
-    const __m256i d = _mm256_permutevar8x32_epi32(v, _mm256_set1_epi32(i >> 1));
-    return static_cast<std::uint16_t>(static_cast<unsigned>(_mm256_cvtsi256_si32(d)) >> (16 * (i & 1)));
-  }
-  static std::uint16_t hmin(V v) {
-    const __m128i m = _mm_min_epu16(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1));
-    return static_cast<std::uint16_t>(_mm_cvtsi128_si32(_mm_minpos_epu16(m)));
   }
 };
 #else
@@ -322,15 +288,10 @@ struct Lanes {
   static V xor_(V a, V b) { return static_cast<V>(a ^ b); }
   static V popcount(V x) { return static_cast<V>(__builtin_popcount(x)); }
   static M less(V a, V b) { return a < b; }
-  static M less_equal(V a, V b) { return a <= b; }
+  static M mask_and(M a, M b) { return a && b; }
   static M equal(V a, V b) { return a == b; }
   static V select(M m, V if_true, V if_false) { return m ? if_true : if_false; }
-  static int count(M m) { return m ? 1 : 0; }
-  static int first(M m) { return m ? 0 : -1; }
   static M range(int base, int lo, int hi) { return base >= lo && base < hi; }
-  static V shift_up(V prev, V) { return prev; }
-  static std::uint16_t lane(V v, int) { return v; }
-  static std::uint16_t hmin(V v) { return v; }
 };
 #endif
 
@@ -424,6 +385,17 @@ void remap_rows(const std::int16_t* xy, const std::uint16_t* frac, ConstGrayView
 }
 
 // ---- census matcher ------------------------------------------------------------------------
+//
+// Layout: the lanes are pixels (x), the loops run over disparities. For one row and one
+// disparity index p every stage is an element-wise operation on contiguous rows:
+//   raw costs   left features at x, right features at x - d (plain rows, padded);
+//   vertical    V[p][x] += raw(y + r) - raw(y - r - 1)    (8-bit ring of raw costs);
+//   horizontal  H[x] = sum of V[p][x - r .. x + r]          (V rows padded with the edge);
+//   left WTA    running min / index over p per x, plus what uniqueness and subpixel need
+//               (the min over p <= i - 2 and >= i + 2, the costs at i - 1 and i + 1);
+//   right WTA   running min / index over p per right pixel xr = x - d.
+// Nothing needs a horizontal reduction within a vector, so the loops are throughput-bound.
+// The scalar build runs the same algorithm on one-lane vectors.
 
 constexpr std::uint16_t kNone = 0xffff;
 
@@ -436,267 +408,454 @@ inline int round_ratio_128(int num, int den) {
   return static_cast<int>(q >= 0 ? q + 0.5 : q - 0.5);
 }
 
-// One band of rows [y0, y1): costs, aggregation, both winner-take-alls, uniqueness, LR check,
-// subpixel. See census_matcher.hpp for the definitions. C is the number of vectors per
-// pixel (padded disparities / lanes) known at compile time, so the aggregated costs and the
-// right->left state stay in registers; C == 0 takes it at run time (the one-lane scalar path).
-template <int C>
+inline std::size_t round_up(std::size_t v, std::size_t m) { return (v + m - 1) / m * m; }
+
+// Row-major 16-bit planes of one feature row (census low/high halves, intensity, Sobel x/y)
+// with `pad` entries on each side replicating the edge.
+struct FeatureRows {
+  std::uint16_t* plane[5];
+  void load(const FeatureImage& f, int y, int pad) {
+    const int w = f.width;
+    const std::uint32_t* cs = f.census.data() + f.index(0, y);
+    const std::uint8_t* in = f.intensity.data() + f.index(0, y);
+    const std::int16_t* gx = f.gradient_x.data() + f.index(0, y);
+    const std::int16_t* gy = f.gradient_y.data() + f.index(0, y);
+    std::uint16_t* lo = plane[0];
+    std::uint16_t* hi = plane[1];
+    std::uint16_t* i16 = plane[2];
+    std::uint16_t* x16 = plane[3];
+    std::uint16_t* y16 = plane[4];
+    for (int x = 0; x < w; ++x) {
+      lo[x] = static_cast<std::uint16_t>(cs[x] & 0xffff);
+      hi[x] = static_cast<std::uint16_t>(cs[x] >> 16);
+      i16[x] = in[x];
+      x16[x] = static_cast<std::uint16_t>(gx[x]);
+      y16[x] = static_cast<std::uint16_t>(gy[x]);
+    }
+    for (auto* p : plane) {
+      std::fill(p - pad, p, p[0]);
+      std::fill(p + w, p + w + pad, p[w - 1]);
+    }
+  }
+};
+
+struct CostWeights {
+  V wc, wi, ti, wg, tg, cap;
+  bool wc_one, wi_one, wg_one;
+};
+
+// Raw costs of one row at disparity d (left pixel x, right pixel x - d) for x in [0, xend):
+// Init: vr[x] += cost, ring[x] = cost; otherwise vr[x] += cost - ring[x], ring[x] = cost.
+template <bool Init, bool UseI, bool UseG>
+void cost_row(const FeatureRows& lf, const FeatureRows& rf, int d, int w, int xend, const CostWeights& k,
+              std::uint8_t* __restrict ring, std::uint16_t* __restrict vr) {
+  const std::uint16_t* __restrict l0 = lf.plane[0];
+  const std::uint16_t* __restrict l1 = lf.plane[1];
+  const std::uint16_t* __restrict l2 = lf.plane[2];
+  const std::uint16_t* __restrict l3 = lf.plane[3];
+  const std::uint16_t* __restrict l4 = lf.plane[4];
+  const std::uint16_t* __restrict r0 = rf.plane[0] - d;
+  const std::uint16_t* __restrict r1 = rf.plane[1] - d;
+  const std::uint16_t* __restrict r2 = rf.plane[2] - d;
+  const std::uint16_t* __restrict r3 = rf.plane[3] - d;
+  const std::uint16_t* __restrict r4 = rf.plane[4] - d;
+  const V wc = k.wc, wi = k.wi, ti = k.ti, wg = k.wg, tg = k.tg, cap = k.cap;
+  const bool wc_one = k.wc_one, wi_one = k.wi_one, wg_one = k.wg_one;
+  auto one = [&](int x) {
+    V hc = Lanes::add(Lanes::popcount(Lanes::xor_(Lanes::load(l0 + x), Lanes::load(r0 + x))),
+                      Lanes::popcount(Lanes::xor_(Lanes::load(l1 + x), Lanes::load(r1 + x))));
+    V cost = wc_one ? hc : Lanes::mul(hc, wc);
+    if constexpr (UseI) {
+      const V di = Lanes::min(Lanes::absdiff(Lanes::load(l2 + x), Lanes::load(r2 + x)), ti);
+      cost = Lanes::add(cost, wi_one ? di : Lanes::mul(di, wi));
+    }
+    if constexpr (UseG) {
+      const V dg = Lanes::min(Lanes::add(Lanes::absdiff(Lanes::load(l3 + x), Lanes::load(r3 + x)),
+                                         Lanes::absdiff(Lanes::load(l4 + x), Lanes::load(r4 + x))),
+                              tg);
+      cost = Lanes::add(cost, wg_one ? dg : Lanes::mul(dg, wg));
+    }
+    return cost;
+  };
+  auto put = [&](int x, V cost) {
+    if constexpr (Init) {
+      Lanes::store_u8(ring + x, cost);
+      Lanes::store(vr + x, Lanes::add(Lanes::load(vr + x), cost));
+    } else {
+      const V old = Lanes::load_u8(ring + x);
+      Lanes::store_u8(ring + x, cost);
+      Lanes::store(vr + x, Lanes::add(Lanes::sub(Lanes::load(vr + x), old), cost));
+    }
+  };
+  // Vectors with right pixels outside [0, w) take the cap there: x < d + L (left border) and
+  // x + L > w + d (right border, only where d < 0 or the padding lanes).
+  const int inner_lo = std::min(xend, std::max(0, (d + L - 1) / L * L));
+  int x = 0;
+  for (; x < inner_lo; x += L) put(x, Lanes::select(Lanes::range(x - d, 0, w), one(x), cap));
+  const int inner_hi = std::max(inner_lo, (w + d) / L * L);
+  for (; x < std::min(inner_hi, xend); x += L) put(x, one(x));
+  for (; x < xend; x += L) put(x, Lanes::select(Lanes::range(x - d, 0, w), one(x), cap));
+}
+
+template <bool Init>
+void cost_row_any(bool use_i, bool use_g, const FeatureRows& lf, const FeatureRows& rf, int d, int w, int xend,
+                  const CostWeights& k, std::uint8_t* ring, std::uint16_t* vr) {
+  if (use_i && use_g) cost_row<Init, true, true>(lf, rf, d, w, xend, k, ring, vr);
+  else if (use_i) cost_row<Init, true, false>(lf, rf, d, w, xend, k, ring, vr);
+  else if (use_g) cost_row<Init, false, true>(lf, rf, d, w, xend, k, ring, vr);
+  else cost_row<Init, false, false>(lf, rf, d, w, xend, k, ring, vr);
+}
+
+// The per-pixel results of the winner-take-alls of one row.
+struct RowResult {
+  const std::uint16_t* best;   // smallest aggregated cost
+  const std::uint16_t* index;  // its disparity index p (smallest p on ties)
+  const std::uint16_t* other;  // smallest cost over |p' - p| > 1, kNone if none
+  const std::uint16_t* below;  // cost at p - 1
+  const std::uint16_t* above;  // cost at p + 1
+  const std::int16_t* right;   // right->left disparity, -1 = none
+};
+
+// Uniqueness, LR check, subpixel and output of pixels [x0, w) (the reference path).
+inline void finish_pixels(const RowResult& q, int x0, int w, int D, int mind, int u, int lr, bool subpixel,
+                          std::uint16_t* out) {
+  for (int x = x0; x < w; ++x) {
+    const int bp = q.index[x];
+    const int best = q.best[x];
+    bool ok = true;
+    if (u > 0 && q.other[x] != kNone) ok = static_cast<long long>(q.other[x]) * (100 - u) >= static_cast<long long>(best) * 100;
+    const int dd = mind + bp;
+    const int xr = x - dd;
+    ok = ok && xr >= 0 && xr < w;
+    if (ok && lr >= 0) ok = q.right[xr] >= 0 && std::abs(q.right[xr] - dd) <= lr;
+    std::uint16_t o = 0;
+    if (ok) {
+      int value = dd * 256;
+      if (subpixel && bp > 0 && bp < D - 1) {
+        const int cl = q.below[x], cr = q.above[x];
+        const int denom = cl + cr - 2 * best;
+        if (denom > 0) value += round_ratio_128(cl - cr, denom);
+      }
+      if (value > 0) o = static_cast<std::uint16_t>(std::min(value, 65535));
+    }
+    out[x] = o;
+  }
+}
+
+#if defined(__AVX512BW__)
+// Rounded 128 * num / den of 8 lanes, as round_ratio_128 (the same double arithmetic).
+inline __m256i round_ratio_128_x8(__m256i num, __m256i den, __mmask8 m) {
+  const __m512d q = _mm512_maskz_div_pd(m, _mm512_mul_pd(_mm512_set1_pd(128.0), _mm512_cvtepi32_pd(num)), _mm512_cvtepi32_pd(den));
+  const __mmask8 neg = _mm512_cmp_pd_mask(q, _mm512_setzero_pd(), _CMP_LT_OQ);
+  const __m512d h = _mm512_mask_blend_pd(neg, _mm512_set1_pd(0.5), _mm512_set1_pd(-0.5));
+  return _mm512_cvttpd_epi32(_mm512_add_pd(q, h));
+}
+
+void finish_row(const RowResult& q, int w, int D, int mind, int u, int lr, bool subpixel, std::uint16_t* out) {
+  const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m512i vmind = _mm512_set1_epi32(mind), vw = _mm512_set1_epi32(w), zero = _mm512_setzero_si512();
+  const __m512i vnone = _mm512_set1_epi32(kNone), vu = _mm512_set1_epi32(100 - u), v100 = _mm512_set1_epi32(100);
+  const __m512i vlr = _mm512_set1_epi32(lr), vdm1 = _mm512_set1_epi32(D - 1), vmax = _mm512_set1_epi32(65535);
+  auto ld = [](const std::uint16_t* p) { return _mm512_cvtepu16_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p))); };
+  int x = 0;
+  for (; x + 16 <= w; x += 16) {
+    const __m512i bp = ld(q.index + x), best = ld(q.best + x);
+    __mmask16 ok = 0xffff;
+    if (u > 0) {
+      const __m512i o = ld(q.other + x);
+      ok = static_cast<__mmask16>(_mm512_cmpeq_epi32_mask(o, vnone) |
+                                  _mm512_cmpge_epi32_mask(_mm512_mullo_epi32(o, vu), _mm512_mullo_epi32(best, v100)));
+    }
+    const __m512i dd = _mm512_add_epi32(bp, vmind);
+    const __m512i xr = _mm512_sub_epi32(_mm512_add_epi32(iota, _mm512_set1_epi32(x)), dd);
+    ok = static_cast<__mmask16>(ok & _mm512_cmpge_epi32_mask(xr, zero) & _mm512_cmplt_epi32_mask(xr, vw));
+    if (lr >= 0) {
+      __m512i rd = _mm512_mask_i32gather_epi32(zero, ok, xr, q.right, 2);
+      rd = _mm512_srai_epi32(_mm512_slli_epi32(rd, 16), 16);
+      ok = static_cast<__mmask16>(ok & _mm512_cmpge_epi32_mask(rd, zero) &
+                                  _mm512_cmple_epi32_mask(_mm512_abs_epi32(_mm512_sub_epi32(rd, dd)), vlr));
+    }
+    __m512i value = _mm512_slli_epi32(dd, 8);
+    if (subpixel) {
+      const __m512i cl = ld(q.below + x), cr = ld(q.above + x);
+      const __m512i den = _mm512_sub_epi32(_mm512_add_epi32(cl, cr), _mm512_add_epi32(best, best));
+      const __mmask16 sp = static_cast<__mmask16>(ok & _mm512_cmpgt_epi32_mask(bp, zero) & _mm512_cmplt_epi32_mask(bp, vdm1) &
+                                                  _mm512_cmpgt_epi32_mask(den, zero));
+      if (sp) {
+        const __m512i num = _mm512_sub_epi32(cl, cr);
+        const __m256i lo = round_ratio_128_x8(_mm512_castsi512_si256(num), _mm512_castsi512_si256(den), static_cast<__mmask8>(sp));
+        const __m256i hi = round_ratio_128_x8(_mm512_extracti64x4_epi64(num, 1), _mm512_extracti64x4_epi64(den, 1),
+                                              static_cast<__mmask8>(sp >> 8));
+        value = _mm512_mask_add_epi32(value, sp, value, _mm512_inserti64x4(_mm512_castsi256_si512(lo), hi, 1));
+      }
+    }
+    ok = static_cast<__mmask16>(ok & _mm512_cmpgt_epi32_mask(value, zero));
+    const __m512i o = _mm512_maskz_min_epi32(ok, value, vmax);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + x), _mm512_cvtepi32_epi16(o));
+  }
+  finish_pixels(q, x, w, D, mind, u, lr, subpixel, out);
+}
+#elif defined(__AVX2__)
+inline __m128i round_ratio_128_x4(__m128i num, __m128i den, __m128i m) {
+  const __m256d m64 = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(m));
+  const __m256d dn = _mm256_blendv_pd(_mm256_set1_pd(1.0), _mm256_cvtepi32_pd(den), m64);
+  const __m256d q = _mm256_div_pd(_mm256_mul_pd(_mm256_set1_pd(128.0), _mm256_cvtepi32_pd(num)), dn);
+  const __m256d neg = _mm256_cmp_pd(q, _mm256_setzero_pd(), _CMP_LT_OQ);
+  const __m256d h = _mm256_blendv_pd(_mm256_set1_pd(0.5), _mm256_set1_pd(-0.5), neg);
+  return _mm256_cvttpd_epi32(_mm256_add_pd(q, h));
+}
+
+void finish_row(const RowResult& q, int w, int D, int mind, int u, int lr, bool subpixel, std::uint16_t* out) {
+  const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256i vmind = _mm256_set1_epi32(mind), vw = _mm256_set1_epi32(w), zero = _mm256_setzero_si256();
+  const __m256i vnone = _mm256_set1_epi32(kNone), vu = _mm256_set1_epi32(100 - u), v100 = _mm256_set1_epi32(100);
+  const __m256i vlr = _mm256_set1_epi32(lr), vdm1 = _mm256_set1_epi32(D - 1), minus1 = _mm256_set1_epi32(-1);
+  auto ld = [](const std::uint16_t* p) { return _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p))); };
+  int x = 0;
+  for (; x + 8 <= w; x += 8) {
+    const __m256i bp = ld(q.index + x), best = ld(q.best + x);
+    __m256i ok = minus1;
+    if (u > 0) {
+      const __m256i o = ld(q.other + x);
+      // o * (100 - u) >= best * 100
+      ok = _mm256_or_si256(_mm256_cmpeq_epi32(o, vnone),
+                           _mm256_xor_si256(_mm256_cmpgt_epi32(_mm256_mullo_epi32(best, v100), _mm256_mullo_epi32(o, vu)), minus1));
+    }
+    const __m256i dd = _mm256_add_epi32(bp, vmind);
+    const __m256i xr = _mm256_sub_epi32(_mm256_add_epi32(iota, _mm256_set1_epi32(x)), dd);
+    ok = _mm256_and_si256(ok, _mm256_andnot_si256(_mm256_cmpgt_epi32(zero, xr), _mm256_cmpgt_epi32(vw, xr)));
+    if (lr >= 0) {
+      __m256i rd = _mm256_mask_i32gather_epi32(zero, reinterpret_cast<const int*>(q.right), xr, ok, 2);
+      rd = _mm256_srai_epi32(_mm256_slli_epi32(rd, 16), 16);
+      const __m256i good = _mm256_andnot_si256(_mm256_cmpgt_epi32(zero, rd),
+                                               _mm256_xor_si256(_mm256_cmpgt_epi32(_mm256_abs_epi32(_mm256_sub_epi32(rd, dd)), vlr), minus1));
+      ok = _mm256_and_si256(ok, good);
+    }
+    __m256i value = _mm256_slli_epi32(dd, 8);
+    if (subpixel) {
+      const __m256i cl = ld(q.below + x), cr = ld(q.above + x);
+      const __m256i den = _mm256_sub_epi32(_mm256_add_epi32(cl, cr), _mm256_add_epi32(best, best));
+      const __m256i sp = _mm256_and_si256(_mm256_and_si256(ok, _mm256_cmpgt_epi32(bp, zero)),
+                                          _mm256_and_si256(_mm256_cmpgt_epi32(vdm1, bp), _mm256_cmpgt_epi32(den, zero)));
+      if (!_mm256_testz_si256(sp, sp)) {
+        const __m256i num = _mm256_sub_epi32(cl, cr);
+        const __m128i lo = round_ratio_128_x4(_mm256_castsi256_si128(num), _mm256_castsi256_si128(den), _mm256_castsi256_si128(sp));
+        const __m128i hi = round_ratio_128_x4(_mm256_extracti128_si256(num, 1), _mm256_extracti128_si256(den, 1),
+                                              _mm256_extracti128_si256(sp, 1));
+        value = _mm256_add_epi32(value, _mm256_and_si256(sp, _mm256_set_m128i(hi, lo)));
+      }
+    }
+    ok = _mm256_and_si256(ok, _mm256_cmpgt_epi32(value, zero));
+    const __m256i o = _mm256_and_si256(ok, value);  // packus saturates to 65535
+    const __m256i packed = _mm256_permute4x64_epi64(_mm256_packus_epi32(o, o), 0x08);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + x), _mm256_castsi256_si128(packed));
+  }
+  finish_pixels(q, x, w, D, mind, u, lr, subpixel, out);
+}
+#else
+void finish_row(const RowResult& q, int w, int D, int mind, int u, int lr, bool subpixel, std::uint16_t* out) {
+  finish_pixels(q, 0, w, D, mind, u, lr, subpixel, out);
+}
+#endif
+
+// Disparities handled per pass of the left winner-take-all (its state stays in registers).
+constexpr int kGroup = 8;
+
+// Band of rows [y0, y1). See census_matcher.hpp for the definitions. R is the window
+// radius when known at compile time (the horizontal sum unrolls), 0 to take it at run time.
+template <int R>
 void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& ws) {
   const FeatureImage& fl = *a.left;
   const FeatureImage& fr = *a.right;
   const int w = fl.width, h = fl.height;
   const int D = a.num_disparities, mind = a.min_disparity;
-  const int chunks = C > 0 ? C : (D + L - 1) / L;
-  constexpr int kMax = C > 0 ? C : 256;
-  const int Dp = chunks * L;
-  const int r = a.window_size / 2, win = a.window_size;
+  const int r = R > 0 ? R : a.window_size / 2, win = 2 * r + 1;
   const CensusCost& cc = a.cost;
   const std::uint16_t cap = static_cast<std::uint16_t>(cc.cost_cap());
-  const std::size_t row_costs = static_cast<std::size_t>(w) * static_cast<std::size_t>(Dp);
-  const int slots = win + 1;
+  const int slots = win;  // rows y - r - 1 and y + r share a slot
 
-  std::uint8_t* ring = ws.ring.reserve(row_costs * static_cast<std::size_t>(slots) + 64);
-  std::uint16_t* vert = ws.vertical.reserve(row_costs + 64);
-  // Reversed right features with `pad` entries on both sides: entry k holds right pixel
-  // w - 1 - (k - pad), so for left pixel x the lanes d = mind .. mind + Dp - 1 are contiguous.
-  const int pad = Dp + std::abs(mind) + 64;
-  const std::size_t plane = static_cast<std::size_t>(w + 2 * pad);
-  std::uint16_t* rrow = ws.right_rows.reserve(plane * 5);
-  std::uint16_t* r_lo = rrow;
-  std::uint16_t* r_hi = rrow + plane;
-  std::uint16_t* r_in = rrow + 2 * plane;
-  std::uint16_t* r_gx = rrow + 3 * plane;
-  std::uint16_t* r_gy = rrow + 4 * plane;
-  std::uint16_t* tmp = ws.lane_scratch.reserve(static_cast<std::size_t>(Dp) * 3 + 64);
-  std::int16_t* right_disp = ws.right_disparity.reserve(static_cast<std::size_t>(w));
-  std::int16_t* left_best = ws.left_best.reserve(static_cast<std::size_t>(w));
-  std::int32_t* left_value = ws.left_value.reserve(static_cast<std::size_t>(w));
+  const std::size_t wpad = round_up(static_cast<std::size_t>(w), static_cast<std::size_t>(L));
+  // V rows: [vl pad | wpad | vr pad], pads at least r (edge replicas) plus a vector of slack.
+  const std::size_t vl = round_up(static_cast<std::size_t>(r), 32);
+  const std::size_t vstride = vl + wpad + round_up(static_cast<std::size_t>(r) + 32, 32);
+  // Feature rows: right pixels x - d for x in [0, wpad), d in [mind, mind + D).
+  const std::size_t fpad = round_up(static_cast<std::size_t>(mind + D) + 64, 32);
+  const std::size_t fstride = fpad + wpad + fpad;
+  // Right WTA state, indexed by xr + roff.
+  const std::size_t roff = fpad;
+  const std::size_t rstride = roff + wpad + 64;
 
-  const V v_wc = Lanes::set1(static_cast<std::uint16_t>(cc.census_weight));
-  const V v_wi = Lanes::set1(static_cast<std::uint16_t>(cc.intensity_weight));
-  const V v_ti = Lanes::set1(static_cast<std::uint16_t>(cc.intensity_cap));
-  const V v_wg = Lanes::set1(static_cast<std::uint16_t>(cc.gradient_weight));
-  const V v_tg = Lanes::set1(static_cast<std::uint16_t>(cc.gradient_cap));
-  const V v_cap = Lanes::set1(cap);
+  std::uint8_t* ring = ws.ring.reserve(static_cast<std::size_t>(slots) * static_cast<std::size_t>(D) * wpad + 64);
+  std::uint16_t* vert = ws.vertical.reserve(static_cast<std::size_t>(D) * vstride + 64);
+  std::uint16_t* frow = ws.right_rows.reserve(fstride * 10 + 64);
+  // Left WTA state (6 rows), kGroup + 1 H rows, right WTA state (2 rows).
+  // H rows of one group, padded with kNone (the right WTA reads them shifted by up to L + kGroup).
+  const std::size_t hpad = 64;
+  const std::size_t hstride = hpad + wpad + hpad;
+  std::uint16_t* st = ws.lane_scratch.reserve(wpad * 6 + hstride * kGroup + rstride * 2 + 64);
+  std::int16_t* right_disp = ws.right_disparity.reserve(static_cast<std::size_t>(w) + 64);
+
+  FeatureRows left_rows, right_rows;
+  for (int k = 0; k < 5; ++k) {
+    left_rows.plane[k] = frow + static_cast<std::size_t>(k) * fstride + fpad;
+    right_rows.plane[k] = frow + static_cast<std::size_t>(5 + k) * fstride + fpad;
+  }
+  std::uint16_t* b1 = st;             // best cost so far
+  std::uint16_t* i1 = st + wpad;      // its index p
+  std::uint16_t* s2 = st + 2 * wpad;  // min cost over p with |p - i1| > 1
+  std::uint16_t* pm2 = st + 3 * wpad; // min cost over p' <= p - 2
+  std::uint16_t* c0 = st + 4 * wpad;  // cost at i1 - 1
+  std::uint16_t* c2 = st + 5 * wpad;  // cost at i1 + 1
+  // H of the group's disparities, row j at hb + j * hstride; the last row holds the previous
+  // group's last H until it is overwritten.
+  std::uint16_t* hb = st + 6 * wpad + hpad;
+  std::fill(hb - hpad, hb - hpad + hstride * kGroup, kNone);
+  std::uint16_t* rbest = st + 6 * wpad + hstride * kGroup + roff;
+  std::uint16_t* ridx = rbest + rstride;
+
+  CostWeights kw;
+  kw.wc = Lanes::set1(static_cast<std::uint16_t>(cc.census_weight));
+  kw.wi = Lanes::set1(static_cast<std::uint16_t>(cc.intensity_weight));
+  kw.ti = Lanes::set1(static_cast<std::uint16_t>(cc.intensity_cap));
+  kw.wg = Lanes::set1(static_cast<std::uint16_t>(cc.gradient_weight));
+  kw.tg = Lanes::set1(static_cast<std::uint16_t>(cc.gradient_cap));
+  kw.cap = Lanes::set1(cap);
+  kw.wc_one = cc.census_weight == 1;
+  kw.wi_one = cc.intensity_weight == 1;
+  kw.wg_one = cc.gradient_weight == 1;
   const bool use_i = cc.intensity_weight != 0, use_g = cc.gradient_weight != 0;
 
-  auto load_right_row = [&](int yy) {
-    for (int k = 0; k < w + 2 * pad; ++k) {
-      const int xr = std::clamp(w - 1 - (k - pad), 0, w - 1);
-      const std::size_t i = fr.index(xr, yy);
-      const std::uint32_t c = fr.census[i];
-      r_lo[k] = static_cast<std::uint16_t>(c & 0xffff);
-      r_hi[k] = static_cast<std::uint16_t>(c >> 16);
-      r_in[k] = fr.intensity[i];
-      r_gx[k] = static_cast<std::uint16_t>(fr.gradient_x[i]);
-      r_gy[k] = static_cast<std::uint16_t>(fr.gradient_y[i]);
-    }
+  auto slot_of = [&](int v) {
+    return ring + static_cast<std::size_t>((v - (y0 - r)) % slots) * static_cast<std::size_t>(D) * wpad;
   };
-  // Raw costs of left pixel (x, yy) for all disparity vectors, handed to sink(c, cost).
-  auto raw_costs = [&](int x, int yy, auto&& sink) {
-    const std::size_t i = fl.index(x, yy);
-    const V lo = Lanes::set1(static_cast<std::uint16_t>(fl.census[i] & 0xffff));
-    const V hi = Lanes::set1(static_cast<std::uint16_t>(fl.census[i] >> 16));
-    const V in = Lanes::set1(fl.intensity[i]);
-    const V gx = Lanes::set1(static_cast<std::uint16_t>(fl.gradient_x[i]));
-    const V gy = Lanes::set1(static_cast<std::uint16_t>(fl.gradient_y[i]));
-    // Lanes p with 0 <= x - mind - p < w have a right pixel.
-    const bool edge = x - mind - (Dp - 1) < 0 || x - mind > w - 1;
-    const std::size_t k0 = static_cast<std::size_t>(w - 1 - x + mind + pad);
-    for (int c = 0; c < chunks; ++c) {
-      const std::size_t k = k0 + static_cast<std::size_t>(c * L);
-      V cost = Lanes::mul(Lanes::add(Lanes::popcount(Lanes::xor_(lo, Lanes::load(r_lo + k))),
-                                     Lanes::popcount(Lanes::xor_(hi, Lanes::load(r_hi + k)))),
-                          v_wc);
-      if (use_i) cost = Lanes::add(cost, Lanes::mul(Lanes::min(Lanes::absdiff(in, Lanes::load(r_in + k)), v_ti), v_wi));
-      if (use_g) {
-        const V dg = Lanes::add(Lanes::absdiff(gx, Lanes::load(r_gx + k)), Lanes::absdiff(gy, Lanes::load(r_gy + k)));
-        cost = Lanes::add(cost, Lanes::mul(Lanes::min(dg, v_tg), v_wg));
-      }
-      if (edge) cost = Lanes::select(Lanes::range(c * L, x - mind - w + 1, x - mind + 1), cost, v_cap);
-      sink(c, cost);
-    }
-  };
-
-  auto slot_of = [&](int v) { return ring + static_cast<std::size_t>((v - (y0 - r)) % slots) * row_costs; };
   auto clamp_row = [&](int v) { return std::clamp(v, 0, h - 1); };
+  auto vrow = [&](int p) { return vert + static_cast<std::size_t>(p) * vstride + vl; };
+  const int xend = static_cast<int>(wpad);
 
   // Vertical sums for the first row of the band.
-  std::fill(vert, vert + row_costs, std::uint16_t{0});
+  std::fill(vert, vert + static_cast<std::size_t>(D) * vstride, std::uint16_t{0});
   for (int v = y0 - r; v <= y0 + r; ++v) {
     std::uint8_t* s = slot_of(v);
     const int yy = clamp_row(v);
-    load_right_row(yy);
-    for (int x = 0; x < w; ++x) {
-      const std::size_t o = static_cast<std::size_t>(x) * static_cast<std::size_t>(Dp);
-      raw_costs(x, yy, [&](int c, V cost) {
-        Lanes::store_u8(s + o + c * L, cost);
-        Lanes::store(vert + o + c * L, Lanes::add(Lanes::load(vert + o + c * L), cost));
-      });
+    left_rows.load(fl, yy, static_cast<int>(fpad));
+    right_rows.load(fr, yy, static_cast<int>(fpad));
+    for (int p = 0; p < D; ++p) {
+      cost_row_any<true>(use_i, use_g, left_rows, right_rows, mind + p, w, xend, kw,
+                         s + static_cast<std::size_t>(p) * wpad, vrow(p));
     }
   }
 
-  const M pad_mask = Lanes::range((chunks - 1) * L, D, Dp);  // lanes beyond D in the last chunk
   const V v_none = Lanes::set1(kNone);
-  const int u = a.uniqueness_ratio;
-  const int last_lane = (D - 1) % L;  // lane D - 1 is in the last vector, chunks - 1
-
-  V agg[kMax]{}, rm[kMax]{}, rx[kMax]{};  // aggregated costs; right WTA: best cost, x of the best
-  V cw[kMax]{};                            // aggregated costs as the winner-take-alls see them
-  // Cost of disparity index p from the registers (a scalar load right after the vector
-  // stores would wait for store forwarding).
-  auto cost_at = [&](int p) -> int {
-    if constexpr (L == 1) {
-      return cw[p];
-    } else {
-      const int ci = p / L;
-      V v = cw[0];
-      for (int c = 1; c < chunks; ++c) v = c == ci ? cw[c] : v;
-      return Lanes::lane(v, p % L);
-    }
-  };
+  const M tail = Lanes::range(xend - L, 0, w);  // lanes of the last vector inside the image
   for (int y = y0; y < y1; ++y) {
-    std::uint8_t* s_new = nullptr;
-    const std::uint8_t* s_old = nullptr;
-    const int yy = clamp_row(y + r);
+    std::uint8_t* s_ring = nullptr;
     if (y > y0) {
-      s_new = slot_of(y + r);
-      s_old = slot_of(y - r - 1);
-      load_right_row(yy);
+      s_ring = slot_of(y + r);
+      const int yy = clamp_row(y + r);
+      left_rows.load(fl, yy, static_cast<int>(fpad));
+      right_rows.load(fr, yy, static_cast<int>(fpad));
     }
-    for (int c = 0; c < chunks; ++c) {
-      rm[c] = v_none;
-      rx[c] = Lanes::set1(0);
+    for (int x = 0; x < xend; x += L) {
+      Lanes::store(b1 + x, v_none);
+      Lanes::store(pm2 + x, v_none);
+      Lanes::store(s2 + x, v_none);
+      Lanes::store(i1 + x, Lanes::set1(0));
     }
-    for (int x = 0; x < w; ++x) right_disp[x] = -1;
+    std::fill(rbest - roff, rbest - roff + rstride, kNone);
+    std::fill(ridx - roff, ridx - roff + rstride, kNone);
 
-    for (int x = 0; x < w + r; ++x) {
-      if (s_new && x < w) {
-        const std::size_t o = static_cast<std::size_t>(x) * static_cast<std::size_t>(Dp);
-        raw_costs(x, yy, [&](int c, V cost) {
-          const std::size_t oc = o + static_cast<std::size_t>(c * L);
-          const V old = Lanes::load_u8(s_old + oc);
-          Lanes::store_u8(s_new + oc, cost);
-          Lanes::store(vert + oc, Lanes::add(Lanes::sub(Lanes::load(vert + oc), old), cost));
-        });
-      }
-      const int xb = x - r;
-      if (xb < 0) continue;
-      // Horizontal running sum over columns clamp(xb - r .. xb + r).
-      if (xb == 0) {
-        for (int c = 0; c < chunks; ++c) {
-          V s = Lanes::set1(0);
-          for (int k = -r; k <= r; ++k) {
-            s = Lanes::add(s, Lanes::load(vert + static_cast<std::size_t>(std::clamp(k, 0, w - 1)) * static_cast<std::size_t>(Dp) + c * L));
-          }
-          agg[c] = s;
+    for (int p0 = 0; p0 < D; p0 += kGroup) {
+      // Vertical sums of the group's disparities for row y: add row y + r, drop row y - r - 1.
+      for (int j = 0; j < kGroup; ++j) {
+        const int p = p0 + j;
+        std::uint16_t* vr = vrow(p);
+        if (s_ring) {
+          cost_row_any<false>(use_i, use_g, left_rows, right_rows, mind + p, w, xend, kw,
+                              s_ring + static_cast<std::size_t>(p) * wpad, vr);
         }
-      } else {
-        const std::uint16_t* in = vert + static_cast<std::size_t>(std::min(xb + r, w - 1)) * static_cast<std::size_t>(Dp);
-        const std::uint16_t* out = vert + static_cast<std::size_t>(std::max(xb - r - 1, 0)) * static_cast<std::size_t>(Dp);
-        for (int c = 0; c < chunks; ++c) agg[c] = Lanes::sub(Lanes::add(agg[c], Lanes::load(in + c * L)), Lanes::load(out + c * L));
-      }
-      const V vxb = Lanes::set1(static_cast<std::uint16_t>(xb));
-      V mn = v_none;
-      for (int c = 0; c < chunks; ++c) {
-        // Costs as the winner-take-alls see them: lanes beyond D never win.
-        const V cost = c == chunks - 1 ? Lanes::select(pad_mask, v_none, agg[c]) : agg[c];
-        cw[c] = cost;
-        mn = Lanes::min(mn, cost);
-        // Right WTA: lane p tracks right pixel xb - mind - p; strict < keeps the smallest d.
-        const M better = Lanes::less(cost, rm[c]);
-        rm[c] = Lanes::select(better, cost, rm[c]);
-        rx[c] = Lanes::select(better, vxb, rx[c]);
-      }
-      // Left WTA.
-      const std::uint16_t best = Lanes::hmin(mn);
-      const V vb = Lanes::set1(best);
-      int bp = -1;
-      for (int c = 0; c < chunks; ++c) {
-        const int f = Lanes::first(Lanes::equal(cw[c], vb));
-        if (f >= 0) {
-          bp = c * L + f;
-          break;
+        // Edge replicas for the horizontal window.
+        for (int k = 1; k <= r; ++k) {
+          vr[-k] = vr[0];
+          vr[w - 1 + k] = vr[w - 1];
         }
       }
-      bool ok = bp >= 0 && best != kNone;
-      if (ok && u > 0 && best > 0) {
-        // Another d (|d - bp| > 1) with cost * (100 - u) < best * 100 makes the match ambiguous.
-        const long long t = (static_cast<long long>(best) * 100 - 1) / (100 - u);
-        const V vt = Lanes::set1(static_cast<std::uint16_t>(std::min<long long>(t, kNone - 1)));
-        int n = 0;
-        for (int c = 0; c < chunks; ++c) n += Lanes::count(Lanes::less_equal(cw[c], vt));
-        for (int q = std::max(bp - 1, 0); q <= std::min(bp + 1, D - 1); ++q) n -= cost_at(q) <= t ? 1 : 0;
-        ok = n == 0;
-      }
-      left_best[xb] = static_cast<std::int16_t>(ok ? bp : -1);
-      if (ok) {
-        int value = (mind + bp) * 256;
-        if (a.subpixel && bp > 0 && bp < D - 1) {
-          const int c0 = cost_at(bp - 1), c1 = best, c2 = cost_at(bp + 1);
-          const int denom = c0 + c2 - 2 * c1;
-          if (denom > 0) value += round_ratio_128(c0 - c2, denom);
+      // Horizontal sums and the left WTA, the state in registers across the group.
+      V vp[kGroup + 1];  // vp[j] = p0 + j - 1
+      for (int j = 0; j <= kGroup; ++j) vp[j] = Lanes::set1(static_cast<std::uint16_t>(p0 + j - 1));
+      const std::uint16_t* const v0 = vrow(p0);
+      for (int x = 0; x < xend; x += L) {
+        V b = Lanes::load(b1 + x), i = Lanes::load(i1 + x), s = Lanes::load(s2 + x), q = Lanes::load(pm2 + x);
+        V e0 = Lanes::load(c0 + x), e2 = Lanes::load(c2 + x);
+        V hp = Lanes::load(hb + (kGroup - 1) * hstride + x);  // H[p0 - 1]
+        M next = Lanes::equal(i, vp[0]);  // p0 == i1 + 1
+#pragma GCC unroll 8
+        for (int j = 0; j < kGroup; ++j) {
+          const std::uint16_t* vr = v0 + j * vstride + x;
+          V hv = Lanes::load(vr - r);
+#pragma GCC unroll 32
+          for (int k = 1 - r; k <= r; ++k) hv = Lanes::add(hv, Lanes::load(vr + k));
+          const M nb = Lanes::less(hv, b);
+          // i1 <= p - 1 always, so "p >= i1 + 2" is "not p == i1 + 1", and p == i1 + 1 is
+          // "the previous disparity was a new best".
+          s = Lanes::select(next, s, Lanes::min(s, hv));
+          s = Lanes::select(nb, q, s);
+          e2 = Lanes::select(next, hv, e2);
+          e0 = Lanes::select(nb, hp, e0);
+          q = b;
+          b = Lanes::min(b, hv);
+          i = Lanes::select(nb, vp[j + 1], i);
+          hp = hv;
+          next = nb;
+          // Lanes beyond the image never win the right WTA.
+          Lanes::store(hb + j * hstride + x, x + L > w ? Lanes::select(tail, hv, v_none) : hv);
         }
-        left_value[xb] = value;
+        Lanes::store(b1 + x, b);
+        Lanes::store(i1 + x, i);
+        Lanes::store(s2 + x, s);
+        Lanes::store(pm2 + x, q);
+        Lanes::store(c0 + x, e0);
+        Lanes::store(c2 + x, e2);
       }
-      // The right pixel in lane D - 1 has seen all its candidates.
+      // Right WTA: right pixel xr gets H_j[xr + d0 + j]; p ascending and strict < keep the
+      // smallest d.
       {
-        const int xr = xb - mind - (D - 1);
-        if (xr >= 0 && xr < w) {
-          const std::uint16_t m = Lanes::lane(rm[chunks - 1], last_lane);
-          const int xbest = Lanes::lane(rx[chunks - 1], last_lane);
-          right_disp[xr] = m == kNone ? std::int16_t{-1} : static_cast<std::int16_t>(xbest - xr);
+        const int d0 = mind + p0;
+        const int xr_begin = -((d0 + kGroup - 1 + L - 1) / L) * L;
+        const int xr_end = xend - d0;
+        for (int xr = xr_begin; xr < xr_end; xr += L) {
+          V rb = Lanes::load(rbest + xr), ri = Lanes::load(ridx + xr);
+#pragma GCC unroll 8
+          for (int j = 0; j < kGroup; ++j) {
+            const V hv = Lanes::load(hb + j * hstride + xr + d0 + j);
+            const M nb = Lanes::less(hv, rb);
+            rb = Lanes::min(rb, hv);
+            ri = Lanes::select(nb, vp[j + 1], ri);
+          }
+          Lanes::store(rbest + xr, rb);
+          Lanes::store(ridx + xr, ri);
         }
       }
-      for (int c = chunks - 1; c > 0; --c) {
-        rm[c] = Lanes::shift_up(rm[c - 1], rm[c]);
-        rx[c] = Lanes::shift_up(rx[c - 1], rx[c]);
-      }
-      rm[0] = Lanes::shift_up(v_none, rm[0]);
-      rx[0] = Lanes::shift_up(Lanes::set1(0), rx[0]);
     }
-    // Right pixels still tracked after the last column: lane p holds xr = w - mind - p.
-    {
-      std::uint16_t* m_all = tmp;
-      std::uint16_t* x_all = tmp + Dp;
-      for (int c = 0; c < chunks; ++c) {
-        Lanes::store(m_all + c * L, rm[c]);
-        Lanes::store(x_all + c * L, rx[c]);
-      }
-      for (int p = 0; p < D; ++p) {
-        const int xr = w - mind - p;
-        if (xr >= 0 && xr < w) right_disp[xr] = m_all[p] == kNone ? -1 : static_cast<std::int16_t>(x_all[p] - xr);
-      }
-    }
-    // LR check and output.
-    std::uint16_t* out = a.out.row(y);
-    for (int x = 0; x < w; ++x) {
-      const int bp = left_best[x];
-      std::uint16_t o = 0;
-      if (bp >= 0) {
-        const int d = mind + bp;
-        const int xr = x - d;
-        bool ok = xr >= 0 && xr < w;
-        if (ok && a.lr_tolerance >= 0) ok = right_disp[xr] >= 0 && std::abs(right_disp[xr] - d) <= a.lr_tolerance;
-        if (ok && left_value[x] > 0) o = static_cast<std::uint16_t>(std::min(left_value[x], 65535));
-      }
-      out[x] = o;
-    }
+    for (int x = 0; x < w; ++x) right_disp[x] = ridx[x] == kNone ? std::int16_t{-1} : static_cast<std::int16_t>(mind + ridx[x]);
+
+    // Uniqueness, subpixel, LR check and output.
+    RowResult res{b1, i1, s2, c0, c2, right_disp};
+    finish_row(res, w, D, mind, a.uniqueness_ratio, a.lr_tolerance, a.subpixel, a.out.row(y));
     if (!a.right_out.empty()) std::memcpy(a.right_out.row(y), right_disp, static_cast<std::size_t>(w) * sizeof(std::int16_t));
   }
 }
 
-template <int... Cs>
-void census_band_dispatch(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& ws, std::integer_sequence<int, Cs...>) {
-  const int chunks = (a.num_disparities + L - 1) / L;
-  bool done = false;
-  ((chunks == Cs + 1 ? (census_band_impl<Cs + 1>(a, y0, y1, ws), done = true) : false), ...);
-  if (!done) census_band_impl<0>(a, y0, y1, ws);
-}
-
 void census_band(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& ws) {
-  if constexpr (L == 1) census_band_impl<0>(a, y0, y1, ws);
-  else census_band_dispatch(a, y0, y1, ws, std::make_integer_sequence<int, 256 / L>());
+  switch (a.window_size / 2) {
+    case 1: census_band_impl<1>(a, y0, y1, ws); break;
+    case 2: census_band_impl<2>(a, y0, y1, ws); break;
+    case 3: census_band_impl<3>(a, y0, y1, ws); break;
+    case 4: census_band_impl<4>(a, y0, y1, ws); break;
+    case 5: census_band_impl<5>(a, y0, y1, ws); break;
+    case 6: census_band_impl<6>(a, y0, y1, ws); break;
+    case 7: census_band_impl<7>(a, y0, y1, ws); break;
+    default: census_band_impl<0>(a, y0, y1, ws); break;
+  }
 }
 
 }  // namespace

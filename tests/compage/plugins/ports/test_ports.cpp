@@ -3,6 +3,10 @@
 
 #include <compage/component.hpp>
 
+#include <csignal>
+#include <cstdlib>
+#include <stdexcept>
+
 #include "../test_events.hpp"
 
 namespace ports_test {
@@ -166,6 +170,33 @@ class AdderClient : public compage::PeriodicComponent {
 
 }  // namespace ports_test
 
+namespace ports_test {
+// Crashes its process after a while, for the supervision tests: abort, a segfault, an
+// uncaught exception (System catches it: the process exits 1) or exit(3).
+class Crasher : public compage::Component {
+ public:
+  static compage::Schema parameters() {
+    return {Parameter::string("how", "abort", "how to crash").choices({"abort", "segv", "throw", "exit"}),
+            Parameter::duration("after", std::chrono::milliseconds(100), "when")};
+  }
+  explicit Crasher(compage::Context& ctx)
+      : Component(ctx), how_(param<std::string>("how")), after_(param<compage::Duration>("after")) {}
+  void run() override {
+    context().sleep_for(after_);
+    if (stop_requested()) return;
+    if (how_ == "abort") std::abort();
+    if (how_ == "segv") std::raise(SIGSEGV);
+    if (how_ == "exit") std::exit(3);
+    throw std::runtime_error("crasher: an exception");
+  }
+
+ private:
+  std::string how_;
+  compage::Duration after_;
+};
+}  // namespace ports_test
+
+COMPAGE_COMPONENT(crasher, ports_test::Crasher, "crashes its process after a while")
 COMPAGE_COMPONENT(number_source, ports_test::NumberSource, "publishes numbers")
 COMPAGE_COMPONENT(number_sink, ports_test::NumberSink, "subscribes to numbers, records them")
 COMPAGE_COMPONENT(text_sink, ports_test::TextSink, "subscribes to text")

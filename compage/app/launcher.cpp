@@ -1,0 +1,398 @@
+#include "launcher.hpp"
+
+#include <dirent.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/mman.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <condition_variable>
+#include <cstring>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <thread>
+
+#include <fmt/format.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "compage/error.hpp"
+#include "compage/system.hpp"
+#include "signal_waiter.hpp"
+
+namespace compage::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+// As icom names segments: /icom.<uid>.<system>.<topic>.<hash>, outside [A-Za-z0-9_-] -> '_'.
+std::string sanitise(std::string_view text, std::size_t limit) {
+  std::string out;
+  for (const char c : text.substr(0, std::min(limit, text.size()))) {
+    out += std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-' ? c : '_';
+  }
+  return out;
+}
+
+std::string signal_name(int sig) {
+  const char* abbrev = sigabbrev_np(sig);
+  return abbrev != nullptr ? fmt::format("SIG{}", abbrev) : fmt::format("signal {}", sig);
+}
+
+std::string describe_status(int status) {
+  if (WIFEXITED(status)) return fmt::format("exited with code {}", WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) {
+    return fmt::format("was killed by signal {} ({}){}", WTERMSIG(status), signal_name(WTERMSIG(status)),
+                       WCOREDUMP(status) ? ", core dumped" : "");
+  }
+  return fmt::format("ended with status {}", status);
+}
+
+bool failed_status(int status) { return !WIFEXITED(status) || WEXITSTATUS(status) != 0; }
+
+// ---- the janitor ------------------------------------------------------------------------
+// A process forked (without exec) before any thread exists. It outlives the launcher only
+// when the launcher is killed: the launcher's children then die of PR_SET_PDEATHSIG, nobody
+// leaves the shm topics they shared, and the janitor waits for those children to be gone and
+// unlinks the system's segments. The launcher tells it the children's pids over a pipe
+// (+pid started, -pid reaped); EOF means the launcher is gone.
+bool process_gone(pid_t pid) {
+  char path[64];
+  std::snprintf(path, sizeof path, "/proc/%d/stat", static_cast<int>(pid));
+  const int fd = ::open(path, O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return true;
+  char buffer[512];
+  const ssize_t n = ::read(fd, buffer, sizeof buffer - 1);
+  ::close(fd);
+  if (n <= 0) return true;
+  buffer[n] = '\0';
+  const char* paren = std::strrchr(buffer, ')');
+  return paren == nullptr || paren[1] == '\0' || paren[2] == 'Z' || paren[2] == 'X';
+}
+
+void unlink_segments(const std::vector<std::string>& prefixes) {
+  DIR* dir = ::opendir("/dev/shm");
+  if (dir == nullptr) return;
+  std::vector<std::string> doomed;
+  while (const dirent* entry = ::readdir(dir)) {
+    const std::string_view name(entry->d_name);
+    for (const auto& prefix : prefixes) {
+      if (name.substr(0, prefix.size()) == prefix) doomed.emplace_back(name);
+    }
+  }
+  ::closedir(dir);
+  for (const auto& name : doomed) ::shm_unlink(("/" + name).c_str());
+}
+
+[[noreturn]] void janitor_main(int fd, const std::vector<std::string>& prefixes) {
+  std::set<pid_t> live;
+  for (;;) {
+    std::int32_t message = 0;
+    const ssize_t n = ::read(fd, &message, sizeof message);
+    if (n == static_cast<ssize_t>(sizeof message)) {
+      if (message > 0) live.insert(message);
+      if (message < 0) live.erase(-message);
+      continue;
+    }
+    if (n < 0 && errno == EINTR) continue;
+    break;  // EOF: the launcher exited or was killed
+  }
+  const auto deadline = Clock::now() + 10s;
+  while (Clock::now() < deadline &&
+         std::any_of(live.begin(), live.end(), [](pid_t pid) { return !process_gone(pid); })) {
+    std::this_thread::sleep_for(5ms);
+  }
+  unlink_segments(prefixes);
+  ::_exit(0);
+}
+
+class Janitor {
+ public:
+  explicit Janitor(const std::vector<std::string>& prefixes) {
+    int fds[2];
+    if (::pipe2(fds, O_CLOEXEC) != 0) throw Error(fmt::format("pipe: {}", std::strerror(errno)));
+    const pid_t pid = ::fork();
+    if (pid < 0) throw Error(fmt::format("fork: {}", std::strerror(errno)));
+    if (pid == 0) {
+      ::close(fds[1]);
+      ::setpgid(0, 0);  // a Ctrl-C to the launcher's group does not reach it
+      sigset_t none;
+      sigemptyset(&none);
+      pthread_sigmask(SIG_SETMASK, &none, nullptr);
+      signal(SIGINT, SIG_IGN);
+      signal(SIGTERM, SIG_IGN);
+      janitor_main(fds[0], prefixes);
+    }
+    ::close(fds[0]);
+    pid_ = pid;
+    fd_ = fds[1];
+  }
+  ~Janitor() {
+    ::close(fd_);  // EOF: it cleans up what is left and exits
+    int status = 0;
+    while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+    }
+  }
+  Janitor(const Janitor&) = delete;
+  Janitor& operator=(const Janitor&) = delete;
+  void started(pid_t pid) { send(pid); }
+  void reaped(pid_t pid) { send(-pid); }
+
+ private:
+  void send(std::int32_t message) { (void)!::write(fd_, &message, sizeof message); }
+  pid_t pid_ = -1;
+  int fd_ = -1;
+};
+
+// ---- process groups ---------------------------------------------------------------------
+struct Group {
+  const ProcessConfig* config = nullptr;
+  pid_t pid = -1;                 // running child, or -1
+  int restarts = 0;
+  std::optional<Clock::time_point> restart_at;
+  bool down = false;              // ended and will not be restarted
+  bool failed = false;            // its last end was a failure
+  std::string last_end;           // how it last ended
+};
+
+pid_t spawn(const std::vector<std::string>& args, pid_t launcher) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid != 0) return pid;
+  // The child, until exec: async-signal-safe calls only.
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // dies with the launcher's main thread
+  if (::getppid() != launcher) ::_exit(127);  // the launcher died before prctl
+  ::setpgid(0, 0);  // signals to the launcher's process group reach the launcher only
+  ::execv(argv[0], argv.data());
+  ::_exit(127);
+}
+
+}  // namespace
+
+std::string child_log_pattern(const std::string& group) {
+  return "[%Y-%m-%d %H:%M:%S.%e] [" + group + "/%n] [%^%l%$] %v";
+}
+
+std::vector<std::string> owned_segment_prefixes(const SystemConfig& config) {
+  std::string system;
+  for (const char c : config.name) {
+    system += std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '.' || c == '_' || c == '-' ? c : '_';
+  }
+  if (system.empty()) system = "compage";
+  std::vector<std::string> out;
+  for (const auto& topic : config.topics) {
+    if (topic.options.transport != icom::Transport::shm || topic.external) continue;
+    out.push_back(fmt::format("icom.{}.{}.{}.", ::geteuid(), sanitise(system, 48), sanitise(topic.name, 96)));
+  }
+  return out;
+}
+
+int run_launcher(const SystemConfig& config, const ChildCommand& child) {
+  Janitor janitor(owned_segment_prefixes(config));  // before any thread: it is forked
+
+  auto sink = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
+  sink->set_pattern(child_log_pattern("launcher"));
+  auto log = std::make_shared<spdlog::logger>(config.name, sink);
+  log->set_level(config.log_level == "warn" ? spdlog::level::warn : spdlog::level::from_str(config.log_level));
+  log->flush_on(spdlog::level::info);
+
+  std::mutex mutex;
+  std::condition_variable cv;
+  bool stop_signalled = false;
+  SignalWaiter signals([&](int sig) {
+    fmt::print(stderr, "compage: received {}, stopping (send it again to exit at once)\n",
+               sig == SIGINT ? "SIGINT" : "SIGTERM");
+    std::fflush(stderr);
+    {
+      const std::scoped_lock lock(mutex);
+      stop_signalled = true;
+    }
+    cv.notify_all();
+  });
+
+  // The main process's own instances.
+  SystemConfig main_config = config;
+  std::erase_if(main_config.instances, [](const InstanceConfig& i) { return !i.process.empty(); });
+  std::unique_ptr<System> main_system;
+  if (!main_config.instances.empty()) {
+    main_system = std::make_unique<System>(main_config, sink);
+    try {
+      main_system->start();
+    } catch (const Error& e) {
+      fmt::print(stderr, "compage: error: {}\n", e.what());
+      return 2;
+    }
+  }
+
+  std::vector<Group> groups;
+  for (const auto& p : config.processes) {
+    Group g;
+    g.config = &p;
+    groups.push_back(std::move(g));
+  }
+  const pid_t self = ::getpid();
+  const auto start_group = [&](Group& g) {
+    std::vector<std::string> args{child.executable, "run-group", child.file, "--group", g.config->name,
+                                  "--parent-pid", std::to_string(self)};
+    for (const auto& p : child.plugin_paths) {
+      args.push_back("-P");
+      args.push_back(p);
+    }
+    for (const auto& o : child.overrides) {
+      args.push_back("--set");
+      args.push_back(o);
+    }
+    args.push_back("--set");
+    args.push_back("system.duration=0s");  // the launcher keeps the time
+    g.pid = spawn(args, self);
+    g.restart_at.reset();
+    if (g.pid < 0) {
+      log->error("process group '{}' could not be started: fork: {}", g.config->name, std::strerror(errno));
+      g.down = true;
+      g.failed = true;
+      return;
+    }
+    janitor.started(g.pid);
+    log->info("process group '{}' started (pid {}): {}", g.config->name, g.pid, fmt::join(g.config->instances, ", "));
+  };
+  for (auto& g : groups) start_group(g);
+
+  const auto started_at = Clock::now();
+  bool stopping = false;
+  const auto handle_exit = [&](Group& g, int status) {
+    janitor.reaped(g.pid);
+    const pid_t pid = g.pid;
+    g.pid = -1;
+    g.failed = failed_status(status);
+    g.last_end = describe_status(status);
+    const auto policy = g.config->restart;
+    const bool wanted = !stopping && (policy == RestartPolicy::always ||
+                                      (policy == RestartPolicy::on_failure && g.failed));
+    if (!wanted) {
+      g.down = true;
+      if (!stopping) {
+        log->log(g.failed ? spdlog::level::err : spdlog::level::info, "process group '{}' (pid {}) {}; restart = {}: it stays down",
+                 g.config->name, pid, g.last_end, to_string(policy));
+      }
+      return;
+    }
+    if (g.config->max_restarts > 0 && g.restarts >= g.config->max_restarts) {
+      g.down = true;
+      g.failed = true;
+      log->error("process group '{}' (pid {}) {}; max_restarts = {} reached: it stays down", g.config->name, pid,
+                 g.last_end, g.config->max_restarts);
+      return;
+    }
+    ++g.restarts;
+    auto delay = g.config->restart_backoff;
+    for (int i = 1; i < g.restarts && delay < Duration(30s); ++i) delay *= 2;
+    delay = std::min<Duration>(delay, Duration(30s));
+    g.restart_at = Clock::now() + delay;
+    log->warn("process group '{}' (pid {}) {}; restarting it in {} ms (restart {}{})", g.config->name, pid, g.last_end,
+              std::chrono::duration_cast<std::chrono::milliseconds>(delay).count(), g.restarts,
+              g.config->max_restarts > 0 ? fmt::format(" of {}", g.config->max_restarts) : std::string());
+  };
+  const auto reap = [&](bool block) {
+    for (auto& g : groups) {
+      if (g.pid < 0) continue;
+      int status = 0;
+      const pid_t r = ::waitpid(g.pid, &status, block ? 0 : WNOHANG);
+      if (r == g.pid) handle_exit(g, status);
+    }
+  };
+  const auto main_wants_stop = [&] {
+    if (!main_system) return false;
+    for (const auto& s : main_system->status()) {
+      if (s.state != InstanceState::failed) continue;
+      const auto it = std::find_if(main_config.instances.begin(), main_config.instances.end(),
+                                   [&](const InstanceConfig& i) { return i.name == s.name; });
+      if (it != main_config.instances.end() && it->on_failure == FailurePolicy::stop) return true;
+    }
+    return false;
+  };
+
+  std::string why;
+  for (;;) {
+    {
+      std::unique_lock lock(mutex);
+      cv.wait_for(lock, 10ms, [&] { return stop_signalled; });
+      if (stop_signalled) {
+        why = "a signal";
+        break;
+      }
+    }
+    reap(false);
+    for (auto& g : groups) {
+      if (g.pid < 0 && !g.down && g.restart_at && Clock::now() >= *g.restart_at) start_group(g);
+    }
+    if (config.duration.count() > 0 && Clock::now() >= started_at + config.duration) {
+      why = "the end of its duration";
+      break;
+    }
+    // The main process's instances ending (a failure with on_failure = stop, a stop request
+    // from a component, or every loop done) end the run, as in a one-process system.
+    if (main_system && main_system->wait_for(Duration(0))) {
+      why = main_wants_stop() ? "a failure in the main process (on_failure = stop)" : "the main process ended";
+      break;
+    }
+    if (!main_system && std::all_of(groups.begin(), groups.end(), [](const Group& g) { return g.down; })) {
+      why = "every process group ended";
+      break;
+    }
+  }
+
+  // Shutdown: SIGTERM to every child, the main instances stop meanwhile; children still
+  // there after twice the stop timeout (their own loops and destructors) get SIGKILL.
+  stopping = true;
+  log->info("stopping ({})", why);
+  for (auto& g : groups) {
+    if (g.pid > 0) ::kill(g.pid, SIGTERM);
+  }
+  StopReport report;
+  if (main_system) report = main_system->stop();
+  const auto deadline = Clock::now() + 2 * config.stop_timeout + 200ms;
+  while (Clock::now() < deadline && std::any_of(groups.begin(), groups.end(), [](const Group& g) { return g.pid > 0; })) {
+    reap(false);
+    std::this_thread::sleep_for(5ms);
+  }
+  bool killed = false;
+  for (auto& g : groups) {
+    if (g.pid <= 0) continue;
+    log->error("process group '{}' (pid {}) did not stop within {} ms: SIGKILL", g.config->name, g.pid,
+               std::chrono::duration_cast<std::chrono::milliseconds>(2 * config.stop_timeout).count());
+    ::kill(g.pid, SIGKILL);
+    killed = true;
+  }
+  reap(true);
+
+  bool ok = report.clean() && !killed;
+  for (const auto& g : groups) {
+    if (g.failed) ok = false;
+    log->log(g.failed ? spdlog::level::err : spdlog::level::info, "process group '{}': {}, {} restart{}{}",
+             g.config->name, g.failed ? "failed" : "stopped", g.restarts, g.restarts == 1 ? "" : "s",
+             g.last_end.empty() ? "" : "; last it " + g.last_end);
+  }
+  if (main_system) {
+    for (const auto& name : report.failed) {
+      fmt::print(stderr, "compage: instance '{}' failed: {}\n", name, main_system->status(name).error);
+    }
+    if (!report.not_stopped.empty()) {
+      std::fflush(nullptr);
+      std::_Exit(1);  // a thread that would not stop is still running (see command_run)
+    }
+  }
+  log->flush();
+  return ok ? 0 : 1;
+}
+
+}  // namespace compage::cli

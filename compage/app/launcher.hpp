@@ -1,0 +1,33 @@
+#pragma once
+// `compage run` of a system with process groups: the launcher starts one child process per
+// group (`compage run-group FILE --group NAME`, no shell), runs the main process's instances
+// itself, supervises the children (restart policy, backoff, limits) and propagates shutdown.
+// See docs/placement.md.
+
+#include <string>
+#include <vector>
+
+#include "compage/config.hpp"
+
+namespace compage::cli {
+
+/// What a child needs to configure itself exactly like the launcher did.
+struct ChildCommand {
+  std::string executable;               ///< this program (/proc/self/exe)
+  std::string file;                     ///< the .ini
+  std::vector<std::string> plugin_paths;
+  std::vector<std::string> overrides;   ///< every --set, the shorthands included
+};
+
+/// Runs `config` (which has process groups). Returns the exit code of `compage run`.
+/// Call from the main thread, with no other thread started yet.
+int run_launcher(const SystemConfig& config, const ChildCommand& child);
+
+/// The log pattern of a child: every line names the process group and the logger (instance).
+std::string child_log_pattern(const std::string& group);
+
+/// Shared-memory segment name prefixes (in /dev/shm) of the topics this system owns: shm,
+/// not external. Used to clean up after children that were killed.
+std::vector<std::string> owned_segment_prefixes(const SystemConfig& config);
+
+}  // namespace compage::cli

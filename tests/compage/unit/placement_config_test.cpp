@@ -1,0 +1,144 @@
+// The [dds] section and placement keys (process, process_per_replica, host, restart...):
+// parsing, `auto` resolved from the placement of a topic's endpoints, and every impossible
+// placement refused with file:line naming the instances.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "compage/config.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using compage_test::error_message;
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+compage::ComponentRegistry& registry() {
+  auto& r = compage::ComponentRegistry::global();
+  r.load(COMPAGE_TEST_PORTS_PLUGIN);
+  return r;
+}
+
+compage::SystemConfig parse(const std::string& text, std::vector<std::string> overrides = {}) {
+  compage::ConfigOptions options;
+  options.overrides = std::move(overrides);
+  return compage::parse_system_config(text, "place.ini", registry(), options);
+}
+
+std::string parse_error(const std::string& text) {
+  return error_message([&] { (void)parse(text); });
+}
+
+const std::string pair = "[number_source:src]\nout.out = numbers\n[number_sink:sink]\nin.in = numbers\n";
+
+TEST(DdsSection, KeysReachDdsSettings) {
+  const auto config = parse("[dds]\ndomain_id = 7\ninterfaces = lo\npeers = 127.0.0.1, 127.0.0.2\n"
+                            "multicast = false\nmatch_grace = 50ms\n" + pair);
+  EXPECT_EQ(config.dds.domain_id, 7);
+  EXPECT_EQ(config.dds.interfaces, std::vector<std::string>{"lo"});
+  EXPECT_EQ(config.dds.peers, (std::vector<std::string>{"127.0.0.1", "127.0.0.2"}));
+  EXPECT_EQ(config.dds.match_grace, std::chrono::milliseconds(50));
+}
+
+TEST(DdsSection, OverridesFromTheCommandLine) {
+  const auto config = parse(pair, {"dds.domain_id=12"});
+  EXPECT_EQ(config.dds.domain_id, 12);
+}
+
+TEST(DdsSection, UnknownKeySuggests) {
+  const auto message = parse_error("[dds]\ndomian_id = 3\n" + pair);
+  EXPECT_THAT(message, HasSubstr("place.ini:2: [dds] unknown key 'domian_id' (did you mean 'domain_id'?)"));
+}
+
+TEST(DdsSection, BadValueNamesTheKey) {
+  const auto message = parse_error("[system]\n[dds]\ndomain_id = lots\n" + pair);
+  EXPECT_THAT(message, HasSubstr("place.ini:3: [dds] domain_id:"));
+}
+
+TEST(Placement, AutoIsInprocInOneProcessAndShmAcrossProcesses) {
+  EXPECT_EQ(parse(pair).topic("numbers")->options.transport, icom::Transport::inproc);
+  EXPECT_EQ(parse("[number_source:src]\nout.out = numbers\nprocess = a\n[number_sink:sink]\nin.in = numbers\nprocess = a\n")
+                .topic("numbers")->options.transport,
+            icom::Transport::inproc);
+  const auto split = parse("[number_source:src]\nout.out = numbers\nprocess = a\n[number_sink:sink]\nin.in = numbers\n");
+  EXPECT_EQ(split.topic("numbers")->options.transport, icom::Transport::shm);
+  ASSERT_EQ(split.processes.size(), 1u);
+  EXPECT_EQ(split.processes[0].name, "a");
+  EXPECT_EQ(split.processes[0].instances, std::vector<std::string>{"src"});
+  EXPECT_EQ(split.instances[1].process, "");
+}
+
+TEST(Placement, ReplicasOneProcessEachOrAllInOne) {
+  const std::string base = "[number_pusher:src]\nout.out = work\n[number_puller:w]\nin.in = work\nreplicas = 3\nprocess = worker\n";
+  const auto together = parse(base);
+  ASSERT_EQ(together.processes.size(), 1u);
+  EXPECT_EQ(together.processes[0].instances, (std::vector<std::string>{"w#0", "w#1", "w#2"}));
+  const auto spread = parse(base + "process_per_replica = true\n");
+  ASSERT_EQ(spread.processes.size(), 3u);
+  EXPECT_EQ(spread.processes[2].name, "worker#2");
+  EXPECT_EQ(spread.instances[3].process, "worker#2");
+  EXPECT_EQ(spread.topic("work")->options.transport, icom::Transport::shm);
+}
+
+TEST(Placement, RestartSettingsFromInstanceOrProcessSection) {
+  const auto config = parse("[number_source:src]\nout.out = numbers\nprocess = a\nrestart = on-failure\n"
+                            "[number_sink:sink]\nin.in = numbers\nprocess = b\n"
+                            "[process:b]\nrestart = always\nrestart_backoff = 50ms\nmax_restarts = 3\n");
+  ASSERT_EQ(config.processes.size(), 2u);
+  EXPECT_EQ(config.processes[0].restart, compage::RestartPolicy::on_failure);
+  EXPECT_EQ(config.processes[0].max_restarts, 10);
+  EXPECT_EQ(config.process("b")->restart, compage::RestartPolicy::always);
+  EXPECT_EQ(config.process("b")->restart_backoff, std::chrono::milliseconds(50));
+  EXPECT_EQ(config.process("b")->max_restarts, 3);
+}
+
+TEST(Placement, InprocAcrossProcessesNamesBothInstances) {
+  const auto message = parse_error("[number_source:src]\nout.out = numbers\nprocess = a\n"
+                                   "[number_sink:sink]\nin.in = numbers\nprocess = b\n"
+                                   "[topic:numbers]\ntransport = inproc\n");
+  EXPECT_THAT(message, HasSubstr("place.ini:8: [topic:numbers] transport = inproc cannot connect instance 'src'"));
+  EXPECT_THAT(message, HasSubstr("process 'a'"));
+  EXPECT_THAT(message, HasSubstr("instance 'sink' (subscriber 'in', in process 'b')"));
+  EXPECT_THAT(message, HasSubstr("use shm or auto"));
+}
+
+TEST(Placement, InprocBetweenMainProcessAndAGroup) {
+  const auto message = parse_error("[number_source:src]\nout.out = numbers\n"
+                                   "[number_sink:sink]\nin.in = numbers\nprocess = b\n"
+                                   "[topic:numbers]\ntransport = inproc\n");
+  EXPECT_THAT(message, HasSubstr("in the main process"));
+  EXPECT_THAT(message, HasSubstr("instance 'sink'"));
+}
+
+TEST(Placement, ImpossiblePlacements) {
+  EXPECT_THAT(parse_error(pair + "host = robot\n"),
+              HasSubstr("place.ini:5: [number_sink:sink] host = robot: host placement is not supported yet"));
+  EXPECT_THAT(parse_error(pair + "[host:robot]\naddress = 10.0.0.2\n"),
+              HasSubstr("place.ini:5: [host:robot] host placement is not supported yet"));
+  EXPECT_THAT(parse_error(pair + "restart = always\n"),
+              HasSubstr("place.ini:5: [number_sink:sink] restart needs process = NAME"));
+  EXPECT_THAT(parse_error(pair + "replicas = 2\nprocess_per_replica = true\n"),
+              HasSubstr("place.ini:6: [number_sink:sink] process_per_replica needs process = NAME"));
+  EXPECT_THAT(parse_error(pair + "process = a/b\n"), HasSubstr("place.ini:5: [number_sink:sink] process: 'a/b' must be"));
+  EXPECT_THAT(parse_error(pair + "process = worker\n[process:wroker]\nrestart = always\n"),
+              HasSubstr("place.ini:6: [process:wroker] no instance has process = wroker (did you mean 'worker'?)"));
+  EXPECT_THAT(parse_error(pair + "process = w\n[process:w]\nrestrat = always\n"),
+              HasSubstr("place.ini:7: [process:w] unknown key 'restrat' (did you mean 'restart'?)"));
+  EXPECT_THAT(parse_error(pair + "process = w\nrestart = sometimes\n"), HasSubstr("place.ini:6: [number_sink:sink] restart:"));
+}
+
+TEST(Placement, ConflictingRestartSettingsOfOneGroup) {
+  const auto message = parse_error("[number_source:src]\nout.out = numbers\nprocess = a\nmax_restarts = 2\n"
+                                   "[number_sink:sink]\nin.in = numbers\nprocess = a\nmax_restarts = 5\n");
+  EXPECT_THAT(message, HasSubstr("place.ini:8: [number_sink:sink] max_restarts = 5 conflicts with max_restarts = 2"));
+  EXPECT_THAT(message, HasSubstr("place.ini:4"));
+}
+
+TEST(Placement, DisabledInstancesPlaceNothing) {
+  const auto config = parse(pair + "[number_sink:other]\nin.in = numbers\nprocess = b\nenabled = false\n");
+  EXPECT_TRUE(config.processes.empty());
+  EXPECT_EQ(config.topic("numbers")->options.transport, icom::Transport::inproc);
+}
+
+}  // namespace
