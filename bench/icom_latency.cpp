@@ -257,15 +257,29 @@ int main(int argc, char** argv) {
   const std::array<std::pair<W, const char*>, 3> waits{
       {{W::block, "block"}, {W::spin_then_block, "spin_then_block"}, {W::busy_poll, "busy_poll"}}};
   std::map<std::tuple<int, int, std::size_t>, bench::Latency> results;  // (transport, wait, payload)
+  // Each cell's floor is measured right before it: on a shared machine the load drifts within
+  // a run, and a floor taken minutes earlier would skew the ratio either way.
+  std::map<std::tuple<int, int, std::size_t>, bench::Latency> floors;
+  const auto floor_for = [&](int transport, W wait) {
+    const auto wake = wait == W::busy_poll ? bench::Wake::spin : bench::Wake::futex;
+    const int count = wake == bench::Wake::spin ? iterations * 5 : iterations;
+    return transport == 0 ? bench::thread_handoff(wake, count) : bench::process_handoff(wake, count);
+  };
   for (std::size_t w = 0; w < waits.size(); ++w) {
-    for (const auto payload : payloads) results[{1, static_cast<int>(w), payload}] = shm_latency(waits[w].first, payload, iterations);
+    for (const auto payload : payloads) {
+      floors[{1, static_cast<int>(w), payload}] = floor_for(1, waits[w].first);
+      results[{1, static_cast<int>(w), payload}] = shm_latency(waits[w].first, payload, iterations);
+    }
   }
   const auto process_futex = bench::process_handoff(bench::Wake::futex, iterations);
   const auto process_spin = bench::process_handoff(bench::Wake::spin, iterations * 5);
   std::map<std::pair<std::string, std::size_t>, bench::Latency> iox;
   if (iceoryx) iox = run_iceoryx(argv[0], iterations);
   for (std::size_t w = 0; w < waits.size(); ++w) {
-    for (const auto payload : payloads) results[{0, static_cast<int>(w), payload}] = inproc_latency(waits[w].first, payload, iterations);
+    for (const auto payload : payloads) {
+      floors[{0, static_cast<int>(w), payload}] = floor_for(0, waits[w].first);
+      results[{0, static_cast<int>(w), payload}] = inproc_latency(waits[w].first, payload, iterations);
+    }
   }
   const auto thread_futex = bench::thread_handoff(bench::Wake::futex, iterations);
   const auto thread_spin = bench::thread_handoff(bench::Wake::spin, iterations * 5);
@@ -283,17 +297,17 @@ int main(int argc, char** argv) {
   }
 
   fmt::print("\n## icom one-way latency (median / p99 us) and ratios\n\n");
-  fmt::print("x64B = median over the 64 B median (payload independence); xfloor = median over the floor's\n"
-             "median (block: futex floor; busy_poll: busy-poll floor; spin_then_block: futex floor).\n\n");
-  fmt::print("| transport | wait | payload | median | p99 | x64B | xfloor | iceoryx median | icom/iceoryx |\n");
-  fmt::print("|---|---|---|---|---|---|---|---|---|\n");
+  fmt::print("x64B = median over the 64 B median (payload independence); xfloor = median over the median of\n"
+             "the floor measured right before the cell (block and spin_then_block: futex floor; busy_poll:\n"
+             "busy-poll floor; two threads for inproc, two processes for shm).\n\n");
+  fmt::print("| transport | wait | payload | median | p99 | x64B | floor | xfloor | iceoryx median | icom/iceoryx |\n");
+  fmt::print("|---|---|---|---|---|---|---|---|---|---|\n");
   for (int t = 0; t < 2; ++t) {
     for (std::size_t w = 0; w < waits.size(); ++w) {
       const auto& base = results[{t, static_cast<int>(w), payloads.front()}];
-      const auto& floor = waits[w].first == W::busy_poll ? (t == 0 ? thread_spin : process_spin)
-                                                         : (t == 0 ? thread_futex : process_futex);
       for (const auto payload : payloads) {
         const auto& r = results[{t, static_cast<int>(w), payload}];
+        const auto& floor = floors[{t, static_cast<int>(w), payload}];
         std::string peer = "-", ratio = "-";
         const char* mode = waits[w].first == W::busy_poll ? "polling" : waits[w].first == W::block ? "waitset" : "";
         if (t == 1 && *mode != '\0') {
@@ -302,8 +316,9 @@ int main(int argc, char** argv) {
             ratio = fmt::format("{:.2f}", r.median_ns / it->second.median_ns);
           }
         }
-        fmt::print("| {} | {} | {} | {} | {} | {:.2f} | {:.2f} | {} | {} |\n", t == 0 ? "inproc" : "shm", waits[w].second,
-                   size_name(payload), us(r.median_ns), us(r.p99_ns), base.median_ns > 0 ? r.median_ns / base.median_ns : 0,
+        fmt::print("| {} | {} | {} | {} | {} | {:.2f} | {} | {:.2f} | {} | {} |\n", t == 0 ? "inproc" : "shm",
+                   waits[w].second, size_name(payload), us(r.median_ns), us(r.p99_ns),
+                   base.median_ns > 0 ? r.median_ns / base.median_ns : 0, us(floor.median_ns),
                    floor.median_ns > 0 ? r.median_ns / floor.median_ns : 0, peer, ratio);
       }
     }
