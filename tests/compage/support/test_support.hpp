@@ -2,7 +2,11 @@
 // Helpers shared by the compage test programs: a unique temporary directory per test, file
 // helpers, loading the test plugins, and reading the event files the test plugins write.
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -16,6 +20,8 @@
 
 #include "compage/error.hpp"
 #include "compage/registry.hpp"
+
+extern char** environ;
 
 namespace compage_test {
 
@@ -130,6 +136,36 @@ std::string error_message(Action action) {
   }
   ADD_FAILURE() << "expected a compage::Error, none was thrown";
   return "<no compage::Error>";
+}
+
+/// Starts `args[0]` with `args` (no shell), stdout and stderr to `log`; the pid, or -1.
+inline pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) != 0) pid = -1;
+  posix_spawn_file_actions_destroy(&actions);
+  return pid;
+}
+
+/// Its exit code (128 + signal when killed); -1, after killing it, when `timeout` passes.
+inline int wait_exit(pid_t pid, std::chrono::seconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  int status = 0;
+  while (waitpid(pid, &status, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() > deadline) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      return -1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
 }  // namespace compage_test
