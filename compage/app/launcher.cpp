@@ -191,7 +191,7 @@ std::vector<std::string> owned_segment_prefixes(const SystemConfig& config) {
   if (system.empty()) system = "compage";
   std::vector<std::string> out;
   for (const auto& topic : config.topics) {
-    if (topic.options.transport != icom::Transport::shm || topic.external) continue;
+    if (topic.options.transport != icom::Transport::shm || topic.external || !topic.used_on(config.host)) continue;
     out.push_back(fmt::format("icom.{}.{}.{}.", ::geteuid(), sanitise(system, 48), sanitise(topic.name, 96)));
   }
   return out;
@@ -244,6 +244,10 @@ int run_launcher(const SystemConfig& config, const ChildCommand& child) {
   const auto start_group = [&](Group& g) {
     std::vector<std::string> args{child.executable, "run-group", child.file, "--group", g.config->name,
                                   "--parent-pid", std::to_string(self)};
+    if (!child.host.empty()) {
+      args.push_back("--host");
+      args.push_back(child.host);
+    }
     for (const auto& p : child.plugin_paths) {
       args.push_back("-P");
       args.push_back(p);

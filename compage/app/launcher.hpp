@@ -17,6 +17,7 @@ struct ChildCommand {
   std::string file;                     ///< the .ini
   std::vector<std::string> plugin_paths;
   std::vector<std::string> overrides;   ///< every --set, the shorthands included
+  std::string host;                     ///< --host: the part of a multi-host system
 };
 
 /// Runs `config` (which has process groups). Returns the exit code of `compage run`.
@@ -26,8 +27,8 @@ int run_launcher(const SystemConfig& config, const ChildCommand& child);
 /// The log pattern of a child: every line names the process group and the logger (instance).
 std::string child_log_pattern(const std::string& group);
 
-/// Shared-memory segment name prefixes (in /dev/shm) of the topics this system owns: shm,
-/// not external. Used to clean up after children that were killed.
+/// Shared-memory segment name prefixes (in /dev/shm) of the topics this system owns on its
+/// host: shm there, not external. Used to clean up after children that were killed.
 std::vector<std::string> owned_segment_prefixes(const SystemConfig& config);
 
 }  // namespace compage::cli

@@ -141,6 +141,7 @@ struct RunOptions {
   std::vector<std::string> overrides;
   std::string log_level;
   std::string duration;
+  std::string host;       // --host: the part of a multi-host system to run
   std::string group;      // run-group: the process group to run
   int parent_pid = 0;     // run-group: the launcher; this process exits if it is not its parent
 };
@@ -157,20 +158,29 @@ compage::SystemConfig load(const PluginOptions& plugins, const RunOptions& optio
   auto& registry = load_plugins(plugins, true);
   compage::ConfigOptions config_options;
   config_options.overrides = all_overrides(options);
+  config_options.host = options.host;
   return compage::load_system_config(options.file, registry, config_options);
 }
 
 int command_validate(const PluginOptions& plugins, const RunOptions& options) {
   try {
     const auto config = load(plugins, options);
-    fmt::print("{}: ok: system '{}' with {} instance{}\n", options.file, config.name, config.instances.size(),
-               config.instances.size() == 1 ? "" : "s");
+    fmt::print("{}: ok: system '{}' with {} instance{}{}\n", options.file, config.name, config.instances.size(),
+               config.instances.size() == 1 ? "" : "s",
+               config.hosts.size() > 1 ? fmt::format(" on {} hosts", config.hosts.size()) : std::string());
+    for (const auto& host : config.hosts) {
+      fmt::print("  host {:<29} address {}, DDS interfaces {}\n", host.name,
+                 host.address.empty() ? std::string("(none)") : host.address,
+                 host.interfaces.empty() ? (host.address.empty() ? std::string("(default)") : host.address)
+                                         : fmt::format("{}", fmt::join(host.interfaces, ", ")));
+    }
     for (const auto& instance : config.instances) {
-      fmt::print("  {:<24} {:<16} {}{}\n", instance.name, instance.component,
+      fmt::print("  {:<24} {:<16} {}{}{}\n", instance.name, instance.component,
                  instance.period.count() > 0
                      ? fmt::format("every {}", compage::format_value(compage::Value(instance.period)))
                      : std::string("free-running"),
-                 instance.process.empty() ? std::string() : fmt::format(", process {}", instance.process));
+                 instance.process.empty() ? std::string() : fmt::format(", process {}", instance.process),
+                 config.hosts.size() > 1 ? fmt::format(", host {}", instance.host) : std::string());
     }
     for (const auto& process : config.processes) {
       fmt::print("  process {:<28} restart {}, backoff {}, max_restarts {}: {}\n", process.name,
@@ -179,8 +189,14 @@ int command_validate(const PluginOptions& plugins, const RunOptions& options) {
                  fmt::join(process.instances, ", "));
     }
     for (const auto& topic : config.topics) {
+      std::string transport(icom::to_string(topic.options.transport));
+      if (config.hosts.size() > 1) {
+        std::vector<std::string> parts;
+        for (const auto& [host, t] : topic.host_transports) parts.push_back(fmt::format("{} on {}", icom::to_string(t), host));
+        transport = fmt::format("{}{}", fmt::join(parts, ", "), topic.bridge_dds ? " (bridged to dds)" : "");
+      }
       fmt::print("  topic {:<30} {:<9} {:<8} depth {} {}{}\n", topic.name, icom::to_string(topic.options.pattern),
-                 icom::to_string(topic.options.transport), topic.options.depth, icom::to_string(topic.options.policy),
+                 transport, topic.options.depth, icom::to_string(topic.options.policy),
                  topic.external ? ", external" : "");
     }
     return exit_ok;
@@ -200,8 +216,19 @@ int command_run(const PluginOptions& plugins, const RunOptions& options) {
     print_error(e.what());
     return exit_bad_input;
   }
+  if (config.hosts.size() > 1 && options.host.empty()) {
+    std::vector<std::string> names;
+    for (const auto& h : config.hosts) names.push_back(h.name);
+    print_error(fmt::format("{}: system '{}' runs on {} hosts ({}): start each part with `compage run {} --host NAME` "
+                            "on its machine",
+                            options.file, config.name, names.size(), fmt::join(names, ", "), options.file));
+    return exit_bad_input;
+  }
+  config = compage::part_on_host(config);
   if (config.instances.empty()) {
-    print_error(fmt::format("{}: no enabled instance to run", options.file));
+    print_error(config.host.empty() || config.hosts.size() < 2
+                    ? fmt::format("{}: no enabled instance to run", options.file)
+                    : fmt::format("{}: no enabled instance runs on host '{}'", options.file, config.host));
     return exit_bad_input;
   }
   if (!config.processes.empty()) {
@@ -215,6 +242,7 @@ int command_run(const PluginOptions& plugins, const RunOptions& options) {
     child.file = fs::absolute(options.file).string();
     child.plugin_paths = plugins.paths;
     child.overrides = all_overrides(options);
+    child.host = options.host;
     return compage::cli::run_launcher(config, child);
   }
   return run_system(options.group, std::move(config));
@@ -297,6 +325,7 @@ int command_run_group(const PluginOptions& plugins, const RunOptions& options) {
                             compage::did_you_mean(options.group, names)));
     return exit_bad_input;
   }
+  config = compage::part_on_host(config);
   std::erase_if(config.instances, [&](const compage::InstanceConfig& i) { return i.process != options.group; });
   return run_system(options.group, std::move(config));
 }
@@ -319,6 +348,7 @@ int main(int argc, char** argv) {
       ->allow_extra_args(false);
   run->add_option("-l,--log-level", options.log_level, "default log level: trace, debug, info, warn, error, critical, off");
   run->add_option("-d,--duration", options.duration, "stop after this long (e.g. 10s, 500ms)");
+  run->add_option("-H,--host", options.host, "run the part of a multi-host system placed on this [host:NAME]");
   plugins.add_to(*run);
 
   auto* run_group = app.add_subcommand("run-group", "internal: run one process group of a system (started by run)");
@@ -326,12 +356,14 @@ int main(int argc, char** argv) {
   run_group->add_option("file", options.file, "the system's .ini file")->required();
   run_group->add_option("--group", options.group, "the process group")->required();
   run_group->add_option("--parent-pid", options.parent_pid, "the launcher's pid");
+  run_group->add_option("--host", options.host, "the host the launcher runs");
   run_group->add_option("-s,--set", options.overrides, "override a key")->allow_extra_args(false);
   plugins.add_to(*run_group);
 
   auto* validate = app.add_subcommand("validate", "check a system's .ini file against the components' schemas, run nothing");
   validate->add_option("file", options.file, "the system's .ini file")->required();
   validate->add_option("-s,--set", options.overrides, "override a key, as for run (repeatable)")->allow_extra_args(false);
+  validate->add_option("-H,--host", options.host, "resolve the transports and DDS settings for this [host:NAME]");
   plugins.add_to(*validate);
 
   auto* list = app.add_subcommand("list", "list the plugins found and the components they hold");

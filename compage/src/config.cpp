@@ -89,6 +89,23 @@ struct Section {
   std::vector<Setting> settings;
 };
 
+// Where one replica of an instance runs.
+struct Placement {
+  std::string instance;
+  std::string process;  // "" = the main process of its host
+  std::string host;     // "" = a system without hosts
+};
+
+// A port wired to a topic.
+struct TopicUse {
+  std::string section;
+  std::string port;
+  PortKind kind;
+  std::string type;
+  std::string where;
+  std::vector<Placement> placed;  // each replica
+};
+
 class Validator {
  public:
   Validator(std::string file, const ComponentRegistry& registry) : file_(std::move(file)), registry_(registry) {}
@@ -202,6 +219,90 @@ class Validator {
     }
   }
 
+  // [host:NAME]: a machine of a multi-host system. Read before the instances: the first host is
+  // the default of instances without `host =`.
+  void read_host(const Section& section, SystemConfig& config) {
+    const std::string name = section.name.substr(section.name.find(':') + 1);
+    if (!is_instance_name(name)) {
+      error(fmt::format("{}: [{}] host name '{}' must be letters, digits, '_' or '-'", where(section), section.name,
+                        name));
+      return;
+    }
+    HostConfig host;
+    host.name = name;
+    host.origin = {file_, section.line};
+    const Schema& schema = host_schema();
+    for (const auto& s : section.settings) {
+      const auto it = std::find_if(schema.begin(), schema.end(), [&](const Parameter& p) { return p.name() == s.key; });
+      if (it == schema.end()) {
+        unknown_key(section, s, {&schema});
+        continue;
+      }
+      const auto value = parse(section, s, *it);
+      if (!value) continue;
+      if (s.key == "address") {
+        host.address = std::string(detail::trim(std::get<std::string>(*value)));
+        host_address_lines_[name] = where(s);
+      }
+      if (s.key == "interfaces") host.interfaces = std::get<StringList>(*value);
+    }
+    config.hosts.push_back(std::move(host));
+  }
+
+  // With hosts: every host is reachable, and the configuration is resolved for one of them.
+  void check_hosts(SystemConfig& config, const std::string& selected) {
+    if (config.hosts.size() > 1) {
+      std::map<std::string, std::string> by_address;
+      for (const auto& host : config.hosts) {
+        if (host.address.empty()) {
+          error(fmt::format("{}: [host:{}] needs address = IP (how the other {} host{} reach it over DDS)",
+                            host.origin.describe(), host.name, config.hosts.size() - 1,
+                            config.hosts.size() == 2 ? "" : "s"));
+          continue;
+        }
+        const auto [it, fresh] = by_address.emplace(host.address, host.name);
+        if (!fresh) {
+          error(fmt::format("{}: [host:{}] address {} is also the address of host '{}'", host_address_lines_[host.name],
+                            host.name, host.address, it->second));
+        }
+      }
+    }
+    if (selected.empty()) {
+      if (!config.hosts.empty()) config.host = config.hosts.front().name;
+      return;
+    }
+    if (config.hosts.empty()) {
+      error(fmt::format("--host {}: {} declares no hosts (add [host:{}] sections, see docs/placement.md)", selected,
+                        file_, selected));
+      return;
+    }
+    if (config.host_config(selected) == nullptr) {
+      std::vector<std::string> names;
+      for (const auto& host : config.hosts) names.push_back(host.name);
+      error(fmt::format("--host {}: {} has no [host:{}]{}; its hosts: {}", selected, file_, selected,
+                        detail::did_you_mean(selected, names), detail::join(names, ", ")));
+      return;
+    }
+    config.host = selected;
+  }
+
+  // The DDS settings of the selected host: its interfaces, every host's address as a peer
+  // (its own too: the other processes of this host are found the same way).
+  void resolve_dds(SystemConfig& config) {
+    const HostConfig* host = config.host_config(config.host);
+    if (host == nullptr || config.hosts.size() < 2 || !config.dds.config.empty()) return;
+    if (!host->interfaces.empty()) {
+      config.dds.interfaces = host->interfaces;
+    } else if (config.dds.interfaces.empty()) {
+      config.dds.interfaces = {host->address};
+    }
+    for (const auto& h : config.hosts) {
+      if (std::find(config.dds.peers.begin(), config.dds.peers.end(), h.address) == config.dds.peers.end()) {
+        config.dds.peers.push_back(h.address);
+      }
+    }
+  }
+
   // [process:NAME]: the restart policy of a process group.
   void read_process_section(const Section& section) {
     const std::string name = section.name.substr(section.name.find(':') + 1);
@@ -232,6 +333,7 @@ class Validator {
     int section_line = 0;              // its [process:NAME] section, 0: none
     bool used = false;
     std::map<std::string, GroupKey> keys;  // restart, restart_backoff, max_restarts
+    std::map<std::string, std::string> hosts;  // host -> the first section placing it there
   };
 
   // A restart key given for a group by its section or by one of its instances; two places
@@ -331,6 +433,97 @@ class Validator {
     }
   }
 
+  // `auto` from the placement of the endpoints: one process inproc, several shm, several hosts
+  // DDS, or (PUB-SUB whose writers are all on one host) zero copy on the writers' host bridged
+  // to DDS for the readers elsewhere. An explicit transport that cannot reach every endpoint
+  // is an error naming two endpoints it cannot connect.
+  void resolve_transport(TopicConfig& topic, const std::vector<TopicUse>& uses, const std::string& section_text,
+                         const SystemConfig& config) {
+    struct End {
+      const TopicUse* use;
+      const Placement* at;
+    };
+    std::vector<End> ends;
+    std::set<std::string> hosts;
+    std::set<std::string> writer_hosts;
+    for (const auto& u : uses) {
+      for (const auto& at : u.placed) {
+        ends.push_back({&u, &at});
+        hosts.insert(at.host);
+        if (is_output(u.kind)) writer_hosts.insert(at.host);
+      }
+    }
+    if (ends.empty()) return;
+    const auto in = [&](const Placement& at) {
+      std::string where = at.process.empty() ? std::string("the main process") : fmt::format("process '{}'", at.process);
+      if (!at.host.empty()) where += fmt::format(" on host '{}'", at.host);
+      return where;
+    };
+    const auto section = topic_sections_.find(topic.name);
+    const std::string at_transport = section != topic_sections_.end() && section->second.transport_line > 0
+                                         ? fmt::format("{}:{}: [topic:{}]", file_, section->second.transport_line,
+                                                       topic.name)
+                                         : section_text;
+    const auto cannot_connect = [&](const End& a, const End& b, const std::string& why, const std::string& use) {
+      error(fmt::format("{} transport = {} cannot connect instance '{}' ({} '{}', in {}) and instance '{}' ({} '{}', "
+                        "in {}): {}; use {}",
+                        at_transport, icom::to_string(topic.options.transport), a.at->instance, to_string(a.use->kind),
+                        a.use->port, in(*a.at), b.at->instance, to_string(b.use->kind), b.use->port, in(*b.at), why,
+                        use));
+    };
+    // The local transport of the endpoints on one host: several processes need shm.
+    const auto local_on = [&](const std::string& host, bool report) {
+      const End* first = nullptr;
+      for (const auto& e : ends) {
+        if (e.at->host != host) continue;
+        if (first == nullptr) {
+          first = &e;
+        } else if (e.at->process != first->at->process) {
+          if (topic.options.transport == icom::Transport::inproc && !topic.external && report) {
+            cannot_connect(*first, e, "they run in different processes", "shm or auto");
+          }
+          return icom::Transport::shm;
+        }
+      }
+      return topic.external ? icom::Transport::shm : icom::Transport::inproc;
+    };
+    const icom::Transport requested = topic.options.transport;
+    if (hosts.size() <= 1) {
+      const icom::Transport local = local_on(*hosts.begin(), true);
+      if (requested == icom::Transport::automatic) topic.options.transport = local;
+      if (!hosts.begin()->empty()) topic.host_transports[*hosts.begin()] = topic.options.transport;
+    } else {
+      if (requested == icom::Transport::inproc || requested == icom::Transport::shm) {
+        const End& a = ends.front();
+        const End& b = *std::find_if(ends.begin(), ends.end(), [&](const End& e) { return e.at->host != a.at->host; });
+        cannot_connect(a, b, "they run on different hosts", "dds or auto");
+      }
+      const bool bridge = requested == icom::Transport::automatic && pattern_of(uses.front().kind) == icom::Pattern::pub_sub &&
+                          writer_hosts.size() == 1 &&
+                          std::any_of(ends.begin(), ends.end(), [&](const End& e) {
+                            return !is_output(e.use->kind) && e.at->host == *writer_hosts.begin();
+                          });
+      for (const auto& host : hosts) topic.host_transports[host] = icom::Transport::dds;
+      if (bridge) {
+        topic.host_transports[*writer_hosts.begin()] = local_on(*writer_hosts.begin(), false);
+        topic.bridge_dds = true;
+      }
+      if (requested == icom::Transport::automatic) topic.options.transport = icom::Transport::dds;
+    }
+    if (topic.host_transports.empty()) return;
+    const auto here = topic.host_transports.find(config.host);
+    if (here != topic.host_transports.end()) {
+      topic.options.transport = here->second;
+      return;
+    }
+    for (const auto& h : config.hosts) {
+      if (const auto it = topic.host_transports.find(h.name); it != topic.host_transports.end()) {
+        topic.options.transport = it->second;
+        return;
+      }
+    }
+  }
+
   // Every topic: one pattern, one message type, a writer for every reader, a transport that
   // can reach all its endpoints.
   void check_topics(SystemConfig& config) {
@@ -378,39 +571,7 @@ class Validator {
                           "[topic:{}] with external = true",
                           section_text, describe(uses.front()), name));
       }
-      // `auto` from the placement of the endpoints: one process inproc, several shm.
-      const TopicUse* first_use = nullptr;
-      const std::pair<std::string, std::string>* first_end = nullptr;
-      const TopicUse* other_use = nullptr;
-      const std::pair<std::string, std::string>* other_end = nullptr;
-      for (const auto& u : uses) {
-        for (const auto& end : u.placed) {
-          if (first_end == nullptr) {
-            first_use = &u;
-            first_end = &end;
-          } else if (other_end == nullptr && end.second != first_end->second) {
-            other_use = &u;
-            other_end = &end;
-          }
-        }
-      }
-      const bool spans_processes = other_end != nullptr;
-      if (topic.options.transport == icom::Transport::automatic) {
-        topic.options.transport =
-            topic.external || spans_processes ? icom::Transport::shm : icom::Transport::inproc;
-      } else if (topic.options.transport == icom::Transport::inproc && spans_processes && !topic.external) {
-        const auto in = [](const std::string& group) {
-          return group.empty() ? std::string("the main process") : fmt::format("process '{}'", group);
-        };
-        const auto section = topic_sections_.find(name);
-        const std::string at = section != topic_sections_.end() && section->second.transport_line > 0
-                                   ? fmt::format("{}:{}: [topic:{}]", file_, section->second.transport_line, name)
-                                   : section_text;
-        error(fmt::format("{} transport = inproc cannot connect instance '{}' ({} '{}', in {}) and instance '{}' "
-                          "({} '{}', in {}): they run in different processes; use shm or auto",
-                          at, first_end->first, to_string(first_use->kind), first_use->port, in(first_end->second),
-                          other_end->first, to_string(other_use->kind), other_use->port, in(other_end->second)));
-      }
+      resolve_transport(topic, uses, section_text, config);
       if (topic.options.transport == icom::Transport::inproc && topic.external) {
         error(fmt::format("{}: transport = inproc cannot reach endpoints outside this process (external = true); "
                           "use shm or auto", section_text));
@@ -491,6 +652,7 @@ class Validator {
     const Setting* per_replica_setting = nullptr;
     bool per_replica = false;
     std::vector<std::pair<const Setting*, Value>> restart_settings;
+    std::string host = config.hosts.empty() ? std::string() : config.hosts.front().name;
 
     const Schema& builtins = builtin_instance_schema();
     const Schema& periodic = periodic_schema();
@@ -566,11 +728,19 @@ class Validator {
         per_replica = std::get<bool>(*v);
         per_replica_setting = &s;
       }
-      if (s.key == "host" && !std::get<std::string>(*v).empty()) {
-        error(fmt::format("{}: [{}] host = {}: host placement is not supported yet (every instance runs on the "
-                          "host that runs `compage run`; see docs/placement.md)",
-                          where(s), section.name, std::get<std::string>(*v)));
-        ok = false;
+      if (s.key == "host") {
+        const std::string name(detail::trim(std::get<std::string>(*v)));
+        if (!name.empty() && config.host_config(name) == nullptr) {
+          std::vector<std::string> names;
+          for (const auto& h : config.hosts) names.push_back(h.name);
+          error(fmt::format("{}: [{}] host = {}: no [host:{}] section{}{}", where(s), section.name, name, name,
+                            detail::did_you_mean(name, names),
+                            names.empty() ? fmt::format("; declare it with its address: [host:{}] address = IP", name)
+                                          : fmt::format("; the hosts: {}", detail::join(names, ", "))));
+          ok = false;
+        } else if (!name.empty()) {
+          host = name;
+        }
       }
       if (s.key == "restart" || s.key == "restart_backoff" || s.key == "max_restarts") {
         restart_settings.emplace_back(&s, *v);
@@ -657,12 +827,12 @@ class Validator {
         ok = false;
       }
     }
-    std::vector<std::pair<std::string, std::string>> placed;  // instance, process
+    std::vector<Placement> placed;
     for (std::size_t i = 0; i < count; ++i) {
       const std::string name = count > 1 ? fmt::format("{}#{}", instance, i) : instance;
       std::string group = process;
       if (!process.empty() && per_replica && count > 1) group = fmt::format("{}#{}", process, i);
-      placed.emplace_back(name, group);
+      placed.push_back({name, group, host});
     }
     for (const auto& port : *info->ports) {
       const auto wired = base.wiring.find(port.name);
@@ -673,6 +843,15 @@ class Validator {
     if (!process.empty() && enabled && ok) {
       auto& group = groups_[process];
       group.used = true;
+      if (group.hosts.emplace(host, section.name).second && group.hosts.size() > 1) {
+        const auto& first = *group.hosts.begin();
+        const auto& other = *std::next(group.hosts.begin());
+        error(fmt::format("{}: [{}] process = {}: process '{}' has instances on host '{}' ([{}]) and on host '{}' "
+                          "([{}]); a process runs on one host: give them different process names",
+                          where(*process_setting), section.name, process, process, first.first, first.second,
+                          other.first, other.second));
+        ok = false;
+      }
       for (const auto& [setting, value] : restart_settings) {
         set_group_key(group, setting->key, value, where(*setting), section.name);
       }
@@ -682,8 +861,9 @@ class Validator {
       InstanceConfig instance_config = base;
       instance_config.replica = i;
       instance_config.replicas = count;
-      instance_config.name = placed[i].first;
-      instance_config.process = placed[i].second;
+      instance_config.name = placed[i].instance;
+      instance_config.process = placed[i].process;
+      instance_config.host = placed[i].host;
       if (!instance_config.process.empty()) group_base_[instance_config.process] = process;
       config.instances.push_back(std::move(instance_config));
     }
@@ -699,6 +879,7 @@ class Validator {
         ProcessConfig group;
         group.name = instance.process;
         group.origin = instance.origin;
+        group.host = instance.host;
         const auto& keys = groups_[group_base_[instance.process]].keys;
         if (const auto k = keys.find("restart"); k != keys.end()) {
           const auto& text = std::get<std::string>(k->second.value);
@@ -741,6 +922,10 @@ class Validator {
       if (section.name == "system") read_system(section, config);
     }
     for (const auto& section : sections) {
+      if (section.name.rfind("host:", 0) == 0) read_host(section, config);
+    }
+    check_hosts(config, options.host);
+    for (const auto& section : sections) {
       if (section.name == "system") continue;
       if (section.name == "dds") {
         read_dds(section, config);
@@ -754,12 +939,7 @@ class Validator {
         read_process_section(section);
         continue;
       }
-      if (section.name.rfind("host:", 0) == 0) {
-        error(fmt::format("{}: [{}] host placement is not supported yet (every instance runs on the host that "
-                          "runs `compage run`; see docs/placement.md)",
-                          where(section), section.name));
-        continue;
-      }
+      if (section.name.rfind("host:", 0) == 0) continue;  // read first
       const auto colon = section.name.find(':');
       if (colon == std::string::npos || colon == 0) {
         error(fmt::format("{}: unknown section [{}]: expected [system], [dds] or [component:instance]{}",
@@ -770,6 +950,7 @@ class Validator {
     }
     build_processes(config);
     check_topics(config);
+    resolve_dds(config);
     if (!errors_.empty()) throw Error(detail::join(errors_, "\n"));
     return config;
   }
@@ -779,16 +960,9 @@ class Validator {
   const ComponentRegistry& registry_;
   std::vector<std::string> errors_;
   std::map<std::string, int> instance_lines_;
+  std::map<std::string, std::string> host_address_lines_;
   std::string system_failure_ = "stop";
 
-  struct TopicUse {
-    std::string section;
-    std::string port;
-    PortKind kind;
-    std::string type;
-    std::string where;
-    std::vector<std::pair<std::string, std::string>> placed;  // each replica: instance, process group
-  };
   std::map<std::string, Group> groups_;            // by `process =` value
   std::map<std::string, std::string> group_base_;  // group name ("w#1") -> `process =` value ("w")
   struct TopicSection {
@@ -847,7 +1021,9 @@ const Schema& builtin_instance_schema() {
                           "empty = a thread of the main process"),
         Parameter::boolean("process_per_replica", false,
                            "with replicas above 1 and process = NAME: one process per replica, NAME#0 .. NAME#N-1"),
-        Parameter::string("host", "", "host to run on (not supported yet; empty = this host)"),
+        Parameter::string("host", "",
+                          "host to run on: a [host:NAME] section; empty = the first one (or this machine in a "
+                          "system without hosts)"),
         restart_parameters()[0],
         restart_parameters()[1],
         restart_parameters()[2],
@@ -857,6 +1033,37 @@ const Schema& builtin_instance_schema() {
 }
 
 const Schema& process_schema() { return restart_parameters(); }
+
+const Schema& host_schema() {
+  static const Schema schema{
+      Parameter::string("address", "",
+                        "IP address the other hosts reach this one at (a DDS static peer); required with two or "
+                        "more hosts"),
+      Parameter::strings("interfaces", {},
+                         "network interfaces (names or addresses) DDS uses on this host; empty = the one with "
+                         "address"),
+  };
+  return schema;
+}
+
+const HostConfig* SystemConfig::host_config(std::string_view host_name) const {
+  for (const auto& h : hosts) {
+    if (h.name == host_name) return &h;
+  }
+  return nullptr;
+}
+
+bool TopicConfig::used_on(std::string_view host_name) const {
+  return host_transports.empty() || host_transports.find(host_name) != host_transports.end();
+}
+
+SystemConfig part_on_host(const SystemConfig& config) {
+  SystemConfig part = config;
+  if (config.hosts.empty()) return part;
+  std::erase_if(part.instances, [&](const InstanceConfig& i) { return i.host != config.host; });
+  std::erase_if(part.processes, [&](const ProcessConfig& p) { return p.host != config.host; });
+  return part;
+}
 
 const Schema& periodic_schema() {
   static const Schema schema{

@@ -32,6 +32,7 @@ gtest_discover_tests(compage_unit_tests
 compage_test_program(compage_integration_tests
   integration/cli_test.cpp
   integration/loader_test.cpp
+  integration/hosts_test.cpp
   integration/placement_test.cpp
   integration/system_test.cpp
   integration/wiring_test.cpp)

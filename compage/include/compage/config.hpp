@@ -68,6 +68,9 @@ struct InstanceConfig {
   /// The process group it runs in (`process = NAME`, or `NAME#i` with process_per_replica);
   /// empty: a thread of the main `compage run` process.
   std::string process;
+  /// The host it runs on (`host = NAME`, default the first `[host:NAME]` section); empty in a
+  /// system without hosts.
+  std::string host;
 };
 
 /// @brief A process group: instances that run as threads of one child process that
@@ -79,14 +82,34 @@ struct ProcessConfig {
   std::int64_t max_restarts = 10;          ///< restarts before it stays down; 0 = no limit
   std::vector<std::string> instances;      ///< instance names, file order
   Origin origin;                           ///< the first section placed in it
+  std::string host;                        ///< the host it runs on (empty: no hosts)
+};
+
+/// @brief A machine of a multi-host system, from a `[host:NAME]` section. On each machine
+/// `compage run FILE --host NAME` starts that machine's part; the parts talk over DDS.
+struct HostConfig {
+  std::string name;
+  std::string address;                  ///< where the other hosts reach it: a DDS static peer
+  std::vector<std::string> interfaces;  ///< what its DDS uses (names or addresses); empty: `address`
+  Origin origin;
 };
 
 /// @brief A topic: its icom options, from a `[topic:NAME]` section or the defaults.
 struct TopicConfig {
   std::string name;
-  icom::TopicOptions options;  ///< transport resolved: `auto` is inproc, or shm when external
+  /// As the endpoints on SystemConfig::host use it (on the first host with an endpoint when
+  /// that is empty): transport resolved, `auto` by placement (docs/placement.md).
+  icom::TopicOptions options;
   bool external = false;       ///< endpoints outside this .ini (another process) share it
   Origin origin;               ///< the section, or the first port wired to it
+  /// Multi-host systems: the transport the endpoints on each host use, for every host with an
+  /// endpoint of this topic; empty in a system without hosts.
+  std::map<std::string, icom::Transport, std::less<>> host_transports;
+  /// PUB-SUB across hosts under `auto`: the writers' host reads zero-copy (inproc or shm) and
+  /// its writers also publish over DDS for the readers on the other hosts.
+  bool bridge_dds = false;
+  /// @brief True when an endpoint of this topic runs on `host` (always in a system without hosts).
+  bool used_on(std::string_view host) const;
 };
 
 /// @brief A whole validated system.
@@ -101,7 +124,13 @@ struct SystemConfig {
   std::vector<InstanceConfig> instances;
   std::vector<TopicConfig> topics;       ///< every topic a port is wired to
   std::vector<ProcessConfig> processes;  ///< process groups, in order of first use
-  icom::DdsSettings dds;                 ///< the [dds] section: how `dds` topics reach other hosts
+  /// The [dds] section: how `dds` topics reach other hosts. With hosts, resolved for `host`:
+  /// its interfaces, and every host's address as a static peer.
+  icom::DdsSettings dds;
+  std::vector<HostConfig> hosts;         ///< `[host:NAME]` sections, file order; the first is the default
+  std::string host;                      ///< the host this configuration was resolved for (`--host`)
+  /// @brief nullptr when there is no host `name`.
+  const HostConfig* host_config(std::string_view name) const;
   /// @brief nullptr when no port uses `name`.
   const TopicConfig* topic(std::string_view name) const;
   /// @brief nullptr when there is no process group `name`.
@@ -113,7 +142,14 @@ struct ConfigOptions {
   /// `section.key=value` overrides (e.g. `proc.rate_hz=10`, `system.log_level=debug`),
   /// applied as if they were in the file, validated like everything else.
   std::vector<std::string> overrides;
+  /// The host to resolve for (`compage run --host NAME`): must name a `[host:NAME]` section.
+  /// Empty: the whole system as seen from its first host.
+  std::string host;
 };
+
+/// @brief The part of `config` that runs on `config.host`: its instances and process groups
+/// (everything when the system has no hosts).
+SystemConfig part_on_host(const SystemConfig& config);
 
 /// @brief Reads, parses and validates an .ini file against the components in `registry`.
 /// @throws Error listing every problem found, each with file:line and key.
@@ -136,6 +172,8 @@ const Schema& topic_schema();
 const Schema& system_schema();
 /// @brief Keys of a [process:NAME] section (the restart policy of a process group).
 const Schema& process_schema();
+/// @brief Keys of a [host:NAME] section.
+const Schema& host_schema();
 
 /// @brief A Markdown table of a schema (key, type and constraints, default, description), as
 /// used by `compage reference` and docs/configuration.md.

@@ -39,7 +39,7 @@ class Config : public testing::Test {
   TempDir dir;
 
   compage::SystemConfig parse(const std::string& text, std::vector<std::string> overrides = {}) {
-    return compage::parse_system_config(text, "sys.ini", registry, {std::move(overrides)});
+    return compage::parse_system_config(text, "sys.ini", registry, {.overrides = std::move(overrides), .host = {}});
   }
   std::string error_of(const std::string& text, std::vector<std::string> overrides = {}) {
     return error_message([&] { (void)parse(text, std::move(overrides)); });

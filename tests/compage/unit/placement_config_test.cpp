@@ -113,9 +113,8 @@ TEST(Placement, InprocBetweenMainProcessAndAGroup) {
 
 TEST(Placement, ImpossiblePlacements) {
   EXPECT_THAT(parse_error(pair + "host = robot\n"),
-              HasSubstr("place.ini:5: [number_sink:sink] host = robot: host placement is not supported yet"));
-  EXPECT_THAT(parse_error(pair + "[host:robot]\naddress = 10.0.0.2\n"),
-              HasSubstr("place.ini:5: [host:robot] host placement is not supported yet"));
+              HasSubstr("place.ini:5: [number_sink:sink] host = robot: no [host:robot] section; declare it with its "
+                        "address"));
   EXPECT_THAT(parse_error(pair + "restart = always\n"),
               HasSubstr("place.ini:5: [number_sink:sink] restart needs process = NAME"));
   EXPECT_THAT(parse_error(pair + "replicas = 2\nprocess_per_replica = true\n"),
@@ -142,3 +141,107 @@ TEST(Placement, DisabledInstancesPlaceNothing) {
 }
 
 }  // namespace
+
+namespace hosts {
+
+// Two hosts: the source on `robot`, a local sink there and a viewer on `base`.
+const std::string two_hosts = "[host:robot]\naddress = 10.0.0.1\n"
+                              "[host:base]\naddress = 10.0.0.2\ninterfaces = eth1\n"
+                              "[number_source:src]\nout.out = numbers\n"
+                              "[number_sink:local]\nin.in = numbers\nprocess = logger\n"
+                              "[number_sink:viewer]\nin.in = numbers\nhost = base\n";
+
+compage::SystemConfig parse_for(const std::string& text, const std::string& host) {
+  compage::ConfigOptions options;
+  options.host = host;
+  return compage::parse_system_config(text, "place.ini", registry(), options);
+}
+
+TEST(Hosts, InstancesWithoutHostRunOnTheFirstHost) {
+  const auto config = parse(two_hosts);
+  ASSERT_EQ(config.hosts.size(), 2U);
+  EXPECT_EQ(config.host, "robot");
+  for (const auto& i : config.instances) EXPECT_EQ(i.host, i.name == "viewer" ? "base" : "robot") << i.name;
+  ASSERT_EQ(config.processes.size(), 1U);
+  EXPECT_EQ(config.processes[0].host, "robot");
+}
+
+TEST(Hosts, AutoBridgesTheWritersHostToDds) {
+  const auto config = parse_for(two_hosts, "robot");
+  const auto* topic = config.topic("numbers");
+  ASSERT_NE(topic, nullptr);
+  EXPECT_TRUE(topic->bridge_dds);
+  EXPECT_EQ(topic->host_transports.at("robot"), icom::Transport::shm);  // two processes on robot
+  EXPECT_EQ(topic->host_transports.at("base"), icom::Transport::dds);
+  EXPECT_EQ(topic->options.transport, icom::Transport::shm);
+  EXPECT_EQ(parse_for(two_hosts, "base").topic("numbers")->options.transport, icom::Transport::dds);
+}
+
+TEST(Hosts, AutoIsDdsWhenNoReaderSharesTheWritersHost) {
+  const auto config = parse_for("[host:a]\naddress = 10.0.0.1\n[host:b]\naddress = 10.0.0.2\n"
+                                "[number_source:src]\nout.out = numbers\n"
+                                "[number_sink:sink]\nin.in = numbers\nhost = b\n",
+                                "a");
+  const auto* topic = config.topic("numbers");
+  EXPECT_FALSE(topic->bridge_dds);
+  EXPECT_EQ(topic->options.transport, icom::Transport::dds);
+  EXPECT_EQ(topic->host_transports.at("b"), icom::Transport::dds);
+}
+
+TEST(Hosts, PushPullAcrossHostsIsDdsEverywhere) {
+  const auto config = parse_for("[host:a]\naddress = 10.0.0.1\n[host:b]\naddress = 10.0.0.2\n"
+                                "[number_pusher:src]\nout.out = jobs\n"
+                                "[number_puller:w]\nin.in = jobs\nreplicas = 2\n"
+                                "[number_puller:far]\nin.in = jobs\nhost = b\n",
+                                "a");
+  const auto* topic = config.topic("jobs");
+  ASSERT_NE(topic, nullptr);
+  EXPECT_FALSE(topic->bridge_dds);
+  EXPECT_EQ(topic->options.transport, icom::Transport::dds);
+}
+
+TEST(Hosts, DdsSettingsOfTheSelectedHost) {
+  const auto robot = parse_for(two_hosts, "robot");
+  EXPECT_EQ(robot.dds.interfaces, std::vector<std::string>{"10.0.0.1"});
+  EXPECT_EQ(robot.dds.peers, (std::vector<std::string>{"10.0.0.1", "10.0.0.2"}));
+  const auto base = parse_for(two_hosts, "base");
+  EXPECT_EQ(base.host, "base");
+  EXPECT_EQ(base.dds.interfaces, std::vector<std::string>{"eth1"});
+}
+
+TEST(Hosts, PartOnHostKeepsItsInstancesAndGroups) {
+  const auto robot = compage::part_on_host(parse_for(two_hosts, "robot"));
+  ASSERT_EQ(robot.instances.size(), 2U);
+  EXPECT_EQ(robot.processes.size(), 1U);
+  const auto base = compage::part_on_host(parse_for(two_hosts, "base"));
+  ASSERT_EQ(base.instances.size(), 1U);
+  EXPECT_EQ(base.instances[0].name, "viewer");
+  EXPECT_TRUE(base.processes.empty());
+}
+
+TEST(Hosts, ImpossibleHostPlacements) {
+  const auto shm = error_message([&] { (void)parse(two_hosts + "[topic:numbers]\ntransport = shm\n"); });
+  EXPECT_THAT(shm, HasSubstr("place.ini:15: [topic:numbers] transport = shm cannot connect instance 'src'"));
+  EXPECT_THAT(shm, HasSubstr("on host 'base'"));
+  EXPECT_THAT(shm, HasSubstr("they run on different hosts; use dds or auto"));
+  EXPECT_THAT(parse_error("[host:a]\naddress = 10.0.0.1\n[host:b]\n" + pair),
+              HasSubstr("place.ini:3: [host:b] needs address = IP"));
+  EXPECT_THAT(parse_error("[host:a]\naddress = 10.0.0.1\n[host:b]\naddress = 10.0.0.1\n" + pair),
+              HasSubstr("place.ini:4: [host:b] address 10.0.0.1 is also the address of host 'a'"));
+  EXPECT_THAT(parse_error("[host:robot]\naddress = 10.0.0.1\n[host:base]\naddress = 10.0.0.2\n" + pair + "host = bsae\n"),
+              HasSubstr("place.ini:9: [number_sink:sink] host = bsae: no [host:bsae] section (did you mean 'base'?); "
+                        "the hosts: robot, base"));
+  EXPECT_THAT(parse_error("[host:a]\naddress = 10.0.0.1\nadress = 1\n" + pair),
+              HasSubstr("place.ini:3: [host:a] unknown key 'adress' (did you mean 'address'?)"));
+  EXPECT_THAT(parse_error("[host:a]\naddress = 10.0.0.1\n[host:a]\naddress = 10.0.0.3\n" + pair),
+              HasSubstr("place.ini:3: section [host:a] appears twice (first at line 1)"));
+  const auto split = parse_error("[host:a]\naddress = 10.0.0.1\n[host:b]\naddress = 10.0.0.2\n"
+                                 "[number_source:src]\nout.out = numbers\nprocess = p\n"
+                                 "[number_sink:sink]\nin.in = numbers\nprocess = p\nhost = b\n");
+  EXPECT_THAT(split, HasSubstr("place.ini:10: [number_sink:sink] process = p: process 'p' has instances on host 'a'"));
+  EXPECT_THAT(error_message([&] { (void)parse_for(two_hosts, "bsae"); }),
+              HasSubstr("--host bsae: place.ini has no [host:bsae] (did you mean 'base'?); its hosts: robot, base"));
+  EXPECT_THAT(error_message([&] { (void)parse_for(pair, "a"); }), HasSubstr("--host a: place.ini declares no hosts"));
+}
+
+}  // namespace hosts
