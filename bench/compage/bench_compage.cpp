@@ -27,6 +27,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -35,6 +36,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -300,27 +302,37 @@ struct ThreadFloor {
 /// constructs instances one after another, each in its own thread), else all at once.
 ThreadFloor thread_floor(int n, bool sequential) {
   std::vector<std::int64_t> running(static_cast<std::size_t>(n));
-  std::atomic<int> started{0};
-  std::atomic<bool> stop{false};
+  std::mutex mutex;
+  std::condition_variable started_cv, stop_cv;
+  int started = 0;
+  bool stop = false;
   std::vector<std::thread> threads;
   threads.reserve(static_cast<std::size_t>(n));
   const auto t0 = now_ns();
   for (int i = 0; i < n; ++i) {
     threads.emplace_back([&, i] {
       running[static_cast<std::size_t>(i)] = now_ns();
-      started.fetch_add(1);
-      started.notify_all();
-      stop.wait(false);
+      std::unique_lock lock(mutex);
+      ++started;
+      started_cv.notify_all();
+      stop_cv.wait(lock, [&] { return stop; });
     });
     if (sequential) {
-      for (int s = started.load(); s < i + 1; s = started.load()) started.wait(s);
+      std::unique_lock lock(mutex);
+      started_cv.wait(lock, [&] { return started == i + 1; });
     }
   }
-  for (int s = started.load(); s < n; s = started.load()) started.wait(s);
+  {
+    std::unique_lock lock(mutex);
+    started_cv.wait(lock, [&] { return started == n; });
+  }
   const auto ready = *std::max_element(running.begin(), running.end());
   const auto t_stop = now_ns();
-  stop.store(true);
-  stop.notify_all();
+  {
+    const std::scoped_lock lock(mutex);
+    stop = true;
+  }
+  stop_cv.notify_all();
   for (auto it = threads.rbegin(); it != threads.rend(); ++it) it->join();
   return {ms(ready - t0), ms(now_ns() - t_stop)};
 }
@@ -450,6 +462,7 @@ struct FirstPulse {
 };
 struct ProbeFile {
   std::vector<std::int64_t> ready;
+  std::vector<std::int64_t> probe_destroyed, pulse_destroyed;
   std::vector<FirstPulse> firsts;
 };
 ProbeFile read_probe(const fs::path& file) {
@@ -463,6 +476,14 @@ ProbeFile read_probe(const fs::path& file) {
     if (word == "ready") {
       std::int64_t t = 0;
       if (f >> t) out.ready.push_back(t);
+    } else if (word == "destroyed") {
+      std::string what;
+      f >> what;
+      int group = 0;
+      pid_t pid = 0;
+      std::int64_t t = 0;
+      if (what == "probe" && (f >> t)) out.probe_destroyed.push_back(t);
+      if (what == "pulse" && (f >> group >> pid >> t)) out.pulse_destroyed.push_back(t);
     } else if (word == "first") {
       FirstPulse p;
       unsigned long long index = 0;
@@ -495,12 +516,14 @@ class Launcher {
   Launcher(const Launcher&) = delete;
   Launcher& operator=(const Launcher&) = delete;
   pid_t pid() const { return pid_; }
+  std::int64_t terminated_ns() const { return terminated_ns_; }
   std::int64_t started_ns() const { return started_ns_; }
   std::string log() const { return tail(read_file(log_)); }
   std::string full_log() const { return read_file(log_); }
   /// SIGTERM, then its exit: ms, and the wait status.
   std::pair<double, int> terminate() {
     const auto t = now_ns();
+    terminated_ns_ = t;
     if (::kill(pid_, SIGTERM) != 0) throw std::runtime_error("kill(SIGTERM) failed");
     const auto status = wait_exit(pid_, 30s);
     const auto took = ms(now_ns() - t);
@@ -513,6 +536,7 @@ class Launcher {
   fs::path log_;
   std::int64_t started_ns_;
   pid_t pid_;
+  std::int64_t terminated_ns_ = 0;
 };
 
 template <class Pred>
@@ -548,15 +572,16 @@ double validate_ms(const Paths& paths, const fs::path& ini, const fs::path& log)
 std::string groups_ini(const std::string& system, const fs::path& output) {
   std::string ini = fmt::format("[system]\nname = {}\nstop_timeout = 2s\n", system);
   for (int g = 0; g < group_count; ++g) {
-    ini += fmt::format("[bench_pulse:pulse{}]\ngroup = {}\nout.out = g{}/pulse\nprocess = g{}\n", g, g, g, g);
+    ini += fmt::format("[bench_pulse:pulse{}]\ngroup = {}\nout.out = g{}/pulse\nprocess = g{}\noutput = {}\n",
+                       g, g, g, g, output.string());
     ini += fmt::format("[bench_probe:probe{}]\nin.in = g{}/pulse\noutput = {}\n", g, g, output.string());
   }
   return ini;
 }
 
 void bench_groups(int reps, const Paths& paths) {
-  std::vector<double> forked, first_group, all_groups, probes_ready, loaded, constructed, loop, shutdown,
-      validate, floor_proc, ratio_all, ratio_validate, ratio_shutdown;
+  std::vector<double> probes_gone, pulses_gone, forked, first_group, all_groups, probes_ready, loaded,
+      constructed, loop, shutdown, validate, floor_proc, ratio_all, ratio_validate, ratio_shutdown;
   std::size_t segments_left = 0;
   for (int r = 0; r < reps; ++r) {
     TempDir dir;
@@ -607,6 +632,17 @@ void bench_groups(int reps, const Paths& paths) {
           fmt::format("(b): compage run ended with {}:\n{}", describe(status), launcher.log()));
     }
     shutdown.push_back(took);
+    const auto after = read_probe(output);
+    if (after.probe_destroyed.size() != group_count || after.pulse_destroyed.size() != group_count) {
+      throw std::runtime_error(fmt::format("(b): {} probes and {} pulses reported their destruction, not {}",
+                                           after.probe_destroyed.size(), after.pulse_destroyed.size(),
+                                           group_count));
+    }
+    const auto t_term = launcher.terminated_ns();
+    probes_gone.push_back(
+        ms(*std::max_element(after.probe_destroyed.begin(), after.probe_destroyed.end()) - t_term));
+    pulses_gone.push_back(
+        ms(*std::max_element(after.pulse_destroyed.begin(), after.pulse_destroyed.end()) - t_term));
     segments_left += segments_of(system).size();
     ratio_all.push_back(all_groups.back() / floor_proc.back());
     ratio_validate.push_back(all_groups.back() / validate.back());
@@ -631,6 +667,8 @@ void bench_groups(int reps, const Paths& paths) {
   row("exec -> a pulse received from every group", all_groups,
       fmt::format("{:.1f}x true, {:.2f}x validate", summarise(ratio_all).median,
                   summarise(ratio_validate).median));
+  row("SIGTERM -> last probe destroyed (main process)", probes_gone, "-");
+  row("SIGTERM -> last group's pulse destroyed", pulses_gone, "-");
   row("SIGTERM -> launcher exited (all reaped)", shutdown,
       fmt::format("{:.1f}x true", summarise(ratio_shutdown).median));
   row("floor: fork+exec+wait of /bin/true (median of 20 per run)", floor_proc, "-");

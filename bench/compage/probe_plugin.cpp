@@ -35,6 +35,24 @@ void record(std::int64_t slot, EventKind kind) noexcept {
   if (at < EventLog::capacity) event_log.events[at] = Event{static_cast<std::int32_t>(slot), kind, now_ns()};
 }
 
+compage::Parameter output_parameter(const char* what) {
+  return compage::Parameter::string("output", "",
+                                    std::string("file to append a line to ") + what + "; empty = none");
+}
+
+/// An O_APPEND file written one line per write(), so that lines of several instances and
+/// processes never interleave; -1 when `path` is empty.
+int open_output(const std::string& path) {
+  if (path.empty()) return -1;
+  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0600);
+  if (fd < 0) throw compage::Error("bench_compage: cannot open " + path);
+  return fd;
+}
+
+void write_line(int fd, const char* line, int length) noexcept {
+  if (fd >= 0 && length > 0) (void)!::write(fd, line, static_cast<std::size_t>(length));
+}
+
 compage::Parameter slot_parameter() {
   return compage::Parameter::integer("slot", -1, "index in the in-process event log; -1 = not recorded")
       .range(-1, 4095);
@@ -47,7 +65,8 @@ class PulseSource : public compage::Component {
     return {slot_parameter(), Parameter::integer("group", 0, "carried in every pulse").range(0, 1 << 30),
             Parameter::duration("interval", std::chrono::milliseconds(1),
                                 "time between pulses; the first goes at once")
-                .min(0.0001)};
+                .min(0.0001),
+            output_parameter("when it is destroyed")};
   }
   static compage::Ports ports() { return {compage::Port::publisher<Pulse>("out", "the pulses")}; }
 
@@ -57,10 +76,18 @@ class PulseSource : public compage::Component {
         slot_(param<std::int64_t>("slot")),
         group_(param<std::uint32_t>("group")),
         interval_(param<std::chrono::nanoseconds>("interval")),
-        constructed_ns_(now_ns()) {
+        constructed_ns_(now_ns()),
+        fd_(open_output(param<std::string>("output"))) {
     record(slot_, EventKind::constructed);
   }
-  ~PulseSource() override { record(slot_, EventKind::destroyed); }
+  ~PulseSource() override {
+    record(slot_, EventKind::destroyed);
+    char line[128];
+    write_line(fd_, line,
+               std::snprintf(line, sizeof line, "destroyed pulse %u %d %lld\n", group_,
+                             static_cast<int>(::getpid()), static_cast<long long>(now_ns())));
+    if (fd_ >= 0) ::close(fd_);
+  }
 
   void run() override {
     record(slot_, EventKind::loop);
@@ -88,6 +115,7 @@ class PulseSource : public compage::Component {
   std::uint32_t group_;
   std::chrono::nanoseconds interval_;
   std::int64_t constructed_ns_;
+  int fd_;
 };
 
 class PulseForward : public compage::Component {
@@ -136,22 +164,25 @@ class PulseProbe : public compage::Component {
   static compage::Ports ports() { return {compage::Port::subscriber<Pulse>("in", "pulses")}; }
 
   explicit PulseProbe(compage::Context& ctx)
-      : Component(ctx), in_(ctx.subscriber<Pulse>("in")), slot_(param<std::int64_t>("slot")) {
-    const auto output = param<std::string>("output");
-    if (!output.empty()) {
-      fd_ = ::open(output.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0600);
-      if (fd_ < 0) throw compage::Error("bench_probe: cannot open " + output);
-    }
+      : Component(ctx),
+        in_(ctx.subscriber<Pulse>("in")),
+        slot_(param<std::int64_t>("slot")),
+        fd_(open_output(param<std::string>("output"))) {
     record(slot_, EventKind::constructed);
   }
   ~PulseProbe() override {
-    if (fd_ >= 0) ::close(fd_);
     record(slot_, EventKind::destroyed);
+    char line[64];
+    write_line(fd_, line,
+               std::snprintf(line, sizeof line, "destroyed probe %lld\n", static_cast<long long>(now_ns())));
+    if (fd_ >= 0) ::close(fd_);
   }
 
   void run() override {
     record(slot_, EventKind::loop);
-    write_line("ready " + std::to_string(now_ns()) + "\n");
+    char ready[64];
+    write_line(fd_, ready,
+               std::snprintf(ready, sizeof ready, "ready %lld\n", static_cast<long long>(now_ns())));
     std::int32_t last_pid = 0;
     bool first = true;
     while (!stop_requested()) {
@@ -169,19 +200,14 @@ class PulseProbe : public compage::Component {
                         static_cast<unsigned long long>(p.index), static_cast<long long>(p.loaded_ns),
                         static_cast<long long>(p.constructed_ns), static_cast<long long>(p.loop_ns),
                         static_cast<long long>(p.sent_ns), static_cast<long long>(received_ns));
-      if (n > 0) write_line(std::string(line, static_cast<std::size_t>(n)));
+      write_line(fd_, line, n);
     }
   }
 
  private:
-  void write_line(const std::string& line) const noexcept {
-    if (fd_ >= 0)
-      (void)!::write(fd_, line.data(), line.size());  // O_APPEND, one write: lines never interleave
-  }
-
   icom::Subscriber<Pulse> in_;
   std::int64_t slot_;
-  int fd_ = -1;
+  int fd_;
 };
 
 }  // namespace
