@@ -110,9 +110,18 @@ void kill_children() noexcept {
     slot = 0;
   }
 }
+volatile sig_atomic_t interrupted = 0;
+// The first SIGINT/SIGTERM is noticed by the waiting loops, which throw: the normal error path
+// then kills the children and removes the temporary files. A second one leaves at once.
 extern "C" void on_signal(int) {
-  kill_children();  // kill and waitpid are async-signal-safe
-  ::_exit(130);
+  if (interrupted != 0) {
+    kill_children();  // kill and waitpid are async-signal-safe
+    ::_exit(130);
+  }
+  interrupted = 1;
+}
+void check_interrupted() {
+  if (interrupted != 0) throw std::runtime_error("interrupted");
 }
 
 struct TempDir {
@@ -172,7 +181,8 @@ pid_t spawn(const std::vector<std::string>& args, const std::optional<fs::path>&
 
 /// Waits for `pid` to end (a pidfd: no polling delay in the figure); its wait status, or
 /// nothing after `timeout` (the child is left running).
-std::optional<int> wait_exit(pid_t pid, Clock::duration timeout) {
+/// `interruptible`: throws once this program got SIGINT/SIGTERM (never while cleaning up).
+std::optional<int> wait_exit(pid_t pid, Clock::duration timeout, bool interruptible = true) {
   const int fd = static_cast<int>(::syscall(SYS_pidfd_open, pid, 0));
   if (fd >= 0) {
     pollfd p{fd, POLLIN, 0};
@@ -183,7 +193,7 @@ std::optional<int> wait_exit(pid_t pid, Clock::duration timeout) {
       if (left < 0) break;
       const int r = ::poll(&p, 1, static_cast<int>(std::min<long long>(left, 1000)) + 1);
       if (r > 0) break;
-      if (r < 0 && errno != EINTR) break;
+      if (r < 0 && (errno != EINTR || interrupted != 0)) break;
     }
     ::close(fd);
   }
@@ -198,6 +208,7 @@ std::optional<int> wait_exit(pid_t pid, Clock::duration timeout) {
     if (r < 0 && errno != EINTR)
       throw std::runtime_error(fmt::format("waitpid {}: {}", pid, std::strerror(errno)));
     if (Clock::now() >= deadline) return std::nullopt;
+    if (interruptible) check_interrupted();
     std::this_thread::sleep_for(100us);
   }
 }
@@ -371,6 +382,7 @@ void bench_threads(int reps, const fs::path& plugin) {
   std::vector<double> parse, constructed, loops, flow, start_returned, stop_all, last_destructor,
       floor_par_start, floor_seq_start, floor_stop, ratio_start, ratio_loops, ratio_stop;
   for (int r = 0; r < reps; ++r) {
+    check_interrupted();
     const auto par = thread_floor(instances, false);
     const auto seq = thread_floor(instances, true);
     floor_par_start.push_back(par.start_ms);
@@ -510,7 +522,7 @@ class Launcher {
   ~Launcher() {
     if (pid_ > 0) {
       ::kill(pid_, SIGKILL);
-      (void)wait_exit(pid_, 10s);
+      (void)wait_exit(pid_, 10s, false);
     }
   }
   Launcher(const Launcher&) = delete;
@@ -546,6 +558,7 @@ ProbeFile wait_probe(const fs::path& file, Clock::duration timeout, const Launch
   for (;;) {
     auto probe = read_probe(file);
     if (done(probe)) return probe;
+    check_interrupted();
     if (Clock::now() > deadline) {
       throw std::runtime_error(
           fmt::format("timed out waiting for {}; compage log:\n{}", what, launcher.log()));
@@ -562,7 +575,7 @@ double validate_ms(const Paths& paths, const fs::path& ini, const fs::path& log)
   if (!status || !WIFEXITED(*status) || WEXITSTATUS(*status) != 0) {
     if (!status) {
       ::kill(pid, SIGKILL);
-      (void)wait_exit(pid, 10s);
+      (void)wait_exit(pid, 10s, false);
     }
     throw std::runtime_error("compage validate failed:\n" + tail(read_file(log)));
   }
@@ -584,6 +597,7 @@ void bench_groups(int reps, const Paths& paths) {
       constructed, loop, shutdown, validate, floor_proc, ratio_all, ratio_validate, ratio_shutdown;
   std::size_t segments_left = 0;
   for (int r = 0; r < reps; ++r) {
+    check_interrupted();
     TempDir dir;
     const std::string system = fmt::format("bench-groups-{}-{}", ::getpid(), r);
     const auto output = dir.path / "probe.txt";
@@ -705,6 +719,7 @@ void bench_restart(int reps, const Paths& paths, std::chrono::milliseconds backo
   auto probe = wait_probe(
       output, 30s, launcher, [](const ProbeFile& p) { return !p.firsts.empty(); }, "the first pulse");
   for (int r = 0; r < reps; ++r) {
+    check_interrupted();
     const pid_t victim = probe.firsts.back().pid;
     const std::size_t seen = probe.firsts.size();
     std::this_thread::sleep_for(150ms);  // it publishes steadily
