@@ -567,19 +567,35 @@ ProbeFile wait_probe(const fs::path& file, Clock::duration timeout, const Launch
   }
 }
 
-double validate_ms(const Paths& paths, const fs::path& ini, const fs::path& log) {
+/// `count` copies of `args` started at once (fork+exec one after another, as the launcher
+/// does): ms until the last one exited; each must exit with 0.
+double concurrent_ms(const std::vector<std::string>& args, int count, const std::optional<fs::path>& log) {
+  std::vector<pid_t> pids;
   const auto t0 = now_ns();
-  const pid_t pid = spawn({paths.compage, "validate", ini.string(), "-P", paths.plugin_dir}, log);
-  const auto status = wait_exit(pid, 30s);
-  const auto took = ms(now_ns() - t0);
-  if (!status || !WIFEXITED(*status) || WEXITSTATUS(*status) != 0) {
+  for (int i = 0; i < count; ++i) pids.push_back(spawn(args, log));
+  bool ok = true;
+  for (const pid_t pid : pids) {
+    const auto status = wait_exit(pid, 30s);
     if (!status) {
       ::kill(pid, SIGKILL);
       (void)wait_exit(pid, 10s, false);
     }
-    throw std::runtime_error("compage validate failed:\n" + tail(read_file(log)));
+    ok = ok && status && WIFEXITED(*status) && WEXITSTATUS(*status) == 0;
   }
+  const auto took = ms(now_ns() - t0);
+  if (!ok)
+    throw std::runtime_error(args[0] + " " + args[1] + " failed:\n" + (log ? tail(read_file(*log)) : ""));
   return took;
+}
+
+/// `compage validate` of `ini` (exec, every plugin on the search path, parse, validate, exit),
+/// `count` at once; median of `runs`.
+double validate_ms(const Paths& paths, const fs::path& ini, const fs::path& log, int count, int runs) {
+  std::vector<double> v;
+  for (int i = 0; i < runs; ++i) {
+    v.push_back(concurrent_ms({paths.compage, "validate", ini.string(), "-P", paths.plugin_dir}, count, log));
+  }
+  return summarise(v).median;
 }
 
 std::string groups_ini(const std::string& system, const fs::path& output) {
@@ -593,8 +609,9 @@ std::string groups_ini(const std::string& system, const fs::path& output) {
 }
 
 void bench_groups(int reps, const Paths& paths) {
-  std::vector<double> probes_gone, pulses_gone, forked, first_group, all_groups, probes_ready, loaded,
-      constructed, loop, shutdown, validate, floor_proc, ratio_all, ratio_validate, ratio_shutdown;
+  std::vector<double> help, validate8, floor_proc8, ratio_validate8, probes_gone, pulses_gone, forked,
+      first_group, all_groups, probes_ready, loaded, constructed, loop, shutdown, validate, floor_proc,
+      ratio_all, ratio_validate, ratio_shutdown;
   std::size_t segments_left = 0;
   for (int r = 0; r < reps; ++r) {
     check_interrupted();
@@ -604,7 +621,14 @@ void bench_groups(int reps, const Paths& paths) {
     const auto ini = dir.path / "groups.ini";
     write_file(ini, groups_ini(system, output));
     floor_proc.push_back(process_floor_ms(20));
-    validate.push_back(validate_ms(paths, ini, dir.path / "validate.log"));
+    validate.push_back(validate_ms(paths, ini, dir.path / "validate.log", 1, 3));
+    validate8.push_back(validate_ms(paths, ini, dir.path / "validate.log", group_count, 1));
+    floor_proc8.push_back(concurrent_ms({"/bin/true"}, group_count, std::nullopt));
+    {
+      std::vector<double> v;
+      for (int i = 0; i < 3; ++i) v.push_back(concurrent_ms({paths.compage, "--help"}, 1, std::nullopt));
+      help.push_back(summarise(v).median);
+    }
 
     Launcher launcher(paths, ini, dir.path / "run.log");
     const auto t0 = launcher.started_ns();
@@ -660,6 +684,7 @@ void bench_groups(int reps, const Paths& paths) {
     segments_left += segments_of(system).size();
     ratio_all.push_back(all_groups.back() / floor_proc.back());
     ratio_validate.push_back(all_groups.back() / validate.back());
+    ratio_validate8.push_back(all_groups.back() / validate8.back());
     ratio_shutdown.push_back(took / floor_proc.back());
   }
 
@@ -679,14 +704,18 @@ void bench_groups(int reps, const Paths& paths) {
   row("exec -> loop running in the last group", loop, "-");
   row("exec -> first pulse received from the first group", first_group, "-");
   row("exec -> a pulse received from every group", all_groups,
-      fmt::format("{:.1f}x true, {:.2f}x validate", summarise(ratio_all).median,
-                  summarise(ratio_validate).median));
+      fmt::format("{:.1f}x true, {:.2f}x validate, {:.2f}x 8 validates", summarise(ratio_all).median,
+                  summarise(ratio_validate).median, summarise(ratio_validate8).median));
   row("SIGTERM -> last probe destroyed (main process)", probes_gone, "-");
   row("SIGTERM -> last group's pulse destroyed", pulses_gone, "-");
   row("SIGTERM -> launcher exited (all reaped)", shutdown,
       fmt::format("{:.1f}x true", summarise(ratio_shutdown).median));
   row("floor: fork+exec+wait of /bin/true (median of 20 per run)", floor_proc, "-");
-  row("reference: `compage validate` of the same file (exec, plugins, parse, exit)", validate, "-");
+  row("floor: 8 x /bin/true started at once, until all exited", floor_proc8, "-");
+  row("reference: `compage --help` (exec, its shared libraries, exit; median of 3)", help, "-");
+  row("reference: `compage validate` of the same file (exec, plugins, parse, exit; median of 3)", validate,
+      "-");
+  row("reference: 8 x `compage validate` started at once, until all exited", validate8, "-");
   fmt::print("\nshm segments of the system left in /dev/shm after the launcher exited: {} (over {} runs)\n",
              segments_left, reps);
 }
@@ -707,7 +736,7 @@ void bench_restart(int reps, const Paths& paths, std::chrono::milliseconds backo
   const auto ini = dir.path / "restart.ini";
   write_file(ini, restart_ini(system, output, fmt::format("{}ms", backoff.count())));
   const double floor = process_floor_ms(20);
-  const double validate = validate_ms(paths, ini, dir.path / "validate.log");
+  const double validate = validate_ms(paths, ini, dir.path / "validate.log", 1, 5);
 
   struct Row {
     double backoff, total, loaded, constructed, loop, rest;
