@@ -395,7 +395,7 @@ void bench_threads(int reps, const fs::path& plugin) {
     if (static_cast<int>(config.instances.size()) != instances)
       throw std::runtime_error("expected 50 instances");
 
-    events.count.store(0);
+    events.reset();
     const auto t0 = now_ns();
     auto system = std::make_unique<compage::System>(std::move(config), sink);
     system->start();
@@ -404,7 +404,7 @@ void bench_threads(int reps, const fs::path& plugin) {
       const std::uint32_t n = std::min(events.count.load(), bench_compage::EventLog::capacity);
       int found = 0;
       for (std::uint32_t i = 0; i < n; ++i) {
-        if (events.events[i].kind != kind) continue;
+        if (events.events[i].kind.load(std::memory_order_acquire) != kind) continue;
         ++found;
         if (latest != nullptr) *latest = std::max(*latest, events.events[i].ns);
       }

@@ -32,7 +32,11 @@ EventLog event_log;
 void record(std::int64_t slot, EventKind kind) noexcept {
   if (slot < 0) return;
   const std::uint32_t at = event_log.count.fetch_add(1, std::memory_order_relaxed);
-  if (at < EventLog::capacity) event_log.events[at] = Event{static_cast<std::int32_t>(slot), kind, now_ns()};
+  if (at >= EventLog::capacity) return;
+  Event& e = event_log.events[at];
+  e.slot = static_cast<std::int32_t>(slot);
+  e.ns = now_ns();
+  e.kind.store(kind, std::memory_order_release);
 }
 
 compage::Parameter output_parameter(const char* what) {

@@ -22,19 +22,33 @@ struct Pulse {
 };
 
 /// What happened to an instance, for the in-process measurements.
-enum class EventKind : std::int32_t { constructed = 0, loop = 1, first_receive = 2, destroyed = 3 };
-
-struct Event {
-  std::int32_t slot;  ///< the instance's `slot` parameter
-  EventKind kind;
-  std::int64_t ns;
+enum class EventKind : std::int32_t {
+  none = -1,
+  constructed = 0,
+  loop = 1,
+  first_receive = 2,
+  destroyed = 3
 };
 
-/// Appended to without locks by the instances (slot >= 0); reset by the benchmark between runs.
+/// One entry: `slot` and `ns` are written first, `kind` last (release), so a reader that sees
+/// a kind (acquire) sees the rest.
+struct Event {
+  std::int32_t slot = -1;  ///< the instance's `slot` parameter
+  std::int64_t ns = 0;
+  std::atomic<EventKind> kind{EventKind::none};
+};
+
+/// Appended to without locks by the instances (slot >= 0); reset by the benchmark between
+/// runs, while no instance exists.
 struct EventLog {
   static constexpr std::uint32_t capacity = 8192;
   std::atomic<std::uint32_t> count{0};
   Event events[capacity];
+
+  void reset() noexcept {
+    for (auto& e : events) e.kind.store(EventKind::none, std::memory_order_relaxed);
+    count.store(0);
+  }
 };
 
 }  // namespace bench_compage
