@@ -820,6 +820,12 @@ void bench_restart(int reps, const Paths& paths, std::chrono::milliseconds backo
   if (left != 0) throw std::runtime_error("(c): shm segments left behind");
 }
 
+std::string load_average() {
+  std::string text = read_file("/proc/loadavg");
+  const auto third = text.find(' ', text.find(' ', text.find(' ') + 1) + 1);
+  return third == std::string::npos ? text : text.substr(0, third);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -839,6 +845,7 @@ int main(int argc, char** argv) {
   try {
     fmt::print("bench_compage: {} CPUs, compage {}, plugin dir {}\n", std::thread::hardware_concurrency(),
                paths.compage, paths.plugin_dir);
+    fmt::print("load average at the start: {}\n", load_average());
     fmt::print("plugins on compage's default search path:");
     for (const auto& dir : compage::default_plugin_search_path()) {
       std::error_code ec;
@@ -853,6 +860,7 @@ int main(int argc, char** argv) {
       bench_restart(restart_reps, paths, 0ms);  // the minimum restart_backoff allowed
       bench_restart(std::min(restart_reps, 6), paths, 20ms);
     }
+    fmt::print("\nload average at the end: {}\n", load_average());
   } catch (const std::exception& e) {
     kill_children();
     std::fprintf(stderr, "bench_compage: error: %s\n", e.what());
