@@ -6,9 +6,11 @@
 //      stop request -> every instance destroyed. Floors: 50 threads started and joined.
 //  (b) 8 process groups with the real `compage run`: exec -> a pulse from every group at the
 //      probes of the main process; SIGTERM -> the launcher's exit, then /dev/shm checked.
-//      Floors: fork+exec+wait of /bin/true, and `compage validate` of the same file.
+//      Floors: fork+exec+wait of /bin/true (once, 8 at once); references: `compage --help`,
+//      `compage validate` of the same file (once, 8 at once).
 //  (c) a group with `restart = always` killed with SIGKILL while it publishes: kill -> first
-//      pulse from the new process, the configured (doubling) backoff separated out.
+//      pulse from the new process, the configured (doubling) backoff separated out, with the
+//      launcher's log stamps for when it noticed the death and forked the new process.
 //
 // Every time stamp is CLOCK_MONOTONIC (steady_clock); the pulses carry their sender's stamps,
 // so files and logs are only read, never used for timing.
