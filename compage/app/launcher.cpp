@@ -25,6 +25,7 @@
 
 #include "compage/error.hpp"
 #include "compage/system.hpp"
+#include "control.hpp"
 #include "signal_waiter.hpp"
 
 namespace compage::cli {
@@ -194,6 +195,16 @@ std::vector<std::string> owned_segment_prefixes(const SystemConfig& config) {
     if (topic.options.transport != icom::Transport::shm || topic.external || !topic.used_on(config.host)) continue;
     out.push_back(fmt::format("icom.{}.{}.{}.", ::geteuid(), sanitise(system, 48), sanitise(topic.name, 96)));
   }
+  if (config.hosts.size() <= 1) {  // control endpoints are shm too (DDS with several hosts)
+    std::vector<std::string> processes{""};
+    for (const auto& p : config.processes) {
+      if (p.host == config.host) processes.push_back(p.name);
+    }
+    for (const auto& p : processes) {
+      out.push_back(fmt::format("icom.{}.{}.{}.", ::geteuid(), sanitise(system, 48),
+                                sanitise(control_topic(config.host, p), 96)));
+    }
+  }
   return out;
 }
 
@@ -271,6 +282,34 @@ int run_launcher(const SystemConfig& config, const ChildCommand& child) {
   };
   for (auto& g : groups) start_group(g);
 
+  // The launcher's control endpoint: its own instances and its process groups.
+  std::mutex groups_mutex;
+  nlohmann::json groups_snapshot = nlohmann::json::array();
+  const auto publish_groups = [&] {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& g : groups) {
+      const char* state = g.pid > 0 ? "running" : g.down ? (g.failed ? "failed" : "stopped") : "restarting";
+      out.push_back({{"name", g.config->name},
+                     {"pid", g.pid > 0 ? g.pid : 0},
+                     {"state", state},
+                     {"restarts", g.restarts},
+                     {"last_end", g.last_end},
+                     {"instances", g.config->instances}});
+    }
+    const std::scoped_lock lock(groups_mutex);
+    groups_snapshot = std::move(out);
+  };
+  publish_groups();
+  std::unique_ptr<ControlServer> control;
+  try {
+    control = std::make_unique<ControlServer>(config, "", ProcessReport{main_system.get(), [&] {
+                                                const std::scoped_lock lock(groups_mutex);
+                                                return groups_snapshot;
+                                              }});
+  } catch (const std::exception& e) {
+    log->warn("no control endpoint (`compage status` will not see this process): {}", e.what());
+  }
+
   const auto started_at = Clock::now();
   bool stopping = false;
   const auto handle_exit = [&](Group& g, int status) {
@@ -339,6 +378,7 @@ int run_launcher(const SystemConfig& config, const ChildCommand& child) {
     for (auto& g : groups) {
       if (g.pid < 0 && !g.down && g.restart_at && Clock::now() >= *g.restart_at) start_group(g);
     }
+    publish_groups();
     if (config.duration.count() > 0 && Clock::now() >= started_at + config.duration) {
       why = "the end of its duration";
       break;
@@ -358,6 +398,7 @@ int run_launcher(const SystemConfig& config, const ChildCommand& child) {
   // Shutdown: SIGTERM to every child, the main instances stop meanwhile; children still
   // there after twice the stop timeout (their own loops and destructors) get SIGKILL.
   stopping = true;
+  control.reset();
   log->info("stopping ({})", why);
   for (auto& g : groups) {
     if (g.pid > 0) ::kill(g.pid, SIGTERM);

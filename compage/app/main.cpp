@@ -9,6 +9,7 @@
 #include <sys/prctl.h>
 #include <unistd.h>
 
+#include <condition_variable>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <icom/error.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
@@ -26,6 +28,7 @@
 #include "compage/error.hpp"
 #include "compage/registry.hpp"
 #include "compage/system.hpp"
+#include "control.hpp"
 #include "launcher.hpp"
 #include "signal_waiter.hpp"
 
@@ -124,6 +127,9 @@ int command_reference(const PluginOptions& plugins, bool with_components) {
   fmt::print("\n### [process:NAME]\n\nThe restart policy of a process group (also settable on its instances; see "
              "placement.md).\n\n{}",
              compage::markdown_table(compage::process_schema()));
+  fmt::print("\n### [host:NAME]\n\nA machine of a multi-host system (`host = NAME` on instances; `compage run FILE "
+             "--host NAME` on each machine; see placement.md).\n\n{}",
+             compage::markdown_table(compage::host_schema()));
   fmt::print("\n### [dds]\n\nicom's DDS settings (icom::set_dds_option): {} (see icom.md).\n",
              icom::dds_option_keys());
   if (with_components) {
@@ -283,10 +289,28 @@ int run_system(const std::string& group, compage::SystemConfig config) {
     system.start();
   } catch (const compage::Error& e) {
     set_running(nullptr);
+    {
+      // A stop signal while the instances were being constructed shuts the domain down, and
+      // the constructor that was running fails with it: that is a stop, not a failure.
+      const std::scoped_lock lock(running_mutex);
+      if (stop_signalled) {
+        fmt::print(stderr, "compage: stopped before every instance was constructed\n");
+        return exit_ok;
+      }
+    }
     print_error(e.what());
     return exit_bad_input;
   }
+  std::unique_ptr<compage::cli::ControlServer> control;  // destroyed before the system
+  try {
+    control = std::make_unique<compage::cli::ControlServer>(system.config(), group,
+                                                            compage::cli::ProcessReport{&system, {}});
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "compage: warning: no control endpoint (`compage status` will not see this process): {}\n",
+               e.what());
+  }
   system.wait();
+  control.reset();
   const auto report = system.stop();
   set_running(nullptr);
   for (const auto& name : report.failed) {
@@ -301,6 +325,55 @@ int run_system(const std::string& group, compage::SystemConfig config) {
     std::_Exit(exit_runtime_failure);
   }
   return report.clean() ? exit_ok : exit_runtime_failure;
+}
+
+struct StatusOptions {
+  bool json = false;
+  double watch = -1;  // seconds between refreshes; < 0: once
+  std::string timeout = "1s";
+};
+
+// `compage status FILE`: asks every process of the running system (on every host) for its
+// status and shows it, once or refreshing.
+int command_status(const PluginOptions& plugins, const RunOptions& options, const StatusOptions& status) {
+  std::mutex mutex;
+  std::condition_variable cv;
+  bool stop = false;
+  compage::cli::SignalWaiter signals([&](int) {
+    const std::scoped_lock lock(mutex);
+    stop = true;
+    cv.notify_all();
+  });
+  compage::SystemConfig config;
+  std::chrono::milliseconds timeout{};
+  try {
+    config = load(plugins, options);
+    timeout = std::chrono::duration_cast<std::chrono::milliseconds>(icom::parse_duration(status.timeout));
+  } catch (const compage::Error& e) {
+    print_error(e.what());
+    return exit_bad_input;
+  } catch (const icom::Error& e) {
+    print_error(fmt::format("--timeout {}: {}", status.timeout, e.what()));
+    return exit_bad_input;
+  }
+  if (timeout.count() <= 0) {
+    print_error(fmt::format("--timeout {}: must be longer than 0", status.timeout));
+    return exit_bad_input;
+  }
+  for (;;) {
+    const auto doc = compage::cli::query_status(config, timeout);
+    bool any = false;
+    for (const auto& p : doc["processes"]) any = any || p.value("reachable", false);
+    if (status.watch >= 0) fmt::print("\x1b[H\x1b[2J");
+    fmt::print("{}\n", status.json ? doc.dump(2) : compage::cli::format_status(doc));
+    std::fflush(stdout);
+    if (status.watch < 0) {
+      if (!any) print_error(fmt::format("system '{}' is not running: no process answered", config.name));
+      return any ? exit_ok : exit_runtime_failure;
+    }
+    std::unique_lock lock(mutex);
+    if (cv.wait_for(lock, std::chrono::duration<double>(std::max(status.watch, 0.1)), [&] { return stop; })) return exit_ok;
+  }
 }
 
 // The hidden `run-group` subcommand: one process group of a system, started by the launcher.
@@ -366,6 +439,19 @@ int main(int argc, char** argv) {
   validate->add_option("-H,--host", options.host, "resolve the transports and DDS settings for this [host:NAME]");
   plugins.add_to(*validate);
 
+  StatusOptions status_options;
+  auto* status = app.add_subcommand("status", "show a running system: every instance's host, process, pid, state, "
+                                              "restarts, loop rate and jitter; every topic's rates, drops, latency");
+  status->add_option("file", options.file, "the system's .ini file")->required();
+  status->add_option("-H,--host", options.host, "the host this runs on, in a multi-host system");
+  status->add_option("-s,--set", options.overrides, "override a key, as for run (repeatable)")->allow_extra_args(false);
+  status->add_flag("--json", status_options.json, "machine-readable output (one JSON document)");
+  status->add_option("-w,--watch", status_options.watch, "refresh every SECONDS until Ctrl-C")
+      ->expected(0, 1)
+      ->default_str("1");
+  status->add_option("--timeout", status_options.timeout, "how long to wait for each process's reply (default 1s)");
+  plugins.add_to(*status);
+
   auto* list = app.add_subcommand("list", "list the plugins found and the components they hold");
   plugins.add_to(*list);
 
@@ -394,6 +480,10 @@ int main(int argc, char** argv) {
     if (*run) return command_run(plugins, options);
     if (*run_group) return command_run_group(plugins, options);
     if (*validate) return command_validate(plugins, options);
+    if (*status) {
+      if (status->count("--watch") > 0 && status_options.watch < 0) status_options.watch = 1;
+      return command_status(plugins, options, status_options);
+    }
     if (*list) return command_list(plugins);
     if (*config) return command_config(plugins, component);
     if (*reference) return command_reference(plugins, with_components);

@@ -23,6 +23,10 @@ void Context::request_system_stop() noexcept { core_->request_system_stop(); }
 
 icom::Domain& Context::domain() const noexcept { return core_->domain(); }
 
+void Context::track(std::string_view port, PortKind kind, icom::EndpointMonitor monitor) const {
+  core_->track({std::string(port), kind, std::move(monitor)});
+}
+
 icom::TopicOptions Context::topic_options(std::string_view port, PortKind kind, std::string_view type) const {
   const InstanceConfig& instance = core_->config();
   const Port* declared = nullptr;

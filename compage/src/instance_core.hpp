@@ -11,7 +11,10 @@
 #include <ctime>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <stop_token>
+#include <string>
+#include <vector>
 
 #include <icom/domain.hpp>
 #include <spdlog/logger.h>
@@ -50,6 +53,21 @@ class InstanceCore {
   }
   LoopRecorder& recorder() noexcept { return recorder_; }
 
+  // The endpoints the instance opened, for its status (any thread).
+  struct TrackedPort {
+    std::string port;
+    PortKind kind;
+    icom::EndpointMonitor monitor;
+  };
+  void track(TrackedPort port) {
+    const std::scoped_lock lock(ports_mutex_);
+    ports_.push_back(std::move(port));
+  }
+  std::vector<TrackedPort> tracked_ports() const {
+    const std::scoped_lock lock(ports_mutex_);
+    return ports_;
+  }
+
   // Sleeps until the deadline or a stop request; true if the deadline was reached.
   // One futex wait with an absolute CLOCK_MONOTONIC deadline (what clock_nanosleep would do,
   // so periodic loops keep its precision), woken at once by a stop request.
@@ -74,6 +92,8 @@ class InstanceCore {
   LoopRecorder recorder_;
   std::function<void()> on_system_stop_;
   std::atomic<std::uint32_t> stop_word_{0};  // 1 once stop is requested; futex word
+  mutable std::mutex ports_mutex_;
+  std::vector<TrackedPort> ports_;
   std::stop_callback<std::function<void()>> wake_on_stop_;
 };
 

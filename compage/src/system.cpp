@@ -17,6 +17,14 @@
 
 namespace compage {
 
+std::string icom_domain_name(std::string_view system) {
+  std::string out;
+  for (const char c : system) {
+    out += std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '.' || c == '_' || c == '-' ? c : '_';
+  }
+  return out.empty() ? std::string("compage") : out;
+}
+
 const char* to_string(InstanceState state) noexcept {
   switch (state) {
     case InstanceState::created: return "created";
@@ -42,13 +50,6 @@ std::string describe_exception(std::exception_ptr ep) {
 }
 
 // Shared-memory segments are scoped by this name: keep what icom accepts.
-std::string domain_name(const std::string& system) {
-  std::string out;
-  for (const char c : system) {
-    out += std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '.' || c == '_' || c == '-' ? c : '_';
-  }
-  return out.empty() ? std::string("compage") : out;
-}
 
 spdlog::level::level_enum level_of(const std::string& name) {
   return name == "warn" ? spdlog::level::warn : spdlog::level::from_str(name);
@@ -229,7 +230,7 @@ System::System(SystemConfig config, spdlog::sink_ptr sink) : impl_(std::make_uni
   impl_->log->flush_on(spdlog::level::warn);
   // `auto` is resolved per topic by the Validator; the Domain's own default only serves
   // topics without options. The [dds] section decides how `dds` topics reach other hosts.
-  impl_->domain = std::make_unique<icom::Domain>(domain_name(impl_->config.name), icom::Transport::shm,
+  impl_->domain = std::make_unique<icom::Domain>(icom_domain_name(impl_->config.name), icom::Transport::shm,
                                                  impl_->config.dds);
   for (const auto& instance : impl_->config.instances) {
     auto logger = std::make_shared<spdlog::logger>(instance.name, impl_->sink);
@@ -372,6 +373,16 @@ std::vector<InstanceStatus> System::status() const {
       s.error = inst->error;
     }
     s.statistics = inst->core.recorder().snapshot();
+    for (const auto& tracked : inst->core.tracked_ports()) {
+      PortStatus port;
+      port.port = tracked.port;
+      port.kind = tracked.kind;
+      port.topic = tracked.monitor.options().name;
+      port.transport = tracked.monitor.options().transport;
+      port.open = tracked.monitor.alive();
+      port.statistics = tracked.monitor.statistics();
+      s.ports.push_back(std::move(port));
+    }
     out.push_back(std::move(s));
   }
   return out;

@@ -29,6 +29,7 @@
 #include <spdlog/logger.h>
 
 #include <icom/domain.hpp>
+#include <icom/endpoint_monitor.hpp>
 
 #include "compage/descriptor.hpp"
 #include "compage/parameter.hpp"
@@ -76,30 +77,46 @@ class Context {
   /// @{
   template <class T>
   icom::Publisher<T> publisher(std::string_view port) const {
-    return domain().publisher<T>(topic_options(port, PortKind::publisher, Port::publisher<T>("").type));
+    auto endpoint = domain().publisher<T>(topic_options(port, PortKind::publisher, Port::publisher<T>("").type));
+    track(port, PortKind::publisher, endpoint.monitor());
+    return endpoint;
   }
   template <class T>
   icom::Subscriber<T> subscriber(std::string_view port) const {
-    return domain().subscriber<T>(topic_options(port, PortKind::subscriber, Port::subscriber<T>("").type));
+    auto endpoint = domain().subscriber<T>(topic_options(port, PortKind::subscriber, Port::subscriber<T>("").type));
+    track(port, PortKind::subscriber, endpoint.monitor());
+    return endpoint;
   }
   template <class T>
   icom::Pusher<T> pusher(std::string_view port) const {
-    return domain().pusher<T>(topic_options(port, PortKind::pusher, Port::pusher<T>("").type));
+    auto endpoint = domain().pusher<T>(topic_options(port, PortKind::pusher, Port::pusher<T>("").type));
+    track(port, PortKind::pusher, endpoint.monitor());
+    return endpoint;
   }
   template <class T>
   icom::Puller<T> puller(std::string_view port) const {
-    return domain().puller<T>(topic_options(port, PortKind::puller, Port::puller<T>("").type));
+    auto endpoint = domain().puller<T>(topic_options(port, PortKind::puller, Port::puller<T>("").type));
+    track(port, PortKind::puller, endpoint.monitor());
+    return endpoint;
   }
   template <class Req, class Rep>
   icom::Requester<Req, Rep> requester(std::string_view port) const {
-    return domain().requester<Req, Rep>(
+    auto endpoint = domain().requester<Req, Rep>(
         topic_options(port, PortKind::requester, Port::request_reply_type<Req, Rep>()));
+    track(port, PortKind::requester, endpoint.monitor());
+    return endpoint;
   }
   template <class Req, class Rep>
   icom::Replier<Req, Rep> replier(std::string_view port) const {
-    return domain().replier<Req, Rep>(topic_options(port, PortKind::replier, Port::request_reply_type<Req, Rep>()));
+    auto endpoint =
+        domain().replier<Req, Rep>(topic_options(port, PortKind::replier, Port::request_reply_type<Req, Rep>()));
+    track(port, PortKind::replier, endpoint.monitor());
+    return endpoint;
   }
   /// @}
+  /// Registers an endpoint of `port` so the system's status shows its statistics (the typed
+  /// functions above do it; call it for endpoints opened on domain() directly).
+  void track(std::string_view port, PortKind kind, icom::EndpointMonitor monitor) const;
   /// The system's icom domain (for topics not declared as ports, e.g. dynamic ones).
   icom::Domain& domain() const noexcept;
   /// @brief The options of the topic a port is wired to (what the endpoint functions use).

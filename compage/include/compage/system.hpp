@@ -10,7 +10,10 @@
 
 #include <spdlog/sinks/sink.h>
 
+#include <icom/statistics.hpp>
+
 #include "compage/config.hpp"
+#include "compage/port.hpp"
 #include "compage/statistics.hpp"
 
 namespace compage {
@@ -25,6 +28,20 @@ enum class InstanceState {
 };
 const char* to_string(InstanceState state) noexcept;
 
+/// @brief The icom::Domain name of a system: its name with what a Domain refuses turned into
+/// '_' (every process of the system, and its tools, use the same).
+std::string icom_domain_name(std::string_view system);
+
+/// @brief A snapshot of one endpoint an instance opened.
+struct PortStatus {
+  std::string port;
+  PortKind kind = PortKind::publisher;
+  std::string topic;
+  icom::Transport transport = icom::Transport::inproc;
+  bool open = false;                    ///< the endpoint still exists
+  icom::EndpointStatistics statistics;  ///< its counters (the last seen once closed: zero)
+};
+
 /// @brief A snapshot of one instance.
 struct InstanceStatus {
   std::string name;
@@ -32,6 +49,7 @@ struct InstanceStatus {
   InstanceState state = InstanceState::created;
   std::string error;          ///< what it threw, when failed
   LoopStatistics statistics;
+  std::vector<PortStatus> ports;  ///< the endpoints it opened, in order
 };
 
 /// @brief What an orderly stop found.

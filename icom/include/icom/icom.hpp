@@ -3,6 +3,7 @@
 /// @brief Everything of icom in one include.
 
 #include "icom/domain.hpp"
+#include "icom/endpoint_monitor.hpp"
 #include "icom/error.hpp"
 #include "icom/frame.hpp"
 #include "icom/loan.hpp"

@@ -9,6 +9,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "icom/endpoint_monitor.hpp"
 #include "icom/frame.hpp"
 #include "icom/internal/topic_transport.hpp"
 #include "icom/loan.hpp"
@@ -32,6 +33,8 @@ class EndpointBase {
   EndpointStatistics statistics() const noexcept {
     return transport_ ? transport_->statistics() : EndpointStatistics{};
   }
+  /// A weak handle for reading this endpoint's statistics from another thread.
+  EndpointMonitor monitor() const noexcept { return EndpointMonitor(transport_); }
   /// The topic's options as this endpoint uses them (transport resolved, pattern set).
   const TopicOptions& options() const noexcept { return transport_->options(); }
   const std::string& topic() const noexcept { return transport_->options().name; }

@@ -1,0 +1,423 @@
+#include "control.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstring>
+#include <future>
+#include <random>
+#include <set>
+
+#include <fmt/format.h>
+
+#include <icom/error.hpp>
+
+namespace compage::cli {
+namespace {
+
+using json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+double us(double ns) { return ns / 1000.0; }
+
+std::string process_label(const std::string& process) { return process.empty() ? std::string("main") : process; }
+
+void put_text(ControlReply& reply, std::string_view text) {
+  reply.size = static_cast<std::uint32_t>(std::min(text.size(), sizeof reply.text));
+  std::memcpy(reply.text, text.data(), reply.size);
+}
+
+json port_json(const PortStatus& p) {
+  const auto& s = p.statistics;
+  return json{{"port", p.port},         {"kind", to_string(p.kind)},
+              {"topic", p.topic},       {"transport", std::string(icom::to_string(p.transport))},
+              {"open", p.open},         {"messages", s.messages},
+              {"bytes", s.bytes},       {"skipped", s.skipped},
+              {"dropped", s.dropped},   {"timeouts", s.timeouts},
+              {"would_block", s.would_block}};
+}
+
+json loop_json(const LoopStatistics& s) {
+  return json{{"iterations", s.iterations},
+              {"overruns", s.overruns},
+              {"nominal_period_us", us(static_cast<double>(s.nominal_period.count()))},
+              {"rate_hz", s.period.mean_ns > 0 ? 1e9 / s.period.mean_ns : 0.0},
+              {"period_mean_us", us(s.period.mean_ns)},
+              {"jitter_us", us(s.period.stddev_ns)},
+              {"execution_p50_us", us(s.execution.p50_ns)},
+              {"execution_p99_us", us(s.execution.p99_ns)}};
+}
+
+}  // namespace
+
+std::string control_topic(const std::string& host, const std::string& process) {
+  std::string name = process_label(process);
+  std::replace(name.begin(), name.end(), '#', '.');  // process names never hold '.'
+  return fmt::format("compage.control/{}/{}", host.empty() ? std::string("local") : host, name);
+}
+
+icom::TopicOptions control_options(const SystemConfig& config, const std::string& topic) {
+  icom::TopicOptions options;
+  options.name = topic;
+  // Over shm the segment is 0600 and named after the user: only the same user can ask. A
+  // multi-host system trusts its DDS network (no DDS Security here), see docs/placement.md.
+  options.transport = config.hosts.size() > 1 ? icom::Transport::dds : icom::Transport::shm;
+  options.pattern = icom::Pattern::req_rep;
+  options.policy = icom::Policy::block;
+  options.depth = 4;
+  options.block_timeout = 200ms;
+  options.reliability = icom::Reliability::reliable;
+  return options;
+}
+
+ControlServer::ControlServer(const SystemConfig& config, std::string process, ProcessReport report)
+    : config_(config),
+      process_(std::move(process)),
+      report_(std::move(report)),
+      started_(Clock::now()),
+      domain_(icom_domain_name(config.name), icom::Transport::shm, config.dds),
+      replier_(domain_.replier<ControlRequest, ControlReply>(
+          control_options(config, control_topic(config.host, process_)))) {
+  thread_ = std::thread([this] { serve(); });
+}
+
+ControlServer::~ControlServer() {
+  stop_.store(true);
+  replier_.close();
+  if (thread_.joinable()) thread_.join();
+}
+
+json ControlServer::snapshot() {
+  const std::scoped_lock lock(mutex_);
+  return render();
+}
+
+json ControlServer::render() {
+  json doc{{"protocol", control_version},
+           {"system", config_.name},
+           {"host", config_.host},
+           {"process", process_label(process_)},
+           {"pid", ::getpid()},
+           {"uptime_s", std::chrono::duration<double>(Clock::now() - started_).count()}};
+  json instances = json::array();
+  if (report_.system != nullptr) {
+    for (const auto& s : report_.system->status()) {
+      json ports = json::array();
+      for (const auto& p : s.ports) {
+        json port = port_json(p);
+        const std::string key = s.name + "/" + p.port;
+        if (rates_.contains(key)) {
+          port["messages_per_s"] = rates_[key][0];
+          port["bytes_per_s"] = rates_[key][1];
+        }
+        ports.push_back(std::move(port));
+      }
+      json instance{{"name", s.name},
+                    {"component", s.component},
+                    {"state", to_string(s.state)},
+                    {"loop", loop_json(s.statistics)},
+                    {"ports", std::move(ports)}};
+      if (!s.error.empty()) instance["error"] = s.error;
+      instances.push_back(std::move(instance));
+    }
+  }
+  doc["instances"] = std::move(instances);
+  if (report_.groups) doc["groups"] = report_.groups();
+  return doc;
+}
+
+// Rates over the last complete window of at least a second.
+void ControlServer::sample_rates() {
+  if (report_.system == nullptr) return;
+  const auto now = Clock::now();
+  if (now - window_start_ < 1s && !window_counters_.is_null()) return;
+  json counters = json::object();
+  for (const auto& s : report_.system->status()) {
+    for (const auto& p : s.ports) counters[s.name + "/" + p.port] = {p.statistics.messages, p.statistics.bytes};
+  }
+  if (!window_counters_.is_null()) {
+    const double seconds = std::chrono::duration<double>(now - window_start_).count();
+    json rates = json::object();
+    for (const auto& [key, value] : counters.items()) {
+      if (!window_counters_.contains(key)) continue;
+      const auto& before = window_counters_[key];
+      const auto delta = [&](int i) {
+        const auto a = before[i].get<std::uint64_t>();
+        const auto b = value[i].get<std::uint64_t>();
+        return b >= a ? static_cast<double>(b - a) / seconds : 0.0;
+      };
+      rates[key] = {delta(0), delta(1)};
+    }
+    rates_ = std::move(rates);
+  }
+  window_counters_ = std::move(counters);
+  window_start_ = now;
+}
+
+ControlReply ControlServer::answer(const ControlRequest& request) {
+  ControlReply reply;
+  reply.token = request.token;
+  reply.page = request.page;
+  const auto refuse = [&](const std::string& why) {
+    reply.code = 1;
+    put_text(reply, why);
+    return reply;
+  };
+  if (request.magic != control_magic) return refuse("not a compage control request (bad magic)");
+  if (request.version != control_version) {
+    return refuse(fmt::format("control protocol version {} is not spoken here (this process speaks {})",
+                              request.version, control_version));
+  }
+  if (request.command != static_cast<std::uint32_t>(ControlCommand::status)) {
+    return refuse(fmt::format("unknown control command {}", request.command));
+  }
+  if (request.page == 0 || request.token != token_ || document_.empty()) {
+    document_ = render().dump();
+    token_ = request.token;
+  }
+  const std::size_t pages = std::max<std::size_t>(1, (document_.size() + control_page_bytes - 1) / control_page_bytes);
+  reply.pages = static_cast<std::uint32_t>(pages);
+  if (request.page >= pages) return refuse(fmt::format("page {} of a {}-page document does not exist", request.page, pages));
+  const std::size_t begin = std::size_t{request.page} * control_page_bytes;
+  put_text(reply, std::string_view(document_).substr(begin, control_page_bytes));
+  return reply;
+}
+
+void ControlServer::serve() {
+  while (!stop_.load()) {
+    auto request = replier_.receive(100ms);
+    const std::scoped_lock lock(mutex_);
+    sample_rates();
+    if (!request) {
+      if (request.error().code() == icom::Errc::stopped || request.error().code() == icom::Errc::closed) return;
+      continue;
+    }
+    auto loan = replier_.loan_reply();
+    if (!loan) continue;  // the requester times out and says so
+    **loan = answer(**request);
+    (void)replier_.reply(*request, std::move(*loan));
+  }
+}
+
+namespace {
+
+struct Target {
+  std::string host;
+  std::string process;  // "" = main
+};
+
+// One process's document, or why there is none.
+json ask(icom::Domain& domain, const SystemConfig& config, const Target& target, std::chrono::milliseconds timeout) {
+  json out{{"host", target.host}, {"process", process_label(target.process)}, {"reachable", false}};
+  try {
+    auto requester =
+        domain.requester<ControlRequest, ControlReply>(control_options(config, control_topic(target.host, target.process)));
+    ControlRequest request;
+    request.token = std::random_device{}() | (std::uint64_t{std::random_device{}()} << 32);
+    std::string text;
+    std::uint32_t pages = 1;
+    for (std::uint32_t page = 0; page < pages; ++page) {
+      request.page = page;
+      auto reply = requester.request(request, timeout);
+      if (!reply) {
+        out["error"] = reply.error().code() == icom::Errc::timeout
+                           ? fmt::format("no reply within {} ms (not running?)", timeout.count())
+                           : reply.error().message();
+        return out;
+      }
+      const ControlReply& r = **reply;
+      if (r.magic != control_magic || r.version != control_version || r.size > sizeof r.text || r.page != page ||
+          r.token != request.token || (r.code == 0 && (r.pages == 0 || r.pages > 4096))) {
+        out["error"] = "a malformed reply";
+        return out;
+      }
+      if (r.code != 0) {
+        out["error"] = std::string(r.text, r.size);
+        return out;
+      }
+      pages = r.pages;
+      text.append(r.text, r.size);
+    }
+    auto doc = json::parse(text, nullptr, false);
+    if (doc.is_discarded() || !doc.is_object()) {
+      out["error"] = "a reply that is not a JSON object";
+      return out;
+    }
+    doc["reachable"] = true;
+    doc["host"] = target.host;
+    return doc;
+  } catch (const icom::Error& e) {
+    out["error"] = e.what();
+    return out;
+  }
+}
+
+const json* find_named(const json& array, const std::string& name) {
+  if (!array.is_array()) return nullptr;
+  for (const auto& item : array) {
+    if (item.is_object() && item.value("name", std::string()) == name) return &item;
+  }
+  return nullptr;
+}
+
+double number(const json& object, const char* key) {
+  const auto it = object.find(key);
+  return it != object.end() && it->is_number() ? it->get<double>() : 0.0;
+}
+
+}  // namespace
+
+json query_status(const SystemConfig& config, std::chrono::milliseconds timeout) {
+  std::vector<Target> targets;
+  std::vector<std::string> hosts;
+  if (config.hosts.empty()) hosts.emplace_back();
+  for (const auto& h : config.hosts) hosts.push_back(h.name);
+  for (const auto& host : hosts) {
+    targets.push_back({host, ""});
+    for (const auto& p : config.processes) {
+      if (p.host == host) targets.push_back({host, p.name});
+    }
+  }
+  icom::Domain domain(icom_domain_name(config.name), icom::Transport::shm, config.dds);
+  std::vector<std::future<json>> answers;
+  for (const auto& target : targets) {
+    answers.push_back(std::async(std::launch::async, [&, target] { return ask(domain, config, target, timeout); }));
+  }
+  json processes = json::array();
+  for (auto& a : answers) processes.push_back(a.get());
+
+  const auto process_doc = [&](const std::string& host, const std::string& process) -> const json* {
+    for (const auto& p : processes) {
+      if (p.value("host", std::string()) == host && p.value("process", std::string()) == process_label(process)) return &p;
+    }
+    return nullptr;
+  };
+  json instances = json::array();
+  for (const auto& i : config.instances) {
+    json out{{"name", i.name}, {"component", i.component}, {"host", i.host}, {"process", process_label(i.process)}};
+    const json* doc = process_doc(i.host, i.process);
+    const json* launcher = process_doc(i.host, "");
+    const json* group = launcher != nullptr && launcher->contains("groups") ? find_named((*launcher)["groups"], i.process)
+                                                                            : nullptr;
+    out["restarts"] = group != nullptr ? group->value("restarts", 0) : 0;
+    if (doc != nullptr && doc->value("reachable", false)) {
+      out["pid"] = doc->value("pid", 0);
+      if (const json* s = find_named((*doc)["instances"], i.name)) {
+        out["state"] = s->value("state", std::string("?"));
+        out["loop"] = s->value("loop", json::object());
+        out["ports"] = s->value("ports", json::array());
+        if (s->contains("error")) out["error"] = (*s)["error"];
+      } else {
+        out["state"] = "unknown";
+      }
+    } else {
+      out["state"] = group != nullptr ? group->value("state", std::string("unreachable")) : std::string("unreachable");
+      if (doc != nullptr && doc->contains("error")) out["error"] = (*doc)["error"];
+    }
+    instances.push_back(std::move(out));
+  }
+  json topics = json::array();
+  for (const auto& t : config.topics) {
+    const auto pattern = t.options.pattern;
+    json out{{"name", t.name},
+             {"pattern", pattern == icom::Pattern::pub_sub     ? "PUB-SUB"
+                         : pattern == icom::Pattern::push_pull ? "PUSH-PULL"
+                                                               : "REQ-REP"}};
+    std::string transport(icom::to_string(t.options.transport));
+    if (!t.host_transports.empty()) {
+      transport.clear();
+      for (const auto& [host, tr] : t.host_transports) {
+        transport += fmt::format("{}{} on {}", transport.empty() ? "" : ", ", icom::to_string(tr), host);
+      }
+    }
+    out["transport"] = transport;
+    double rate = 0;
+    double bytes_rate = 0;
+    std::uint64_t messages = 0;
+    std::uint64_t dropped = 0;
+    std::uint64_t skipped = 0;
+    std::uint64_t timeouts = 0;
+    double latency_p50 = -1;
+    double latency_p99 = -1;
+    for (const auto& i : instances) {
+      if (!i.contains("ports")) continue;
+      for (const auto& p : i["ports"]) {
+        if (p.value("topic", std::string()) != t.name) continue;
+        const std::string kind = p.value("kind", std::string());
+        const bool writer = kind == "publisher" || kind == "pusher" || kind == "requester";
+        if (writer) {
+          rate += number(p, "messages_per_s");
+          bytes_rate += number(p, "bytes_per_s");
+          messages += p.value("messages", std::uint64_t{0});
+          dropped += p.value("dropped", std::uint64_t{0});
+        } else {
+          skipped += p.value("skipped", std::uint64_t{0});
+          if (p.contains("latency_p50_us")) latency_p50 = std::max(latency_p50, number(p, "latency_p50_us"));
+          if (p.contains("latency_p99_us")) latency_p99 = std::max(latency_p99, number(p, "latency_p99_us"));
+        }
+        timeouts += p.value("timeouts", std::uint64_t{0});
+      }
+    }
+    out["messages"] = messages;
+    out["messages_per_s"] = rate;
+    out["bytes_per_s"] = bytes_rate;
+    out["dropped"] = dropped;
+    out["skipped"] = skipped;
+    out["timeouts"] = timeouts;
+    if (latency_p50 >= 0) out["latency_p50_us"] = latency_p50;  // the slowest reader's
+    if (latency_p99 >= 0) out["latency_p99_us"] = latency_p99;
+    topics.push_back(std::move(out));
+  }
+  for (auto& p : processes) p.erase("instances");  // merged into `instances` above
+  return json{{"system", config.name}, {"processes", std::move(processes)}, {"instances", std::move(instances)},
+              {"topics", std::move(topics)}};
+}
+
+namespace {
+std::string human_rate(double per_second, const char* unit) {
+  if (per_second >= 1e9) return fmt::format("{:.1f} G{}", per_second / 1e9, unit);
+  if (per_second >= 1e6) return fmt::format("{:.1f} M{}", per_second / 1e6, unit);
+  if (per_second >= 1e3) return fmt::format("{:.1f} k{}", per_second / 1e3, unit);
+  return fmt::format("{:.1f} {}", per_second, unit);
+}
+}  // namespace
+
+std::string format_status(const json& status) {
+  std::string out = fmt::format("system {}\n\n", status.value("system", std::string("?")));
+  out += fmt::format("{:<10} {:<14} {:>8} {:>9}  {}\n", "HOST", "PROCESS", "PID", "UPTIME", "");
+  for (const auto& p : status["processes"]) {
+    const bool up = p.value("reachable", false);
+    out += fmt::format("{:<10} {:<14} {:>8} {:>9}  {}\n", p.value("host", std::string()).empty() ? "-" : p.value("host", std::string()),
+                       p.value("process", std::string()), up ? std::to_string(p.value("pid", 0)) : "-",
+                       up ? fmt::format("{:.1f} s", number(p, "uptime_s")) : "-",
+                       up ? "" : "not reachable: " + p.value("error", std::string()));
+  }
+  out += fmt::format("\n{:<20} {:<16} {:<10} {:<14} {:>8} {:<10} {:>4} {:>11} {:>11}\n", "INSTANCE", "COMPONENT", "HOST",
+                     "PROCESS", "PID", "STATE", "RST", "LOOP", "JITTER");
+  for (const auto& i : status["instances"]) {
+    const json loop = i.value("loop", json::object());
+    const double rate = number(loop, "rate_hz");
+    out += fmt::format("{:<20} {:<16} {:<10} {:<14} {:>8} {:<10} {:>4} {:>11} {:>11}\n", i.value("name", std::string()),
+                       i.value("component", std::string()),
+                       i.value("host", std::string()).empty() ? "-" : i.value("host", std::string()),
+                       i.value("process", std::string()), i.contains("pid") ? std::to_string(i.value("pid", 0)) : "-",
+                       i.value("state", std::string()), i.value("restarts", 0),
+                       rate > 0 ? fmt::format("{:.1f} Hz", rate) : "-",
+                       rate > 0 ? fmt::format("{:.1f} us", number(loop, "jitter_us")) : "-");
+  }
+  out += fmt::format("\n{:<28} {:<9} {:<22} {:>11} {:>12} {:>8} {:>8} {:>17}\n", "TOPIC", "PATTERN", "TRANSPORT", "MSG/S",
+                     "BYTES/S", "DROPPED", "SKIPPED", "LATENCY p50/p99");
+  for (const auto& t : status["topics"]) {
+    out += fmt::format("{:<28} {:<9} {:<22} {:>11} {:>12} {:>8} {:>8} {:>17}\n", t.value("name", std::string()),
+                       t.value("pattern", std::string()), t.value("transport", std::string()),
+                       fmt::format("{:.1f}", number(t, "messages_per_s")), human_rate(number(t, "bytes_per_s"), "B"),
+                       t.value("dropped", std::uint64_t{0}), t.value("skipped", std::uint64_t{0}),
+                       t.contains("latency_p50_us")
+                           ? fmt::format("{:.1f}/{:.1f} us", number(t, "latency_p50_us"), number(t, "latency_p99_us"))
+                           : std::string("-"));
+  }
+  return out;
+}
+
+}  // namespace compage::cli
