@@ -9,6 +9,8 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
+
 #include "network_namespaces.hpp"
 #include "test_support.hpp"
 
@@ -74,6 +76,21 @@ TEST(Hosts, TwoHostsFromOneIniOverVethWithRestart) {
       << "numbers crossed the veth pair\n" << logs();
   ASSERT_TRUE(compage_test::eventually([&] { return count_of(replies, "reply_ok") > 20; }, 30s))
       << "requests answered across the hosts\n" << logs();
+
+  // `compage status` on robot sees both hosts: the control endpoints speak DDS here.
+  const auto status_log = dir / "status.json";
+  const pid_t status = spawn(with_prefix(hosts.prefix(0), {COMPAGE_TEST_CLI, "status", ini.string(), "--host", "robot",
+                                                           "--json", "--timeout", "5s", "-P", plugins}),
+                             status_log);
+  ASSERT_EQ(wait_exit(status, 60s), 0) << compage_test::read_file(status_log) << logs();
+  const auto doc = nlohmann::json::parse(compage_test::read_file(status_log), nullptr, false);
+  ASSERT_FALSE(doc.is_discarded()) << compage_test::read_file(status_log);
+  ASSERT_EQ(doc["processes"].size(), 2U);
+  for (const auto& p : doc["processes"]) EXPECT_TRUE(p["reachable"].get<bool>()) << p.dump();
+  for (const auto& i : doc["instances"]) {
+    EXPECT_EQ(i["state"], "running") << i.dump();
+    EXPECT_EQ(i["host"], i["name"] == "far" || i["name"] == "adder" ? "base" : "robot") << i.dump();
+  }
 
   // base dies with kill -9; robot keeps running (its requests time out meanwhile) and
   // resumes with the restarted base.
