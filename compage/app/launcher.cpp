@@ -3,15 +3,18 @@
 #include <dirent.h>
 #include <fcntl.h>
 #include <signal.h>
+#include <poll.h>
+#include <sys/eventfd.h>
 #include <sys/mman.h>
+#include <sys/pidfd.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <chrono>
-#include <condition_variable>
 #include <cstring>
 #include <memory>
 #include <mutex>
@@ -157,12 +160,21 @@ class Janitor {
 struct Group {
   const ProcessConfig* config = nullptr;
   pid_t pid = -1;                 // running child, or -1
-  int restarts = 0;
+  int pidfd = -1;                 // its pidfd (readable when it ends), or -1
+  Clock::time_point started_at{};
+  int restarts = 0;               // restarts in a row, without a stable run in between
+  int total_restarts = 0;
   std::optional<Clock::time_point> restart_at;
   bool down = false;              // ended and will not be restarted
   bool failed = false;            // its last end was a failure
   std::string last_end;           // how it last ended
 };
+
+// How long a process must run for its next crash to count as a new one: the backoff starts
+// again and the count towards max_restarts too.
+Duration stable_run(const ProcessConfig& config) {
+  return std::max<Duration>(Duration(std::chrono::seconds(30)), 10 * config.restart_backoff);
+}
 
 pid_t spawn(const std::vector<std::string>& args, pid_t launcher) {
   std::vector<char*> argv;
@@ -217,18 +229,23 @@ int run_launcher(const SystemConfig& config, const ChildCommand& child) {
   log->set_level(config.log_level == "warn" ? spdlog::level::warn : spdlog::level::from_str(config.log_level));
   log->flush_on(spdlog::level::info);
 
-  std::mutex mutex;
-  std::condition_variable cv;
-  bool stop_signalled = false;
+  // The supervision loop sleeps in poll() on this eventfd (a stop signal) and on a pidfd per
+  // child, so a child's death is seen at once rather than at the next tick.
+  const int wake = ::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
+  struct CloseAtEnd {
+    int fd;
+    ~CloseAtEnd() {
+      if (fd >= 0) ::close(fd);
+    }
+  } close_wake{wake};  // after the signal waiter is gone (declared before it)
+  std::atomic<bool> stop_signalled{false};
   SignalWaiter signals([&](int sig) {
     fmt::print(stderr, "compage: received {}, stopping (send it again to exit at once)\n",
                sig == SIGINT ? "SIGINT" : "SIGTERM");
     std::fflush(stderr);
-    {
-      const std::scoped_lock lock(mutex);
-      stop_signalled = true;
-    }
-    cv.notify_all();
+    stop_signalled.store(true);
+    const std::uint64_t one = 1;
+    if (wake >= 0) (void)!::write(wake, &one, sizeof one);
   });
 
   // The main process's own instances.
@@ -278,6 +295,8 @@ int run_launcher(const SystemConfig& config, const ChildCommand& child) {
       return;
     }
     janitor.started(g.pid);
+    g.pidfd = static_cast<int>(::pidfd_open(g.pid, 0));  // -1 on old kernels: the tick still reaps
+    g.started_at = Clock::now();
     log->info("process group '{}' started (pid {}): {}", g.config->name, g.pid, fmt::join(g.config->instances, ", "));
   };
   for (auto& g : groups) start_group(g);
@@ -292,7 +311,7 @@ int run_launcher(const SystemConfig& config, const ChildCommand& child) {
       out.push_back({{"name", g.config->name},
                      {"pid", g.pid > 0 ? g.pid : 0},
                      {"state", state},
-                     {"restarts", g.restarts},
+                     {"restarts", g.total_restarts},
                      {"last_end", g.last_end},
                      {"instances", g.config->instances}});
     }
@@ -314,6 +333,12 @@ int run_launcher(const SystemConfig& config, const ChildCommand& child) {
   bool stopping = false;
   const auto handle_exit = [&](Group& g, int status) {
     janitor.reaped(g.pid);
+    if (g.pidfd >= 0) ::close(g.pidfd);
+    g.pidfd = -1;
+    // A run longer than the stable time resets the backoff and the count towards max_restarts:
+    // those limit a crash loop, not crashes days apart.
+    const auto ran = Clock::now() - g.started_at;
+    if (g.restarts > 0 && ran >= stable_run(*g.config)) g.restarts = 0;
     const pid_t pid = g.pid;
     g.pid = -1;
     g.failed = failed_status(status);
@@ -337,6 +362,7 @@ int run_launcher(const SystemConfig& config, const ChildCommand& child) {
       return;
     }
     ++g.restarts;
+    ++g.total_restarts;
     auto delay = g.config->restart_backoff;
     for (int i = 1; i < g.restarts && delay < Duration(30s); ++i) delay *= 2;
     delay = std::min<Duration>(delay, Duration(30s));
@@ -367,9 +393,13 @@ int run_launcher(const SystemConfig& config, const ChildCommand& child) {
   std::string why;
   for (;;) {
     {
-      std::unique_lock lock(mutex);
-      cv.wait_for(lock, 10ms, [&] { return stop_signalled; });
-      if (stop_signalled) {
+      std::vector<pollfd> fds;
+      if (wake >= 0) fds.push_back({wake, POLLIN, 0});
+      for (const auto& g : groups) {
+        if (g.pidfd >= 0) fds.push_back({g.pidfd, POLLIN, 0});
+      }
+      (void)::poll(fds.data(), fds.size(), 10);  // the tick: restarts due, the main system, the duration
+      if (stop_signalled.load()) {
         why = "a signal";
         break;
       }
@@ -424,7 +454,7 @@ int run_launcher(const SystemConfig& config, const ChildCommand& child) {
   for (const auto& g : groups) {
     if (g.failed) ok = false;
     log->log(g.failed ? spdlog::level::err : spdlog::level::info, "process group '{}': {}, {} restart{}{}",
-             g.config->name, g.failed ? "failed" : "stopped", g.restarts, g.restarts == 1 ? "" : "s",
+             g.config->name, g.failed ? "failed" : "stopped", g.total_restarts, g.total_restarts == 1 ? "" : "s",
              g.last_end.empty() ? "" : "; last it " + g.last_end);
   }
   if (main_system) {
