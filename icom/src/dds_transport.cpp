@@ -41,9 +41,10 @@ class CycloneDomain {
     std::lock_guard lock(mutex);
     if (auto alive = domains[id].lock()) {
       if (alive->config() != config) {
-        throw Error("dds: domain " + std::to_string(id) +
-                    " is already in use in this process with another configuration (one configuration per domain id "
-                    "and process)");
+        throw Error(
+            "dds: domain " + std::to_string(id) +
+            " is already in use in this process with another configuration (one configuration per domain id "
+            "and process)");
       }
       return alive;
     }
@@ -51,8 +52,8 @@ class CycloneDomain {
     if (!config.empty()) {
       handle = dds_create_domain(id, config.c_str());
       if (handle < 0) {
-        throw Error("dds: cannot create Cyclone domain " + std::to_string(id) + " (" + dds_strretcode(handle) +
-                    "); configuration: " + config);
+        throw Error("dds: cannot create Cyclone domain " + std::to_string(id) + " (" +
+                    dds_strretcode(handle) + "); configuration: " + config);
       }
     }
     auto created = std::make_shared<CycloneDomain>(id, handle, config);
@@ -72,7 +73,8 @@ std::string sanitise_topic(std::string_view name) {
   std::string out;
   bool changed = false;
   for (const char c : name) {
-    const bool plain = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '/';
+    const bool plain =
+        (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '/';
     out += plain ? c : '_';
     changed = changed || !plain;
   }
@@ -119,7 +121,8 @@ constexpr std::size_t kHeader = sizeof(FrameHeader);
 
 // ---- participant ------------------------------------------------------------------------------------
 
-std::shared_ptr<DdsParticipant> DdsParticipant::create(const std::string& system, const DdsSettings& settings) {
+std::shared_ptr<DdsParticipant> DdsParticipant::create(const std::string& system,
+                                                       const DdsSettings& settings) {
   const std::uint32_t id = dds_domain_id(settings);
   auto domain = CycloneDomain::get(id, cyclone_config(settings));
   const dds_entity_t participant = dds_create_participant(id, nullptr, nullptr);
@@ -130,13 +133,20 @@ std::shared_ptr<DdsParticipant> DdsParticipant::create(const std::string& system
   return std::make_shared<DdsParticipant>(std::move(domain), participant, system, settings);
 }
 
-DdsParticipant::DdsParticipant(std::shared_ptr<CycloneDomain> domain, dds_entity_t participant, std::string system,
-                               DdsSettings settings)
-    : domain_(std::move(domain)), participant_(participant), partition_("icom." + system), settings_(std::move(settings)) {}
+DdsParticipant::DdsParticipant(std::shared_ptr<CycloneDomain> domain, dds_entity_t participant,
+                               std::string system, DdsSettings settings)
+    : domain_(std::move(domain)),
+      participant_(participant),
+      partition_("icom." + system),
+      settings_(std::move(settings)) {}
 
-DdsParticipant::~DdsParticipant() { dds_delete(participant_); }
+DdsParticipant::~DdsParticipant() {
+  dds_delete(participant_);
+}
 
-std::uint32_t DdsParticipant::domain_id() const noexcept { return domain_->id(); }
+std::uint32_t DdsParticipant::domain_id() const noexcept {
+  return domain_->id();
+}
 
 dds_entity_t DdsParticipant::topic(const std::string& name, const dds_topic_descriptor_t* descriptor) {
   std::lock_guard lock(mutex_);
@@ -156,8 +166,10 @@ void DdsParticipant::log(const std::string& message) noexcept {
   const auto n = logged_.fetch_add(1, std::memory_order_relaxed);
   if (n >= 20 && n % 1000 != 0) return;
   try {
-    if (settings_.log) settings_.log(message);
-    else std::fprintf(stderr, "icom dds: %s\n", message.c_str());
+    if (settings_.log)
+      settings_.log(message);
+    else
+      std::fprintf(stderr, "icom dds: %s\n", message.c_str());
   } catch (...) {
   }
 }
@@ -177,7 +189,8 @@ void DdsRouter::refresh() noexcept {
     const auto now = Clock::now();
     for (dds_return_t i = 0; i < n; ++i) {
       const auto handle = handles_[static_cast<std::size_t>(i)];
-      const auto known = std::find_if(peers_.begin(), peers_.end(), [&](const Peer& p) { return p.handle == handle; });
+      const auto known =
+          std::find_if(peers_.begin(), peers_.end(), [&](const Peer& p) { return p.handle == handle; });
       if (known != peers_.end()) {
         fresh.push_back(*known);
         continue;
@@ -190,8 +203,8 @@ void DdsRouter::refresh() noexcept {
           const std::string tag(static_cast<const char*>(value), size);
           unsigned long long id = 0, type = 0;
           char kind[16] = {};
-          if (std::sscanf(tag.c_str(), "icom:%15[a-z]:%16llx:%16llx", kind, &id, &type) == 3 && kind_ == kind &&
-              type == type_id_) {
+          if (std::sscanf(tag.c_str(), "icom:%15[a-z]:%16llx:%16llx", kind, &id, &type) == 3 &&
+              kind_ == kind && type == type_id_) {
             peer.id = id;
           }
           dds_free(value);
@@ -225,24 +238,33 @@ bool DdsRouter::has(std::uint64_t id) noexcept {
 
 // ---- transport --------------------------------------------------------------------------------------
 
-std::shared_ptr<DdsTransport> DdsTransport::open(std::shared_ptr<DdsParticipant> participant, const TopicOptions& options,
-                                                 Pattern pattern, Role role, const TopicSpec& spec) {
+std::shared_ptr<DdsTransport> DdsTransport::open(std::shared_ptr<DdsParticipant> participant,
+                                                 const TopicOptions& options, Pattern pattern, Role role,
+                                                 const TopicSpec& spec) {
   if (options.ros2 && !spec.frame) {
-    throw Error("topic '" + options.name + "': ros2 = true carries frames (sensor_msgs/Image), not '" + spec.identity + "'");
+    throw Error("topic '" + options.name + "': ros2 = true carries frames (sensor_msgs/Image), not '" +
+                spec.identity + "'");
   }
   return std::make_shared<DdsTransport>(std::move(participant), options, pattern, role, spec);
 }
 
-DdsTransport::DdsTransport(std::shared_ptr<DdsParticipant> participant, const TopicOptions& options, Pattern pattern,
-                           Role role, const TopicSpec& spec)
-    : participant_(std::move(participant)), options_(options), pattern_(pattern), role_(role), spec_(spec), id_(random_id()) {
+DdsTransport::DdsTransport(std::shared_ptr<DdsParticipant> participant, const TopicOptions& options,
+                           Pattern pattern, Role role, const TopicSpec& spec)
+    : participant_(std::move(participant)),
+      options_(options),
+      pattern_(pattern),
+      role_(role),
+      spec_(spec),
+      id_(random_id()) {
   for (std::uint32_t lane = 0; lane < 2; ++lane) {
     const std::string identity = spec.identity + (lane == 0 ? "" : " (reply)");
     type_id_[lane] = dds::type_id(identity, spec.message_size[0], spec.message_size[1], spec.frame,
                                   static_cast<int>(pattern));
-    expect_[lane] = dds::Expectation{type_id_[lane], spec.frame && lane == 0, spec.message_size[lane], options.max_payload};
+    expect_[lane] = dds::Expectation{type_id_[lane], spec.frame && lane == 0, spec.message_size[lane],
+                                     options.max_payload};
   }
-  const std::string base = options.ros2 ? "rt/" + sanitise_topic(options.name) : "icom/" + sanitise_topic(options.name);
+  const std::string base =
+      options.ros2 ? "rt/" + sanitise_topic(options.name) : "icom/" + sanitise_topic(options.name);
   if (pattern == Pattern::req_rep) {
     dds_topic_[0] = base + "/request";
     dds_topic_[1] = base + "/reply";
@@ -272,25 +294,30 @@ DdsTransport::~DdsTransport() {
 dds_qos_t* DdsTransport::make_qos(std::uint32_t lane, bool reader) const {
   dds_qos_t* qos = dds_create_qos();
   const bool request_reply = pattern_ == Pattern::req_rep;
-  dds_qset_reliability(qos, options_.reliability == Reliability::reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
-                       to_dds(options_.block_timeout));
+  dds_qset_reliability(
+      qos,
+      options_.reliability == Reliability::reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
+      to_dds(options_.block_timeout));
   // keep_latest: the last `depth`; block (and REQ-REP): everything, the writer waits for room.
-  if (options_.policy == Policy::block || request_reply) dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
-  else dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, static_cast<int32_t>(options_.depth));
+  if (options_.policy == Policy::block || request_reply)
+    dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
+  else
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, static_cast<int32_t>(options_.depth));
   if (options_.policy == Policy::block && !request_reply && !reader) {
     // Bound the writer's unacknowledged queue to `depth` so that it waits like shm's block.
-    dds_qset_resource_limits(qos, static_cast<int32_t>(std::max<std::uint32_t>(options_.depth, 1)), DDS_LENGTH_UNLIMITED,
-                             DDS_LENGTH_UNLIMITED);
+    dds_qset_resource_limits(qos, static_cast<int32_t>(std::max<std::uint32_t>(options_.depth, 1)),
+                             DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   }
   dds_qset_durability(qos, options_.durability == Durability::transient_local && lane == 0 && !request_reply
                                ? DDS_DURABILITY_TRANSIENT_LOCAL
                                : DDS_DURABILITY_VOLATILE);
   if (options_.durability == Durability::transient_local && lane == 0 && !request_reply) {
     // What late joiners get: the last `depth` messages (Cyclone's default keeps 1).
-    dds_qset_durability_service(qos, 0, DDS_HISTORY_KEEP_LAST, static_cast<int32_t>(options_.depth), DDS_LENGTH_UNLIMITED,
-                                DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+    dds_qset_durability_service(qos, 0, DDS_HISTORY_KEEP_LAST, static_cast<int32_t>(options_.depth),
+                                DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   }
-  if (options_.deadline.count() > 0 && lane == 0 && !request_reply) dds_qset_deadline(qos, to_dds(options_.deadline));
+  if (options_.deadline.count() > 0 && lane == 0 && !request_reply)
+    dds_qset_deadline(qos, to_dds(options_.deadline));
   if (!options_.ros2) dds_qset_partition1(qos, participant_->partition().c_str());
   return qos;
 }
@@ -301,7 +328,9 @@ dds_entity_t DdsTransport::make_writer(const std::string& topic, std::uint32_t l
   dds_qos_t* qos = make_qos(lane, false);
   const dds_entity_t writer = dds_create_writer(participant_->handle(), topic_handle, qos, nullptr);
   dds_delete_qos(qos);
-  if (writer < 0) throw Error("topic '" + options_.name + "': cannot create a DDS writer on '" + topic + "' (" + dds_strretcode(writer) + ")");
+  if (writer < 0)
+    throw Error("topic '" + options_.name + "': cannot create a DDS writer on '" + topic + "' (" +
+                dds_strretcode(writer) + ")");
   writer_ = writer;
   write_lane_ = lane;
   return writer;
@@ -315,7 +344,9 @@ dds_entity_t DdsTransport::make_reader(const std::string& topic, std::uint32_t l
   dds_qset_userdata(qos, tag.data(), tag.size());
   const dds_entity_t reader = dds_create_reader(participant_->handle(), topic_handle, qos, nullptr);
   dds_delete_qos(qos);
-  if (reader < 0) throw Error("topic '" + options_.name + "': cannot create a DDS reader on '" + topic + "' (" + dds_strretcode(reader) + ")");
+  if (reader < 0)
+    throw Error("topic '" + options_.name + "': cannot create a DDS reader on '" + topic + "' (" +
+                dds_strretcode(reader) + ")");
   reader_ = reader;
   read_lane_ = lane;
   waitset_ = dds_create_waitset(participant_->handle());
@@ -397,7 +428,8 @@ Result<SlotView> DdsTransport::loan(Lane lane, std::size_t size) noexcept {
   if (closed()) return Result<SlotView>(Errc::stopped, options_.name);
   const auto index = static_cast<std::uint32_t>(lane);
   if (writer_ == 0 || index != write_lane_) return Result<SlotView>(Errc::closed, options_.name);
-  const std::size_t capacity = expect_[index].frame ? kHeader + options_.max_payload : spec_.message_size[index];
+  const std::size_t capacity =
+      expect_[index].frame ? kHeader + options_.max_payload : spec_.message_size[index];
   if (size > capacity) return Result<SlotView>(Errc::too_large, options_.name);
   auto slot = grab(index, size, capacity);
   if (!slot && slot.error() == Errc::would_block) count(would_block_);
@@ -495,6 +527,23 @@ Result<void> DdsTransport::publish(SlotView& slot) noexcept {
     }
   } discard_at_end{this, &slot};
   if (closed()) return Result<void>(Errc::stopped, options_.name);
+  return send(slot);
+}
+
+Result<void> DdsTransport::write_from(const SlotView& slot) noexcept {
+  if (closed()) return Result<void>(Errc::stopped, options_.name);
+  if (role_ != Role::writer || pattern_ != Pattern::pub_sub) return Result<void>(Errc::closed, options_.name);
+  if (options_.durability == Durability::volatile_) {
+    dds_publication_matched_status_t matched{};
+    if (dds_get_publication_matched_status(writer_, &matched) == 0 && matched.current_count == 0) return {};
+  }
+  SlotView copy = slot;  // the stamps are ours (per-writer DDS sequence); the bytes stay where they are
+  copy.correlation = 0;
+  copy.origin = 0;
+  return send(copy);
+}
+
+Result<void> DdsTransport::send(SlotView& slot) noexcept {
   if (slot.data == nullptr || writer_ == 0) return Result<void>(Errc::closed, options_.name);
   if (expect_[write_lane_].frame) {
     const auto& header = *reinterpret_cast<const FrameHeader*>(slot.data);
@@ -503,7 +552,8 @@ Result<void> DdsTransport::publish(SlotView& slot) noexcept {
       return Result<void>(Errc::too_large, options_.name);
     }
     // What every receiver would refuse is refused here.
-    if (dds::check_frame(header, static_cast<std::size_t>(header.payload_size), options_.max_payload) != dds::DecodeError::ok) {
+    if (dds::check_frame(header, static_cast<std::size_t>(header.payload_size), options_.max_payload) !=
+        dds::DecodeError::ok) {
       return Result<void>(Errc::type_mismatch, options_.name);
     }
     slot.size = kHeader + static_cast<std::size_t>(header.payload_size);
@@ -532,7 +582,8 @@ Result<void> DdsTransport::publish(SlotView& slot) noexcept {
     }
   } else if (routed_) {
     const bool block = options_.policy == Policy::block;
-    if (!wait_for([&] { return (target = router_.pick()) != 0; }, block ? deadline : Clock::time_point::min())) {
+    if (!wait_for([&] { return (target = router_.pick()) != 0; },
+                  block ? deadline : Clock::time_point::min())) {
       if (closed()) return Result<void>(Errc::stopped, options_.name);
       if (block) {
         count(timeouts_);
@@ -557,12 +608,15 @@ void DdsTransport::withdraw(std::uint64_t) noexcept {
   // A request on the wire cannot be taken back; its late reply is dropped by correlation.
 }
 
-dds::DecodeError DdsTransport::decode_into(std::span<const std::byte> cdr, std::uint32_t lane, std::uint64_t correlation,
-                                           dds_instance_handle_t writer, Result<SlotView>& out) noexcept {
+dds::DecodeError DdsTransport::decode_into(std::span<const std::byte> cdr, std::uint32_t lane,
+                                           std::uint64_t correlation, dds_instance_handle_t writer,
+                                           Result<SlotView>& out) noexcept {
   SlotView slot;
   if (options_.ros2) {
     dds::RosImage image;
-    if (const auto error = dds::decode_ros_image(cdr, options_.max_payload, image); error != dds::DecodeError::ok) return error;
+    if (const auto error = dds::decode_ros_image(cdr, options_.max_payload, image);
+        error != dds::DecodeError::ok)
+      return error;
     auto grabbed = grab(lane, kHeader + image.data_size, kHeader + image.data_size);
     if (!grabbed) {
       out = grabbed;
@@ -574,7 +628,8 @@ dds::DecodeError DdsTransport::decode_into(std::span<const std::byte> cdr, std::
     slot.publish_time_ns = monotonic_ns();
   } else {
     dds::Envelope envelope;
-    if (const auto error = dds::decode_envelope(cdr, expect_[lane], envelope); error != dds::DecodeError::ok) return error;
+    if (const auto error = dds::decode_envelope(cdr, expect_[lane], envelope); error != dds::DecodeError::ok)
+      return error;
     if (envelope.target != 0 && envelope.target != id_) {
       out = Result<SlotView>(Errc::closed);  // not ours: skip silently
       return dds::DecodeError::ok;
@@ -603,7 +658,8 @@ dds::DecodeError DdsTransport::decode_into(std::span<const std::byte> cdr, std::
     slot.origin = envelope.origin;
   }
   // Messages this reader never saw from that writer (keep_latest: overwritten in its history).
-  auto last = std::find_if(last_seq_.begin(), last_seq_.end(), [&](const auto& item) { return item.first == writer; });
+  auto last = std::find_if(last_seq_.begin(), last_seq_.end(),
+                           [&](const auto& item) { return item.first == writer; });
   if (last == last_seq_.end()) {
     try {
       last_seq_.emplace_back(writer, slot.sequence);
@@ -617,13 +673,15 @@ dds::DecodeError DdsTransport::decode_into(std::span<const std::byte> cdr, std::
   return dds::DecodeError::ok;
 }
 
-Result<SlotView> DdsTransport::receive(Lane lane, std::uint64_t correlation, Clock::time_point deadline) noexcept {
+Result<SlotView> DdsTransport::receive(Lane lane, std::uint64_t correlation,
+                                       Clock::time_point deadline) noexcept {
   const auto index = static_cast<std::uint32_t>(lane);
   if (closed()) return Result<SlotView>(Errc::stopped, options_.name);
   if (reader_ == 0 || index != read_lane_) return Result<SlotView>(Errc::closed, options_.name);
-  const auto spin_until = options_.wait == WaitStrategy::busy_poll         ? deadline
-                          : options_.wait == WaitStrategy::spin_then_block ? Clock::now() + std::chrono::microseconds(50)
-                                                                           : Clock::time_point::min();
+  const auto spin_until = options_.wait == WaitStrategy::busy_poll ? deadline
+                          : options_.wait == WaitStrategy::spin_then_block
+                              ? Clock::now() + std::chrono::microseconds(50)
+                              : Clock::time_point::min();
   std::vector<std::byte> scratch;
   for (;;) {
     if (closed()) return Result<SlotView>(Errc::stopped, options_.name);
@@ -657,8 +715,8 @@ Result<SlotView> DdsTransport::receive(Lane lane, std::uint64_t correlation, Clo
       ddsi_serdata_unref(data);
       if (error != dds::DecodeError::ok) {
         count(dropped_);
-        participant_->log("topic '" + options_.name + "' (DDS '" + dds_topic_[index] + "'): rejected a sample: " +
-                          std::string(dds::to_string(error)));
+        participant_->log("topic '" + options_.name + "' (DDS '" + dds_topic_[index] +
+                          "'): rejected a sample: " + std::string(dds::to_string(error)));
         continue;
       }
       if (out) {

@@ -89,22 +89,31 @@ class DdsRouter {
 class DdsTransport final : public TopicTransport {
  public:
   // @throws Error when an entity cannot be created or the options do not fit DDS.
-  static std::shared_ptr<DdsTransport> open(std::shared_ptr<DdsParticipant> participant, const TopicOptions& options,
-                                            Pattern pattern, Role role, const TopicSpec& spec);
-  DdsTransport(std::shared_ptr<DdsParticipant> participant, const TopicOptions& options, Pattern pattern, Role role,
-               const TopicSpec& spec);
+  static std::shared_ptr<DdsTransport> open(std::shared_ptr<DdsParticipant> participant,
+                                            const TopicOptions& options, Pattern pattern, Role role,
+                                            const TopicSpec& spec);
+  DdsTransport(std::shared_ptr<DdsParticipant> participant, const TopicOptions& options, Pattern pattern,
+               Role role, const TopicSpec& spec);
   ~DdsTransport() override;
 
   const TopicOptions& options() const noexcept override { return options_; }
   Result<SlotView> loan(Lane lane, std::size_t size) noexcept override;
   Result<void> publish(SlotView& slot) noexcept override;
   void discard(SlotView& slot) noexcept override;
-  Result<SlotView> receive(Lane lane, std::uint64_t correlation, Clock::time_point deadline) noexcept override;
+  Result<SlotView> receive(Lane lane, std::uint64_t correlation,
+                           Clock::time_point deadline) noexcept override;
   void release(SlotView& slot) noexcept override;
   void withdraw(std::uint64_t correlation) noexcept override;
   void close() noexcept override;
   bool closed() const noexcept override { return closed_.load(std::memory_order_acquire); }
   EndpointStatistics statistics() const noexcept override;
+
+  // Bridging (TopicOptions::bridge_dds): writes the message in `slot`, a slot of another
+  // transport that stays the caller's, exactly as publish() would write one of ours: the
+  // envelope points at the slot's bytes and dds_write serialises them from there (Cyclone's
+  // one copy). PUB-SUB writers only. Without a matched reader a volatile topic skips the write
+  // (nobody would get it), so a bridge costs nothing until a remote subscriber appears.
+  Result<void> write_from(const SlotView& slot) noexcept;
 
   // This endpoint's id on the wire (PUSH-PULL / REQ-REP routing), for tests.
   std::uint64_t id() const noexcept { return id_; }
@@ -124,6 +133,8 @@ class DdsTransport final : public TopicTransport {
   // Waits until `ready()` or the deadline (polling every ms); false on timeout or close.
   template <class Ready>
   bool wait_for(Ready&& ready, Clock::time_point deadline) noexcept;
+  // publish() after the slot checks: stamps, routes and writes `slot` (ours or a bridged one).
+  Result<void> send(SlotView& slot) noexcept;
   Result<void> write_envelope(SlotView& slot, std::uint64_t target) noexcept;
   Result<void> write_ros_image(const SlotView& slot) noexcept;
   // Decodes one received sample into a slot; an error says why it was refused.
@@ -142,15 +153,15 @@ class DdsTransport final : public TopicTransport {
   std::uint64_t type_id_[2] = {0, 0};
   dds::Expectation expect_[2];
   std::string dds_topic_[2];
-  dds_entity_t writer_ = 0;     // the lane we write
-  dds_entity_t reader_ = 0;     // the lane we read
+  dds_entity_t writer_ = 0;  // the lane we write
+  dds_entity_t reader_ = 0;  // the lane we read
   std::uint32_t write_lane_ = 0;
   std::uint32_t read_lane_ = 0;
   dds_entity_t waitset_ = 0;
   dds_entity_t guard_ = 0;
   dds_entity_t readcond_ = 0;
   DdsRouter router_;
-  bool routed_ = false;         // the writer addresses one reader per message
+  bool routed_ = false;  // the writer addresses one reader per message
   std::uint64_t next_seq_ = 0;
   std::uint64_t next_correlation_ = 0;
   std::vector<std::pair<dds_instance_handle_t, std::uint64_t>> last_seq_;  // per writer, for `skipped`

@@ -87,21 +87,47 @@ std::uint32_t parse_count(std::string_view text, const char* key) {
 
 }  // namespace
 
-Transport parse_transport(std::string_view text) { return parse_name(text, transport_names, "transport"); }
-Pattern parse_pattern(std::string_view text) { return parse_name(text, pattern_names, "pattern"); }
-Policy parse_policy(std::string_view text) { return parse_name(text, policy_names, "policy"); }
-WaitStrategy parse_wait_strategy(std::string_view text) { return parse_name(text, wait_names, "wait strategy"); }
+Transport parse_transport(std::string_view text) {
+  return parse_name(text, transport_names, "transport");
+}
+Pattern parse_pattern(std::string_view text) {
+  return parse_name(text, pattern_names, "pattern");
+}
+Policy parse_policy(std::string_view text) {
+  return parse_name(text, policy_names, "policy");
+}
+WaitStrategy parse_wait_strategy(std::string_view text) {
+  return parse_name(text, wait_names, "wait strategy");
+}
 
-Reliability parse_reliability(std::string_view text) { return parse_name(text, reliability_names, "reliability"); }
-Durability parse_durability(std::string_view text) { return parse_name(text, durability_names, "durability"); }
-bool parse_bool(std::string_view text) { return parse_name(text, bool_names, "boolean"); }
-std::string_view to_string(Reliability value) noexcept { return name_of(value, reliability_names); }
-std::string_view to_string(Durability value) noexcept { return name_of(value, durability_names); }
+Reliability parse_reliability(std::string_view text) {
+  return parse_name(text, reliability_names, "reliability");
+}
+Durability parse_durability(std::string_view text) {
+  return parse_name(text, durability_names, "durability");
+}
+bool parse_bool(std::string_view text) {
+  return parse_name(text, bool_names, "boolean");
+}
+std::string_view to_string(Reliability value) noexcept {
+  return name_of(value, reliability_names);
+}
+std::string_view to_string(Durability value) noexcept {
+  return name_of(value, durability_names);
+}
 
-std::string_view to_string(Transport value) noexcept { return name_of(value, transport_names); }
-std::string_view to_string(Pattern value) noexcept { return name_of(value, pattern_names); }
-std::string_view to_string(Policy value) noexcept { return name_of(value, policy_names); }
-std::string_view to_string(WaitStrategy value) noexcept { return name_of(value, wait_names); }
+std::string_view to_string(Transport value) noexcept {
+  return name_of(value, transport_names);
+}
+std::string_view to_string(Pattern value) noexcept {
+  return name_of(value, pattern_names);
+}
+std::string_view to_string(Policy value) noexcept {
+  return name_of(value, policy_names);
+}
+std::string_view to_string(WaitStrategy value) noexcept {
+  return name_of(value, wait_names);
+}
 
 std::size_t parse_size(std::string_view text) {
   const auto [number, unit] = number_and_unit(text, "size");
@@ -130,11 +156,16 @@ std::size_t parse_size(std::string_view text) {
 std::chrono::nanoseconds parse_duration(std::string_view text) {
   const auto [number, unit] = number_and_unit(text, "duration");
   double factor = 0;
-  if (unit == "ns") factor = 1;
-  else if (unit == "us") factor = 1e3;
-  else if (unit == "ms") factor = 1e6;
-  else if (unit == "s" || (unit.empty() && number == 0)) factor = 1e9;
-  else throw Error("bad duration '" + std::string(text) + "' (units: ns, us, ms, s)");
+  if (unit == "ns")
+    factor = 1;
+  else if (unit == "us")
+    factor = 1e3;
+  else if (unit == "ms")
+    factor = 1e6;
+  else if (unit == "s" || (unit.empty() && number == 0))
+    factor = 1e9;
+  else
+    throw Error("bad duration '" + std::string(text) + "' (units: ns, us, ms, s)");
   const double nanoseconds = number * factor;
   if (nanoseconds > 1e18) throw Error("duration '" + std::string(text) + "' is too long");
   return std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(nanoseconds)));
@@ -142,31 +173,49 @@ std::chrono::nanoseconds parse_duration(std::string_view text) {
 
 std::string_view option_keys() noexcept {
   return "transport, depth, policy, max_payload, wait, block_timeout, max_held, max_endpoints, reliability, "
-         "durability, deadline, ros2, ros2_frame_id, dds_type";
+         "durability, deadline, ros2, ros2_frame_id, dds_type, bridge_dds";
 }
 
 void set_option(TopicOptions& options, std::string_view key, std::string_view value) {
   try {
-    if (key == "transport") options.transport = parse_transport(value);
-    else if (key == "depth") options.depth = parse_count(value, "depth");
-    else if (key == "policy") options.policy = parse_policy(value);
-    else if (key == "max_payload") options.max_payload = parse_size(value);
-    else if (key == "wait") options.wait = parse_wait_strategy(value);
-    else if (key == "block_timeout") options.block_timeout = parse_duration(value);
-    else if (key == "max_held") options.max_held = parse_count(value, "max_held");
-    else if (key == "max_endpoints") options.max_endpoints = parse_count(value, "max_endpoints");
-    else if (key == "reliability") options.reliability = parse_reliability(value);
-    else if (key == "durability") options.durability = parse_durability(value);
-    else if (key == "deadline") options.deadline = parse_duration(value);
-    else if (key == "ros2") options.ros2 = parse_bool(value);
-    else if (key == "ros2_frame_id") options.ros2_frame_id = std::string(trim(value));
+    if (key == "transport")
+      options.transport = parse_transport(value);
+    else if (key == "depth")
+      options.depth = parse_count(value, "depth");
+    else if (key == "policy")
+      options.policy = parse_policy(value);
+    else if (key == "max_payload")
+      options.max_payload = parse_size(value);
+    else if (key == "wait")
+      options.wait = parse_wait_strategy(value);
+    else if (key == "block_timeout")
+      options.block_timeout = parse_duration(value);
+    else if (key == "max_held")
+      options.max_held = parse_count(value, "max_held");
+    else if (key == "max_endpoints")
+      options.max_endpoints = parse_count(value, "max_endpoints");
+    else if (key == "reliability")
+      options.reliability = parse_reliability(value);
+    else if (key == "durability")
+      options.durability = parse_durability(value);
+    else if (key == "deadline")
+      options.deadline = parse_duration(value);
+    else if (key == "ros2")
+      options.ros2 = parse_bool(value);
+    else if (key == "bridge_dds")
+      options.bridge_dds = parse_bool(value);
+    else if (key == "ros2_frame_id")
+      options.ros2_frame_id = std::string(trim(value));
     else if (key == "dds_type") {
       const auto type = trim(value);
-      if (type == "sensor_msgs/Image" || type == "sensor_msgs/msg/Image") options.ros2 = true;
-      else if (type == "icom" || type.empty()) options.ros2 = false;
-      else throw Error("unknown dds_type '" + std::string(value) + "' (allowed: icom, sensor_msgs/Image)");
-    }
-    else throw Error("unknown key (allowed: " + std::string(option_keys()) + ")");
+      if (type == "sensor_msgs/Image" || type == "sensor_msgs/msg/Image")
+        options.ros2 = true;
+      else if (type == "icom" || type.empty())
+        options.ros2 = false;
+      else
+        throw Error("unknown dds_type '" + std::string(value) + "' (allowed: icom, sensor_msgs/Image)");
+    } else
+      throw Error("unknown key (allowed: " + std::string(option_keys()) + ")");
   } catch (const Error& error) {
     throw Error("topic '" + options.name + "', key '" + std::string(key) + "': " + error.what());
   }
@@ -180,13 +229,19 @@ void TopicOptions::validate() const {
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) fail("the name contains a control character");
   }
   if (depth < 1 || depth > 1024) fail("depth " + std::to_string(depth) + " is outside 1 ... 1024");
-  if (max_held < 1 || max_held > 1024) fail("max_held " + std::to_string(max_held) + " is outside 1 ... 1024");
-  if (max_endpoints < 2 || max_endpoints > 1024) fail("max_endpoints " + std::to_string(max_endpoints) + " is outside 2 ... 1024");
+  if (max_held < 1 || max_held > 1024)
+    fail("max_held " + std::to_string(max_held) + " is outside 1 ... 1024");
+  if (max_endpoints < 2 || max_endpoints > 1024)
+    fail("max_endpoints " + std::to_string(max_endpoints) + " is outside 2 ... 1024");
   if (max_payload > (std::size_t{1} << 35)) fail("max_payload above 32 GiB");
   if (block_timeout < std::chrono::nanoseconds::zero()) fail("block_timeout is negative");
   if (deadline < std::chrono::nanoseconds::zero()) fail("deadline is negative");
   if (ros2_frame_id.size() > 255) fail("ros2_frame_id is longer than 255 characters");
   if (ros2 && pattern != Pattern::pub_sub) fail("ros2 = true is for PUB-SUB topics of frames");
+  if (bridge_dds && pattern != Pattern::pub_sub) {
+    fail(std::string("bridge_dds = true is for PUB-SUB topics, not ") + std::string(to_string(pattern)) +
+         " (a " + std::string(to_string(pattern)) + " topic with ends on other hosts uses transport = dds)");
+  }
 }
 
 // ---- DDS settings -----------------------------------------------------------------------------
@@ -202,8 +257,10 @@ std::vector<std::string> parse_list(std::string_view text) {
     current.clear();
   };
   for (const char c : text) {
-    if (c == ',' || c == ' ' || c == ';') flush();
-    else current += c;
+    if (c == ',' || c == ' ' || c == ';')
+      flush();
+    else
+      current += c;
   }
   flush();
   return items;
@@ -213,18 +270,22 @@ std::vector<std::string> parse_list(std::string_view text) {
 void check_token(const std::string& item, const char* what) {
   if (item.empty() || item.size() > 255) throw Error(std::string("bad ") + what + " '" + item + "'");
   for (const char c : item) {
-    const bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == ':' || c == '-' || c == '_' ||
-                    c == '[' || c == ']' || c == '%';
-    if (!ok) throw Error(std::string("bad ") + what + " '" + item + "' (character '" + std::string(1, c) + "')");
+    const bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == ':' || c == '-' ||
+                    c == '_' || c == '[' || c == ']' || c == '%';
+    if (!ok)
+      throw Error(std::string("bad ") + what + " '" + item + "' (character '" + std::string(1, c) + "')");
   }
 }
 
-bool is_ipv4_loopback(const std::string& address) { return address.rfind("127.", 0) == 0; }
+bool is_ipv4_loopback(const std::string& address) {
+  return address.rfind("127.", 0) == 0;
+}
 
 }  // namespace
 
 void DdsSettings::validate() const {
-  if (domain_id < -1 || domain_id > 232) throw Error("dds: domain_id " + std::to_string(domain_id) + " is outside 0 ... 232");
+  if (domain_id < -1 || domain_id > 232)
+    throw Error("dds: domain_id " + std::to_string(domain_id) + " is outside 0 ... 232");
   if (max_participants < 1 || max_participants > 120) {
     throw Error("dds: max_participants " + std::to_string(max_participants) + " is outside 1 ... 120");
   }
@@ -238,22 +299,32 @@ void DdsSettings::validate() const {
 }
 
 std::string_view dds_option_keys() noexcept {
-  return "domain_id, interfaces, peers, multicast, max_participants, fragment_size, socket_buffer, config, match_grace";
+  return "domain_id, interfaces, peers, multicast, max_participants, fragment_size, socket_buffer, config, "
+         "match_grace";
 }
 
 void set_dds_option(DdsSettings& settings, std::string_view key, std::string_view value) {
   try {
     if (key == "domain_id") {
       settings.domain_id = static_cast<int>(parse_count(value, "domain_id"));
-    } else if (key == "interfaces") settings.interfaces = parse_list(value);
-    else if (key == "peers") settings.peers = parse_list(value);
-    else if (key == "multicast") settings.multicast = parse_bool(value);
-    else if (key == "max_participants") settings.max_participants = parse_count(value, "max_participants");
-    else if (key == "fragment_size") settings.fragment_size = parse_size(value);
-    else if (key == "socket_buffer") settings.socket_buffer = parse_size(value);
-    else if (key == "config") settings.config = std::string(trim(value));
-    else if (key == "match_grace") settings.match_grace = parse_duration(value);
-    else throw Error("unknown key (allowed: " + std::string(dds_option_keys()) + ")");
+    } else if (key == "interfaces")
+      settings.interfaces = parse_list(value);
+    else if (key == "peers")
+      settings.peers = parse_list(value);
+    else if (key == "multicast")
+      settings.multicast = parse_bool(value);
+    else if (key == "max_participants")
+      settings.max_participants = parse_count(value, "max_participants");
+    else if (key == "fragment_size")
+      settings.fragment_size = parse_size(value);
+    else if (key == "socket_buffer")
+      settings.socket_buffer = parse_size(value);
+    else if (key == "config")
+      settings.config = std::string(trim(value));
+    else if (key == "match_grace")
+      settings.match_grace = parse_duration(value);
+    else
+      throw Error("unknown key (allowed: " + std::string(dds_option_keys()) + ")");
     settings.validate();
   } catch (const Error& error) {
     throw Error("dds key '" + std::string(key) + "': " + error.what());
@@ -277,8 +348,10 @@ std::string cyclone_config(const DdsSettings& settings) {
   if (!explicit_network) {
     if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri != nullptr && *uri != '\0') return {};
   }
-  const std::vector<std::string> interfaces = settings.interfaces.empty() ? std::vector<std::string>{"lo"} : settings.interfaces;
-  const std::vector<std::string> peers = settings.peers.empty() ? std::vector<std::string>{"127.0.0.1"} : settings.peers;
+  const std::vector<std::string> interfaces =
+      settings.interfaces.empty() ? std::vector<std::string>{"lo"} : settings.interfaces;
+  const std::vector<std::string> peers =
+      settings.peers.empty() ? std::vector<std::string>{"127.0.0.1"} : settings.peers;
   bool loopback = true;
   for (const auto& name : interfaces) loopback = loopback && (name == "lo" || is_ipv4_loopback(name));
   // Tuning (docs/icom.md, "DDS transport"): on loopback (MTU 64 KiB) large fragments cut the
@@ -290,15 +363,18 @@ std::string cyclone_config(const DdsSettings& settings) {
 
   std::string xml = "<CycloneDDS><Domain Id=\"any\"><General><Interfaces>";
   for (const auto& name : interfaces) {
-    const bool address = !name.empty() && (std::isdigit(static_cast<unsigned char>(name[0])) || name.find(':') != std::string::npos);
-    xml += address ? "<NetworkInterface address=\"" + name + "\"/>" : "<NetworkInterface name=\"" + name + "\"/>";
+    const bool address = !name.empty() && (std::isdigit(static_cast<unsigned char>(name[0])) ||
+                                           name.find(':') != std::string::npos);
+    xml += address ? "<NetworkInterface address=\"" + name + "\"/>"
+                   : "<NetworkInterface name=\"" + name + "\"/>";
   }
   xml += "</Interfaces><AllowMulticast>";
   xml += settings.multicast ? "true" : "false";
   xml += "</AllowMulticast>";
   if (fragment != 0) {
     xml += "<FragmentSize>" + std::to_string(fragment) + "B</FragmentSize>";
-    xml += "<MaxMessageSize>" + std::to_string(std::max<std::size_t>(fragment + 1024, 14720)) + "B</MaxMessageSize>";
+    xml += "<MaxMessageSize>" + std::to_string(std::max<std::size_t>(fragment + 1024, 14720)) +
+           "B</MaxMessageSize>";
   }
   xml += "</General><Discovery><ParticipantIndex>auto</ParticipantIndex><Peers>";
   for (const auto& peer : peers) xml += "<Peer Address=\"" + peer + "\"/>";

@@ -2,7 +2,9 @@
 //   dds_test_peer MODE domain=N system=S [iface=IF peer=ADDR] [key=value ...]
 // MODE: server (replier on `rpc` + frame subscriber on `video`), client (frame publisher +
 // requester), push (count=N items on `jobs`), pull (prints every item it gets),
-// ros-pub (frames on `topic` marked ros2, for an independent ROS 2 / Python reader).
+// ros-pub (frames on `topic` marked ros2, for an independent ROS 2 / Python reader),
+// sub (a `dds` subscriber of `topic`, kind=item|frame, policy block: prints "item ID" or
+// "frame SEQ SIZE ok|bad", bad when the payload is not bridge_payload(SEQ)).
 // Lines on stdout say what happened; the tests read them.
 
 #include <unistd.h>
@@ -62,7 +64,9 @@ int main(int argc, char** argv) {
     const auto eq = text.find('=');
     if (eq != std::string::npos) arg[text.substr(0, eq)] = text.substr(eq + 1);
   }
-  auto get = [&](const std::string& key, const std::string& fallback) { return arg.count(key) ? arg[key] : fallback; };
+  auto get = [&](const std::string& key, const std::string& fallback) {
+    return arg.count(key) ? arg[key] : fallback;
+  };
   icom::DdsSettings settings;
   icom::set_dds_option(settings, "domain_id", get("domain", "0"));
   if (arg.count("iface")) icom::set_dds_option(settings, "interfaces", arg["iface"]);
@@ -78,11 +82,18 @@ int main(int argc, char** argv) {
     std::thread frames([&] {
       while (!stop) {
         auto frame = sub.receive(100ms);
-        if (frame) say("frame " + std::to_string(frame->header().sequence) + " " + std::to_string(frame->payload().size()));
+        if (frame)
+          say("frame " + std::to_string(frame->header().sequence) + " " +
+              std::to_string(frame->payload().size()));
       }
     });
     say("ready " + std::to_string(::getpid()));
-    while (!stop) (void)replier.serve([](const Query& q) { return Sum{q.a + q.b, static_cast<std::uint64_t>(::getpid())}; }, 100ms);
+    while (!stop)
+      (void)replier.serve(
+          [](const Query& q) {
+            return Sum{q.a + q.b, static_cast<std::uint64_t>(::getpid())};
+          },
+          100ms);
     frames.join();
     return 0;
   }
@@ -98,9 +109,12 @@ int main(int argc, char** argv) {
       header.sequence = n;
       (void)pub.publish(header, payload);
       auto reply = requester.request(Query{static_cast<std::int64_t>(n), 1}, 300ms);
-      if (reply && (*reply)->value == static_cast<std::int64_t>(n) + 1) say("reply ok " + std::to_string((*reply)->who));
-      else if (reply) say("reply wrong");
-      else say("reply " + std::string(icom::to_string(reply.error().code())));
+      if (reply && (*reply)->value == static_cast<std::int64_t>(n) + 1)
+        say("reply ok " + std::to_string((*reply)->who));
+      else if (reply)
+        say("reply wrong");
+      else
+        say("reply " + std::string(icom::to_string(reply.error().code())));
       std::this_thread::sleep_for(30ms);
     }
     return 0;
@@ -135,6 +149,34 @@ int main(int argc, char** argv) {
     }
     return 0;
   }
+  if (mode == "sub") {
+    auto options = dds_topic(get("topic", "bridge"));
+    options.policy = icom::Policy::block;
+    options.depth = 16;
+    options.max_payload = 4u << 20;
+    if (get("kind", "item") == "frame") {
+      auto sub = domain.subscriber<icom::Frame>(options);
+      say("ready " + std::to_string(::getpid()));
+      while (!stop) {
+        auto frame = sub.receive(100ms);
+        if (!frame) continue;
+        const auto seq = frame->header().sequence;
+        const auto payload = frame->payload();
+        bool ok = true;
+        for (std::size_t i = 0; i < payload.size() && ok; ++i)
+          ok = payload[i] == static_cast<std::byte>((seq + i) % 251);
+        say("frame " + std::to_string(seq) + " " + std::to_string(payload.size()) + (ok ? " ok" : " bad"));
+      }
+    } else {
+      auto sub = domain.subscriber<Item>(options);
+      say("ready " + std::to_string(::getpid()));
+      while (!stop) {
+        auto item = sub.receive(100ms);
+        if (item) say("item " + std::to_string((*item)->id));
+      }
+    }
+    return 0;
+  }
   if (mode == "ros-pub") {
     auto options = dds_topic(get("topic", "camera/image"));
     options.ros2 = true;
@@ -145,7 +187,8 @@ int main(int argc, char** argv) {
     std::vector<std::byte> payload(width * height * 3);
     for (std::size_t i = 0; i < payload.size(); ++i) payload[i] = static_cast<std::byte>(i % 251);
     say("ready " + std::to_string(::getpid()));
-    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(std::stoi(get("seconds", "30")));
+    const auto until =
+        std::chrono::steady_clock::now() + std::chrono::seconds(std::stoi(get("seconds", "30")));
     for (std::uint64_t n = 1; !stop && std::chrono::steady_clock::now() < until; ++n) {
       icom::FrameHeader header{};
       header.width = width;

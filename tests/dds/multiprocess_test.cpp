@@ -5,28 +5,41 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdlib>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "dds_test_support.hpp"
 #include "peer_process.hpp"
+
+struct Item {
+  std::uint64_t id;
+};
+ICOM_MESSAGE(Item, "test::Item");
 
 namespace {
 
 using namespace std::chrono_literals;
 using dds_test::PeerProcess;
 
-std::string domain_arg() { return "domain=" + std::to_string(dds_test::domain_id()); }
+std::string domain_arg() {
+  return "domain=" + std::to_string(dds_test::domain_id());
+}
 
 // Reads `process` until `count` lines started with `prefix`, for at most `timeout` in all.
-bool expect_lines(PeerProcess& process, const std::string& prefix, int count, std::chrono::milliseconds timeout = 15s) {
+bool expect_lines(PeerProcess& process, const std::string& prefix, int count,
+                  std::chrono::milliseconds timeout = 15s) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   int seen = 0;
   while (seen < count) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) return false;
     auto line = process.line(left);
     if (!line) return false;
@@ -36,9 +49,12 @@ bool expect_lines(PeerProcess& process, const std::string& prefix, int count, st
 }
 
 // A client loop survives its server being killed and resumes with the restarted one.
-void kill_and_resume(const std::vector<std::string>& prefix_server, const std::vector<std::string>& prefix_client,
-                     const std::vector<std::string>& args_server, const std::vector<std::string>& args_client) {
-  auto command = [](std::vector<std::string> prefix, const std::string& mode, const std::vector<std::string>& args) {
+void kill_and_resume(const std::vector<std::string>& prefix_server,
+                     const std::vector<std::string>& prefix_client,
+                     const std::vector<std::string>& args_server,
+                     const std::vector<std::string>& args_client) {
+  auto command = [](std::vector<std::string> prefix, const std::string& mode,
+                    const std::vector<std::string>& args) {
     const bool raw = !prefix.empty();
     if (raw) prefix.push_back(DDS_TEST_PEER);
     prefix.push_back(mode);
@@ -52,7 +68,8 @@ void kill_and_resume(const std::vector<std::string>& prefix_server, const std::v
   ASSERT_TRUE(expect_lines(*client, "reply ok", 5)) << "no replies across";
   ASSERT_TRUE(expect_lines(*server, "frame ", 5)) << "no frames across";
   server->kill9();
-  ASSERT_TRUE(expect_lines(*client, "reply timed out", 1, 15s)) << "the client should notice the server is gone";
+  ASSERT_TRUE(expect_lines(*client, "reply timed out", 1, 15s))
+      << "the client should notice the server is gone";
   server = command(prefix_server, "server", args_server);
   ASSERT_TRUE(expect_lines(*server, "ready", 1, 10s));
   ASSERT_TRUE(expect_lines(*client, "reply ok", 5, 20s)) << "the client did not resume";
@@ -97,6 +114,131 @@ TEST(DdsProcesses, PushPullExactlyOnceAcrossProcesses) {
   EXPECT_EQ(pusher.wait(20s), 0);
 }
 
+// ---- bridge_dds: a shm publisher that also writes to DDS -----------------------------------------
+
+icom::TopicOptions bridged_topic(const std::string& name) {
+  icom::TopicOptions options;
+  options.name = name;
+  options.transport = icom::Transport::shm;
+  options.bridge_dds = true;
+  options.policy = icom::Policy::block;  // every message, on both legs
+  options.depth = 16;
+  options.max_payload = 4u << 20;
+  options.block_timeout = 5s;
+  return options;
+}
+
+// One message of the bridged topic: id 0 is the warm-up (until the DDS subscriber matched),
+// 1 ... count are the ones every subscriber must get. `publish(id)` sends one, `local()` takes
+// one from the shm subscriber (its id, or nullopt). The remote prints "<prefix> ID ...".
+template <class Publish, class Local>
+void bridge_round(PeerProcess& remote, const std::string& prefix, std::uint64_t count, Publish&& publish,
+                  Local&& local, std::uint64_t& published) {
+  std::vector<std::uint64_t> local_ids;
+  std::atomic<bool> stop_reader{false};
+  std::thread reader([&] {
+    const auto deadline = std::chrono::steady_clock::now() + 60s;
+    while (!stop_reader.load() && local_ids.size() < count && std::chrono::steady_clock::now() < deadline) {
+      const auto id = local();
+      if (id && *id != 0) local_ids.push_back(*id);
+    }
+  });
+  struct Join {  // also when an assertion returns early
+    std::thread& thread;
+    std::atomic<bool>& stop;
+    ~Join() {
+      if (thread.joinable()) {
+        stop = true;
+        thread.join();
+      }
+    }
+  } join_reader{reader, stop_reader};
+  bool matched = false;
+  for (int attempt = 0; attempt < 500 && !matched; ++attempt) {
+    ASSERT_TRUE(publish(0)) << "warm-up publish failed";
+    ++published;
+    while (auto line = remote.line(20ms)) matched = matched || line->rfind(prefix + " 0", 0) == 0;
+  }
+  ASSERT_TRUE(matched) << "the DDS subscriber never got the bridged warm-up messages";
+  for (std::uint64_t id = 1; id <= count; ++id) {
+    ASSERT_TRUE(publish(id)) << "publish " << id;
+    ++published;
+  }
+  std::set<std::uint64_t> remote_ids;
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  while (remote_ids.size() < count && std::chrono::steady_clock::now() < deadline) {
+    auto line = remote.line(1s);
+    if (!line || line->rfind(prefix + " ", 0) != 0) continue;
+    const auto id = std::stoull(line->substr(prefix.size() + 1));
+    if (id != 0) remote_ids.insert(id);
+    if (prefix == "frame") {
+      EXPECT_NE(line->find(" ok"), std::string::npos) << *line;
+    }
+  }
+  reader.join();  // it stops by itself once it has `count` (or after 60 s)
+  EXPECT_EQ(remote_ids.size(), count) << "the DDS subscriber in the other process missed messages";
+  ASSERT_EQ(local_ids.size(), count) << "the shm subscriber missed messages";
+  for (std::uint64_t i = 0; i < count; ++i) EXPECT_EQ(local_ids[i], i + 1) << "shm order";
+}
+
+TEST(DdsBridge, ShmPublisherReachesShmAndDdsSubscribersStructs) {
+  const std::string system = dds_test::unique("bridge");
+  icom::Domain domain(system, icom::Transport::shm, dds_test::settings());
+  const auto options = bridged_topic("bridge/items");
+  auto pub = domain.publisher<Item>(options);
+  auto local = domain.subscriber<Item>(options);  // bridge_dds on a reader changes nothing
+  EXPECT_EQ(local.options().transport, icom::Transport::shm);
+  PeerProcess remote({"sub", domain_arg(), "system=" + system, "topic=bridge/items", "kind=item"});
+  ASSERT_TRUE(expect_lines(remote, "ready", 1, 10s));
+  std::uint64_t published = 0;
+  bridge_round(
+      remote, "item", 300, [&](std::uint64_t id) { return static_cast<bool>(pub.publish(Item{id})); },
+      [&]() -> std::optional<std::uint64_t> {
+        auto item = local.receive(100ms);
+        if (!item) return std::nullopt;
+        return (*item)->id;
+      },
+      published);
+  // The composite's statistics are the shm writer's.
+  EXPECT_EQ(pub.statistics().messages, published);
+  EXPECT_EQ(pub.options().transport, icom::Transport::shm);
+}
+
+TEST(DdsBridge, ShmPublisherReachesShmAndDdsSubscribersFrames) {
+  const std::string system = dds_test::unique("bridge");
+  icom::Domain domain(system, icom::Transport::shm, dds_test::settings());
+  const auto options = bridged_topic("bridge/frames");
+  auto pub = domain.publisher<icom::Frame>(options);
+  auto local = domain.subscriber<icom::Frame>(options);
+  PeerProcess remote({"sub", domain_arg(), "system=" + system, "topic=bridge/frames", "kind=frame"});
+  ASSERT_TRUE(expect_lines(remote, "ready", 1, 10s));
+  constexpr std::size_t kBytes = 300000;  // several DDS fragments
+  std::uint64_t published = 0;
+  bool local_payload_ok = true;
+  bridge_round(
+      remote, "frame", 40,
+      [&](std::uint64_t id) {
+        auto loan = pub.loan(kBytes);  // written in place in the shm slot, bridged from there
+        if (!loan) return false;
+        loan->header().sequence = id;
+        auto payload = loan->payload();
+        for (std::size_t i = 0; i < payload.size(); ++i) payload[i] = static_cast<std::byte>((id + i) % 251);
+        return static_cast<bool>(pub.publish(std::move(*loan)));
+      },
+      [&]() -> std::optional<std::uint64_t> {
+        auto frame = local.receive(100ms);
+        if (!frame) return std::nullopt;
+        const auto seq = frame->header().sequence;
+        const auto payload = frame->payload();
+        local_payload_ok = local_payload_ok && payload.size() == kBytes &&
+                           payload[kBytes - 1] == static_cast<std::byte>((seq + kBytes - 1) % 251);
+        return seq;
+      },
+      published);
+  EXPECT_TRUE(local_payload_ok);
+  EXPECT_EQ(pub.statistics().messages, published);
+}
+
 // Two "hosts": network namespaces joined by a veth pair, with addresses that exist only in
 // them; Cyclone in each is bound to its veth end with the other end as its static peer.
 class NamespacePair {
@@ -111,10 +253,11 @@ class NamespacePair {
     address_[0] = "10.231." + std::to_string(subnet) + ".1";
     address_[1] = "10.231." + std::to_string(subnet) + ".2";
     ok_ = run("ip netns add " + ns_[0]) && run("ip netns add " + ns_[1]) &&
-          run("ip link add " + veth_[0] + " netns " + ns_[0] + " type veth peer name " + veth_[1] + " netns " + ns_[1]);
+          run("ip link add " + veth_[0] + " netns " + ns_[0] + " type veth peer name " + veth_[1] +
+              " netns " + ns_[1]);
     for (int i = 0; ok_ && i < 2; ++i) {
-      ok_ = run(exec(i) + "ip addr add " + address_[i] + "/24 dev " + veth_[i]) && run(exec(i) + "ip link set " + veth_[i] + " up") &&
-            run(exec(i) + "ip link set lo up");
+      ok_ = run(exec(i) + "ip addr add " + address_[i] + "/24 dev " + veth_[i]) &&
+            run(exec(i) + "ip link set " + veth_[i] + " up") && run(exec(i) + "ip link set lo up");
     }
   }
   ~NamespacePair() {  // always, also after a failed assertion; removing a namespace removes its veth end

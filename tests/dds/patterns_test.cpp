@@ -101,8 +101,10 @@ TEST(DdsOptions, DefaultConfigurationIsLoopbackWithoutMulticast) {
   EXPECT_NE(remote.find("<Peer Address=\"10.1.0.3\"/>"), std::string::npos) << remote;
   EXPECT_EQ(remote.find("FragmentSize"), std::string::npos) << "off loopback, Cyclone's MTU-sized fragments";
   EXPECT_EQ(icom::dds_domain_id(two_hosts), 7u);
-  if (saved) ::setenv("CYCLONEDDS_URI", saved_value.c_str(), 1);
-  else ::unsetenv("CYCLONEDDS_URI");
+  if (saved)
+    ::setenv("CYCLONEDDS_URI", saved_value.c_str(), 1);
+  else
+    ::unsetenv("CYCLONEDDS_URI");
   EXPECT_THROW(icom::set_dds_option(two_hosts, "domain_id", "233"), icom::Error);
   EXPECT_THROW(icom::set_dds_option(two_hosts, "peers", "10.0.0.1\"/><x"), icom::Error);
   EXPECT_THROW(icom::set_dds_option(two_hosts, "colour", "red"), icom::Error);
@@ -213,6 +215,105 @@ TEST(DdsPubSub, ShutdownWakesReceive) {
   ASSERT_FALSE(sample);
   EXPECT_EQ(sample.error().code(), icom::Errc::stopped);
   EXPECT_LT(std::chrono::steady_clock::now() - start, 5s);
+}
+
+// ---- bridge_dds ---------------------------------------------------------------------------
+
+TEST(DdsBridge, OptionKeyAndRefusedPatterns) {
+  icom::TopicOptions options{.name = "t"};
+  EXPECT_FALSE(options.bridge_dds);
+  icom::set_option(options, "bridge_dds", "true");
+  EXPECT_TRUE(options.bridge_dds);
+  icom::set_option(options, "bridge_dds", "off");
+  EXPECT_FALSE(options.bridge_dds);
+  EXPECT_THROW(icom::set_option(options, "bridge_dds", "maybe"), icom::Error);
+  EXPECT_NE(std::string(icom::option_keys()).find("bridge_dds"), std::string::npos);
+
+  icom::Domain domain(unique("bridge-refused"), icom::Transport::inproc, dds_test::settings());
+  icom::TopicOptions bridged{.name = "jobs", .transport = icom::Transport::inproc};
+  bridged.bridge_dds = true;
+  auto message_of = [](auto&& open) {
+    try {
+      open();
+    } catch (const icom::Error& error) {
+      return std::string(error.what());
+    }
+    return std::string("no error");
+  };
+  const auto push = message_of([&] { (void)domain.pusher<Item>(bridged); });
+  EXPECT_NE(push.find("bridge_dds = true is for PUB-SUB topics, not push_pull"), std::string::npos) << push;
+  EXPECT_NE(push.find("'jobs'"), std::string::npos) << push;
+  const auto pull = message_of([&] { (void)domain.puller<Item>(bridged); });
+  EXPECT_NE(pull.find("bridge_dds"), std::string::npos) << pull;
+  const auto request = message_of([&] { (void)domain.requester<Query, Sum>(bridged); });
+  EXPECT_NE(request.find("not req_rep"), std::string::npos) << request;
+  const auto reply = message_of([&] { (void)domain.replier<Query, Sum>(bridged); });
+  EXPECT_NE(reply.find("not req_rep"), std::string::npos) << reply;
+}
+
+// An inproc publisher with bridge_dds: its inproc subscriber reads the loaned slot itself (zero
+// copy), a `dds` subscriber of another Domain gets the same messages over Cyclone.
+TEST(DdsBridge, InprocPublisherAlsoPublishesOverDds) {
+  const auto system = unique("bridge-inproc");
+  icom::Domain local_domain(system, icom::Transport::inproc, dds_test::settings());
+  auto remote_domain = make_domain(system);
+  icom::TopicOptions options{.name = "robot/pose", .transport = icom::Transport::automatic};
+  options.policy = icom::Policy::block;
+  options.depth = 8;
+  options.bridge_dds = true;
+  auto pub = local_domain.publisher<Pose>(options);
+  auto local = local_domain.subscriber<Pose>(options);
+  auto remote_options = options;
+  remote_options.transport = icom::Transport::dds;
+  auto remote = remote_domain.subscriber<Pose>(remote_options);
+  EXPECT_EQ(pub.options().transport, icom::Transport::inproc);
+  EXPECT_TRUE(pub.options().bridge_dds);
+  std::uint64_t n = 0;
+  ASSERT_TRUE(eventually([&] {
+    EXPECT_TRUE(pub.publish(Pose{0, 0, 0, ++n}));
+    while (local.try_receive()) {
+    }
+    return remote.receive(20ms).ok();
+  }));
+  while (remote.try_receive()) {
+  }
+  for (std::uint64_t i = 0; i < 6; ++i) {
+    auto loan = pub.loan();
+    ASSERT_TRUE(loan);
+    **loan = Pose{0.5, 1.5, 2.5, 100 + i};
+    const Pose* slot = loan->get();
+    ASSERT_TRUE(pub.publish(std::move(*loan)));
+    auto mine = local.receive(1s);
+    ASSERT_TRUE(mine) << mine.error().message();
+    EXPECT_EQ(mine->get(), slot) << "inproc reads the loaned slot itself";
+    EXPECT_EQ((*mine)->n, 100 + i);
+  }
+  for (std::uint64_t i = 0; i < 6; ++i) {
+    auto theirs = remote.receive(2s);
+    ASSERT_TRUE(theirs) << theirs.error().message();
+    EXPECT_EQ((*theirs)->n, 100 + i);
+    EXPECT_EQ((*theirs)->theta, 2.5);
+  }
+  EXPECT_EQ(pub.statistics().messages, n + 6);
+  // Shutdown closes both legs.
+  local_domain.shutdown();
+  EXPECT_TRUE(pub.closed());
+  EXPECT_EQ(pub.publish(Pose{}).error().code(), icom::Errc::stopped);
+}
+
+// A bridged writer without any DDS reader publishes locally as usual.
+TEST(DdsBridge, WithoutRemoteReadersOnlyTheLocalLegWorks) {
+  icom::Domain domain(unique("bridge-alone"), icom::Transport::inproc, dds_test::settings());
+  icom::TopicOptions options{.name = "alone", .transport = icom::Transport::inproc};
+  options.bridge_dds = true;
+  auto pub = domain.publisher<Item>(options);
+  auto sub = domain.subscriber<Item>(options);
+  for (std::uint64_t i = 1; i <= 3; ++i) {
+    ASSERT_TRUE(pub.publish(Item{i}));
+    auto item = sub.receive(1s);
+    ASSERT_TRUE(item);
+    EXPECT_EQ((*item)->id, i);
+  }
 }
 
 TEST(DdsReqRep, SeveralRequestersEachGetTheirReplies) {
@@ -396,9 +497,11 @@ TEST(DdsBadInput, MalformedSamplesFromTheNetworkAreRejected) {
   options.policy = icom::Policy::block;
   auto sub = domain.subscriber<icom::Frame>(options);
 
-  const dds_entity_t participant = dds_create_participant(static_cast<dds_domainid_t>(dds_test::domain_id()), nullptr, nullptr);
+  const dds_entity_t participant =
+      dds_create_participant(static_cast<dds_domainid_t>(dds_test::domain_id()), nullptr, nullptr);
   ASSERT_GT(participant, 0);
-  const dds_entity_t dds_topic = dds_create_topic(participant, &icom_dds_Envelope_desc, "icom/camera/bad", nullptr, nullptr);
+  const dds_entity_t dds_topic =
+      dds_create_topic(participant, &icom_dds_Envelope_desc, "icom/camera/bad", nullptr, nullptr);
   ASSERT_GT(dds_topic, 0);
   dds_qos_t* qos = dds_create_qos();
   dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
@@ -416,10 +519,11 @@ TEST(DdsBadInput, MalformedSamplesFromTheNetworkAreRejected) {
   std::this_thread::sleep_for(100ms);
 
   namespace d = icom::internal::dds;
-  const std::uint64_t frame_type = d::type_id("icom::Frame", 0, 0, true, static_cast<int>(icom::Pattern::pub_sub));
+  const std::uint64_t frame_type =
+      d::type_id("icom::Frame", 0, 0, true, static_cast<int>(icom::Pattern::pub_sub));
   std::vector<std::uint8_t> payload(256, 7);
-  auto envelope = [&](std::uint64_t type, std::uint64_t payload_size, std::uint32_t width, std::uint32_t height,
-                      std::uint32_t stride, std::uint32_t format, std::uint64_t tag) {
+  auto envelope = [&](std::uint64_t type, std::uint64_t payload_size, std::uint32_t width,
+                      std::uint32_t height, std::uint32_t stride, std::uint32_t format, std::uint64_t tag) {
     icom_dds_Envelope e{};
     e.type_id = type;
     e.seq = tag;

@@ -63,16 +63,16 @@ enum class Durability : std::uint8_t {
 /// refused with icom::Error. wait and block_timeout are per endpoint.
 /// Thread-safety: a value type.
 struct TopicOptions {
-  std::string name;                                ///< topic name, e.g. "stereo/raw"
+  std::string name;  ///< topic name, e.g. "stereo/raw"
   Transport transport = Transport::automatic;
-  Pattern pattern = Pattern::pub_sub;              ///< overwritten by the endpoint kind
-  std::uint32_t depth = 2;                         ///< queue length (2 = double buffering)
+  Pattern pattern = Pattern::pub_sub;  ///< overwritten by the endpoint kind
+  std::uint32_t depth = 2;             ///< queue length (2 = double buffering)
   Policy policy = Policy::keep_latest;
-  std::size_t max_payload = 4u << 20;              ///< Frame payload bytes (structs: sizeof(T))
+  std::size_t max_payload = 4u << 20;  ///< Frame payload bytes (structs: sizeof(T))
   std::chrono::nanoseconds block_timeout = std::chrono::seconds(1);  ///< loan/publish wait (block)
   WaitStrategy wait = WaitStrategy::block;
-  std::uint32_t max_held = 4;       ///< slots beyond depth for loans and samples being held
-  std::uint32_t max_endpoints = 32; ///< endpoints that may attach to the topic at once
+  std::uint32_t max_held = 4;        ///< slots beyond depth for loans and samples being held
+  std::uint32_t max_endpoints = 32;  ///< endpoints that may attach to the topic at once
 
   /// @name DDS quality of service (Transport::dds only; ignored by inproc and shm)
   /// History is `depth` (KEEP_LAST) under keep_latest and KEEP_ALL under block.
@@ -84,6 +84,11 @@ struct TopicOptions {
   /// `sensor_msgs::msg::dds_::Image_` in the default partition, readable by ROS 2 nodes.
   bool ros2 = false;
   std::string ros2_frame_id{};  ///< std_msgs/Header frame_id of published images
+  /// Bridging (PUB-SUB writers on inproc or shm): the publisher also writes every message
+  /// to DDS, on the DDS topic, type and QoS a `transport = dds` endpoint of this topic uses,
+  /// so local subscribers read zero copy and `dds` subscribers on other hosts get it too.
+  /// Ignored by readers and by `dds` writers; Domain refuses it on PUSH-PULL and REQ-REP.
+  bool bridge_dds = false;
   /// @}
 
   /// @brief Checks ranges and the name; throws icom::Error naming the topic and the key.
@@ -95,8 +100,8 @@ struct TopicOptions {
 /// Keys: `transport`, `depth`, `policy`, `max_payload` (bytes, or with KiB/MiB/GiB/kB/MB/GB),
 /// `wait`, `block_timeout` (ns/us/ms/s), `max_held`, `max_endpoints`; DDS: `reliability`
 /// (reliable, best_effort), `durability` (volatile, transient_local), `deadline` (a
-/// duration), `ros2` (true/false), `ros2_frame_id`; `dds_type = sensor_msgs/Image` is the
-/// same as `ros2 = true`.
+/// duration), `ros2` (true/false), `ros2_frame_id`, `bridge_dds` (true/false);
+/// `dds_type = sensor_msgs/Image` is the same as `ros2 = true`.
 /// @throws icom::Error for an unknown key or a bad value, naming both.
 void set_option(TopicOptions& options, std::string_view key, std::string_view value);
 
@@ -138,13 +143,14 @@ std::string_view to_string(Durability value) noexcept;
 struct DdsSettings {
   /// Cyclone DDS domain id, 0 ... 232; -1: `$ICOM_DDS_DOMAIN` if set, else 0.
   int domain_id = -1;
-  std::vector<std::string> interfaces;   ///< interface names or addresses; empty: `lo`
-  std::vector<std::string> peers;        ///< static unicast peers (addresses); empty: 127.0.0.1
-  bool multicast = false;                ///< allow multicast (discovery and data)
-  std::uint32_t max_participants = 32;   ///< processes per host and domain (MaxAutoParticipantIndex + 1)
-  std::size_t fragment_size = 0;         ///< DDSI fragment bytes; 0: tuned default (loopback: 61 KiB, else Cyclone's)
-  std::size_t socket_buffer = 0;         ///< socket receive/send buffer bytes; 0: tuned default (8 MiB)
-  std::string config;                    ///< raw Cyclone XML / URI, replaces everything above
+  std::vector<std::string> interfaces;  ///< interface names or addresses; empty: `lo`
+  std::vector<std::string> peers;       ///< static unicast peers (addresses); empty: 127.0.0.1
+  bool multicast = false;               ///< allow multicast (discovery and data)
+  std::uint32_t max_participants = 32;  ///< processes per host and domain (MaxAutoParticipantIndex + 1)
+  std::size_t fragment_size =
+      0;  ///< DDSI fragment bytes; 0: tuned default (loopback: 61 KiB, else Cyclone's)
+  std::size_t socket_buffer = 0;  ///< socket receive/send buffer bytes; 0: tuned default (8 MiB)
+  std::string config;             ///< raw Cyclone XML / URI, replaces everything above
   /// Readers of PUSH-PULL and REQ-REP are given work only after they have been matched this
   /// long (lets the reader finish matching the writer; see docs/icom.md).
   std::chrono::nanoseconds match_grace = std::chrono::milliseconds(100);
