@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <string>
@@ -26,14 +27,19 @@ namespace {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
+// The reader's wait strategy (wait=block|spin_then_block|busy_poll), for icom's endpoints.
+icom::WaitStrategy g_wait = icom::WaitStrategy::block;
+
 icom::TopicOptions frames(const std::string& name, bool block) {
   icom::TopicOptions options;
   options.name = name;
   options.transport = icom::Transport::dds;
   options.max_payload = 10u << 20;
+  if (const char* policy = std::getenv("BENCH_DDS_POLICY")) block = std::string(policy) == "block";
   options.depth = block ? 8 : 2;
   options.policy = block ? icom::Policy::block : icom::Policy::keep_latest;
   options.block_timeout = 5s;
+  options.wait = g_wait;
   return options;
 }
 
@@ -69,7 +75,8 @@ int sink(int id, double seconds) {
     if (std::chrono::duration<double>(Clock::now() - first).count() >= seconds) break;
   }
   const double elapsed = std::chrono::duration<double>(Clock::now() - first).count();
-  std::printf("%llu %llu %.6f\n", static_cast<unsigned long long>(count), static_cast<unsigned long long>(bytes), elapsed);
+  std::printf("%llu %llu %.6f\n", static_cast<unsigned long long>(count),
+              static_cast<unsigned long long>(bytes), elapsed);
   return 0;
 }
 
@@ -172,12 +179,16 @@ Rate icom_throughput(const std::string& self, int id, std::size_t size, double s
   return {static_cast<double>(count) / elapsed, static_cast<double>(bytes) / elapsed / 1e6};
 }
 
-Rtt ddsperf_rtt(const std::string& ddsperf, const std::string& config, int id, std::size_t size, double seconds) {
+Rtt ddsperf_rtt(const std::string& ddsperf, const std::string& config, int id, std::size_t size,
+                double seconds) {
   const auto dur = std::to_string(static_cast<int>(seconds + 2));
-  const pid_t pong_pid = spawn({ddsperf, "-i", std::to_string(id), "-D", std::to_string(static_cast<int>(seconds + 4)), "pong"},
-                               nullptr, config.c_str());
+  const pid_t pong_pid =
+      spawn({ddsperf, "-i", std::to_string(id), "-D", std::to_string(static_cast<int>(seconds + 4)), "pong"},
+            nullptr, config.c_str());
   int fd = -1;
-  const pid_t ping_pid = spawn({ddsperf, "-i", std::to_string(id), "-D", dur, "ping", "size", std::to_string(size)}, &fd, config.c_str());
+  const pid_t ping_pid =
+      spawn({ddsperf, "-i", std::to_string(id), "-D", dur, "ping", "size", std::to_string(size)}, &fd,
+            config.c_str());
   const std::string text = read_all(fd);
   ::waitpid(ping_pid, nullptr, 0);
   ::kill(pong_pid, SIGKILL);
@@ -192,13 +203,16 @@ Rtt ddsperf_rtt(const std::string& ddsperf, const std::string& config, int id, s
   return rtt;
 }
 
-Rate ddsperf_throughput(const std::string& ddsperf, const std::string& config, int id, std::size_t size, double seconds) {
+Rate ddsperf_throughput(const std::string& ddsperf, const std::string& config, int id, std::size_t size,
+                        double seconds) {
   int fd = -1;
   const int total = static_cast<int>(seconds + 1);
-  const pid_t sub = spawn({ddsperf, "-i", std::to_string(id), "-D", std::to_string(total + 1), "sub"}, &fd, config.c_str());
+  const pid_t sub =
+      spawn({ddsperf, "-i", std::to_string(id), "-D", std::to_string(total + 1), "sub"}, &fd, config.c_str());
   std::this_thread::sleep_for(300ms);
-  const pid_t pub = spawn({ddsperf, "-i", std::to_string(id), "-D", std::to_string(total), "pub", "size", std::to_string(size)},
-                          nullptr, config.c_str());
+  const pid_t pub = spawn(
+      {ddsperf, "-i", std::to_string(id), "-D", std::to_string(total), "pub", "size", std::to_string(size)},
+      nullptr, config.c_str());
   ::waitpid(pub, nullptr, 0);
   const std::string text = read_all(fd);
   ::waitpid(sub, nullptr, 0);
@@ -225,6 +239,7 @@ std::string human(std::size_t size) {
 
 int main(int argc, char** argv) {
   const std::string self = "/proc/self/exe";
+  if (const char* wait = std::getenv("BENCH_DDS_WAIT")) g_wait = icom::parse_wait_strategy(wait);
   if (argc >= 3 && std::string(argv[1]) == "pong") return pong(std::atoi(argv[2]));
   if (argc >= 4 && std::string(argv[1]) == "sink") return sink(std::atoi(argv[2]), std::atof(argv[3]));
   std::string self_path(4096, '\0');
@@ -237,9 +252,14 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     command += " " + arg;
-    if (arg.rfind("seconds=", 0) == 0) seconds = std::atof(arg.c_str() + 8);
-    else if (arg.rfind("ddsperf=", 0) == 0) ddsperf = arg.substr(8);
-    else if (arg.rfind("sizes=", 0) == 0) {
+    if (arg.rfind("seconds=", 0) == 0)
+      seconds = std::atof(arg.c_str() + 8);
+    else if (arg.rfind("ddsperf=", 0) == 0)
+      ddsperf = arg.substr(8);
+    else if (arg.rfind("wait=", 0) == 0) {
+      g_wait = icom::parse_wait_strategy(arg.substr(5));
+      ::setenv("BENCH_DDS_WAIT", arg.c_str() + 5, 1);  // the pong and sink children too
+    } else if (arg.rfind("sizes=", 0) == 0) {
       sizes.clear();
       std::string list = arg.substr(6);
       for (std::size_t pos = 0; pos < list.size();) {
@@ -252,9 +272,12 @@ int main(int argc, char** argv) {
   const int id = static_cast<int>(::getpid() % 233);
   ::unsetenv("CYCLONEDDS_URI");
   const std::string config = icom::cyclone_config(icom::DdsSettings{});
-  std::printf("`%s` (domain %d; ddsperf with CYCLONEDDS_URI = icom's default configuration)\n\n", command.c_str(), id);
-  std::printf("| size | icom rtt median / mean (us) | ddsperf rtt median / mean (us) | rtt ratio | icom one-way (us) | "
-              "icom samples/s | icom MB/s | ddsperf samples/s | ddsperf MB/s | throughput ratio |\n");
+  std::printf("`%s` (domain %d; ddsperf with CYCLONEDDS_URI = icom's default configuration)\n\n",
+              command.c_str(), id);
+  std::printf(
+      "| size | icom rtt median / mean (us) | ddsperf rtt median / mean (us) | rtt ratio | icom one-way (us) "
+      "| "
+      "icom samples/s | icom MB/s | ddsperf samples/s | ddsperf MB/s | throughput ratio |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   std::fflush(stdout);
   for (const auto size : sizes) {
@@ -262,10 +285,10 @@ int main(int argc, char** argv) {
     const Rtt b = ddsperf_rtt(ddsperf, config, id, size, seconds);
     const Rate ra = icom_throughput(self_path, id, size, seconds);
     const Rate rb = ddsperf_throughput(ddsperf, config, id, size, seconds);
-    std::printf("| %s | %.1f / %.1f | %.1f / %.1f | %.2f | %.1f | %.0f | %.0f | %.0f | %.0f | %.2f |\n", human(size).c_str(),
-                a.median_us, a.mean_us, b.median_us, b.mean_us, b.median_us > 0 ? a.median_us / b.median_us : 0,
-                a.median_us / 2, ra.samples_per_s, ra.mb_per_s, rb.samples_per_s, rb.mb_per_s,
-                ra.mb_per_s > 0 ? rb.mb_per_s / ra.mb_per_s : 0);
+    std::printf("| %s | %.1f / %.1f | %.1f / %.1f | %.2f | %.1f | %.0f | %.0f | %.0f | %.0f | %.2f |\n",
+                human(size).c_str(), a.median_us, a.mean_us, b.median_us, b.mean_us,
+                b.median_us > 0 ? a.median_us / b.median_us : 0, a.median_us / 2, ra.samples_per_s,
+                ra.mb_per_s, rb.samples_per_s, rb.mb_per_s, ra.mb_per_s > 0 ? rb.mb_per_s / ra.mb_per_s : 0);
     std::fflush(stdout);
   }
   return 0;

@@ -16,6 +16,7 @@
 #include "icom/frame.hpp"
 #include "icom_dds.h"
 #include "ros2_image.h"
+#include "wait.hpp"
 
 namespace icom::internal {
 
@@ -116,6 +117,8 @@ dds_duration_t to_dds(std::chrono::nanoseconds duration) {
 }
 
 constexpr std::size_t kHeader = sizeof(FrameHeader);
+// spin_then_block: how long receive() spins (yielding) before it sleeps; as on shm.
+constexpr auto kSpinBudget = std::chrono::microseconds(50);
 
 }  // namespace
 
@@ -274,8 +277,6 @@ DdsTransport::DdsTransport(std::shared_ptr<DdsParticipant> participant, const To
   try {
     create_entities(role);
   } catch (...) {
-    if (waitset_ > 0) dds_delete(waitset_);
-    if (guard_ > 0) dds_delete(guard_);
     if (reader_ > 0) dds_delete(reader_);
     if (writer_ > 0) dds_delete(writer_);
     throw;
@@ -284,9 +285,7 @@ DdsTransport::DdsTransport(std::shared_ptr<DdsParticipant> participant, const To
 }
 
 DdsTransport::~DdsTransport() {
-  if (waitset_ > 0) dds_delete(waitset_);
-  if (guard_ > 0) dds_delete(guard_);
-  if (reader_ > 0) dds_delete(reader_);
+  if (reader_ > 0) dds_delete(reader_);  // waits for a listener call in progress
   if (writer_ > 0) dds_delete(writer_);
   for (auto& buffer : pool_) std::free(buffer.data);
 }
@@ -342,21 +341,26 @@ dds_entity_t DdsTransport::make_reader(const std::string& topic, std::uint32_t l
   dds_qos_t* qos = make_qos(lane, true);
   const std::string tag = reader_tag(kind, id_, type_id_[lane]);
   dds_qset_userdata(qos, tag.data(), tag.size());
-  const dds_entity_t reader = dds_create_reader(participant_->handle(), topic_handle, qos, nullptr);
+  // A listener, not a waitset: with a waitset on a read condition, perf showed the reader
+  // thread woken by Cyclone's pthread_cond_broadcast going straight into a contended lock
+  // (lll_lock_wait) that the receive thread still held, i.e. more context switches per
+  // sample; the listener bumps our own word after Cyclone stored the sample.
+  dds_listener_t* listener = dds_create_listener(this);
+  dds_lset_data_available(listener, &DdsTransport::on_data_available);
+  const dds_entity_t reader = dds_create_reader(participant_->handle(), topic_handle, qos, listener);
+  dds_delete_listener(listener);
   dds_delete_qos(qos);
   if (reader < 0)
     throw Error("topic '" + options_.name + "': cannot create a DDS reader on '" + topic + "' (" +
                 dds_strretcode(reader) + ")");
   reader_ = reader;
   read_lane_ = lane;
-  waitset_ = dds_create_waitset(participant_->handle());
-  guard_ = dds_create_guardcondition(participant_->handle());
-  readcond_ = dds_create_readcondition(reader, DDS_ANY_STATE);
-  if (waitset_ < 0 || guard_ < 0 || readcond_ < 0 || dds_waitset_attach(waitset_, readcond_, 1) < 0 ||
-      dds_waitset_attach(waitset_, guard_, 2) < 0) {
-    throw Error("topic '" + options_.name + "': cannot create a DDS waitset");
-  }
   return reader;
+}
+
+void DdsTransport::on_data_available(dds_entity_t, void* self) noexcept {
+  auto* transport = static_cast<DdsTransport*>(self);
+  bump_and_wake(transport->arrivals_, transport->sleepers_);
 }
 
 void DdsTransport::create_entities(Role role) {
@@ -678,13 +682,11 @@ Result<SlotView> DdsTransport::receive(Lane lane, std::uint64_t correlation,
   const auto index = static_cast<std::uint32_t>(lane);
   if (closed()) return Result<SlotView>(Errc::stopped, options_.name);
   if (reader_ == 0 || index != read_lane_) return Result<SlotView>(Errc::closed, options_.name);
-  const auto spin_until = options_.wait == WaitStrategy::busy_poll ? deadline
-                          : options_.wait == WaitStrategy::spin_then_block
-                              ? Clock::now() + std::chrono::microseconds(50)
-                              : Clock::time_point::min();
   std::vector<std::byte> scratch;
   for (;;) {
     if (closed()) return Result<SlotView>(Errc::stopped, options_.name);
+    // Read before taking: a sample stored after the take bumps it, so the wait below returns.
+    const std::uint32_t seen = arrivals_.load(std::memory_order_acquire);
     ddsi_serdata* data = nullptr;
     dds_sample_info_t info{};
     const dds_return_t taken = dds_takecdr(reader_, &data, 1, &info, DDS_ANY_STATE);
@@ -736,16 +738,37 @@ Result<SlotView> DdsTransport::receive(Lane lane, std::uint64_t correlation,
       count(timeouts_);
       return Result<SlotView>(Errc::timeout, options_.name);
     }
-    if (now < spin_until) continue;
-    const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - now);
-    dds_attach_t triggered[2];
-    (void)dds_waitset_wait(waitset_, triggered, 2, to_dds(left));
+    // spin_then_block / busy_poll spin on the word itself, not on dds_takecdr (whose reader
+    // cache lock the receive thread needs to store the very sample we wait for), and yield
+    // the CPU while spinning: the sample is delivered by Cyclone's receive thread, which may
+    // need this very CPU (with pause-spinning on 2 CPUs the receive thread waited out the
+    // whole spin budget: ~125 us round trips instead of ~30).
+    if (options_.wait != WaitStrategy::block) {
+      const auto spin_end =
+          options_.wait == WaitStrategy::busy_poll ? deadline : std::min(deadline, now + kSpinBudget);
+      bool changed = false;
+      for (unsigned i = 1; !changed; ++i) {
+        if (arrivals_.load(std::memory_order_acquire) != seen)
+          changed = true;
+        else if (closed())
+          return Result<SlotView>(Errc::stopped, options_.name);
+        else if ((i & 15u) == 0 && Clock::now() >= spin_end)
+          break;
+        else
+          std::this_thread::yield();
+      }
+      if (changed) continue;
+    }
+    if (wait_for_change(arrivals_, sleepers_, seen, deadline, Clock::time_point::max(), WaitStrategy::block,
+                        closed_) == WaitOutcome::stopped) {
+      return Result<SlotView>(Errc::stopped, options_.name);
+    }
   }
 }
 
 void DdsTransport::close() noexcept {
   closed_.store(true, std::memory_order_release);
-  if (guard_ > 0) dds_set_guardcondition(guard_, true);
+  bump_and_wake(arrivals_, sleepers_);
 }
 
 EndpointStatistics DdsTransport::statistics() const noexcept {

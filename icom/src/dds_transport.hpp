@@ -4,6 +4,8 @@
 // Wire: every icom topic is one DDS topic `icom/<name>` (REQ-REP: `icom/<name>/request` and
 // `icom/<name>/reply`) of type icom_dds::Envelope in partition `icom.<system>`; a topic
 // marked ros2 is `rt/<name>` of type sensor_msgs::msg::dds_::Image_ in the default partition.
+// Waiting: a DATA_AVAILABLE listener bumps a word the reader thread spins or sleeps on (one
+// futex wake, no lock shared with Cyclone's receive thread); see DdsTransport::receive.
 // Copies: the writer's dds_write serialises the slot once (Cyclone's copy into its CDR
 // buffer, no other); the reader takes the received CDR bytes (dds_takecdr: no Cyclone
 // deserialisation) and decodes them, validated, straight into the endpoint's slot: one copy.
@@ -157,9 +159,11 @@ class DdsTransport final : public TopicTransport {
   dds_entity_t reader_ = 0;  // the lane we read
   std::uint32_t write_lane_ = 0;
   std::uint32_t read_lane_ = 0;
-  dds_entity_t waitset_ = 0;
-  dds_entity_t guard_ = 0;
-  dds_entity_t readcond_ = 0;
+  // Arrivals: bumped by the reader's DATA_AVAILABLE listener in Cyclone's receive thread, and
+  // by close(); receive() spins on it and sleeps on it (futex), see receive().
+  std::atomic<std::uint32_t> arrivals_{0};
+  std::atomic<std::uint32_t> sleepers_{0};
+  static void on_data_available(dds_entity_t reader, void* self) noexcept;
   DdsRouter router_;
   bool routed_ = false;  // the writer addresses one reader per message
   std::uint64_t next_seq_ = 0;
