@@ -2,7 +2,11 @@
 // (icom's default loopback configuration, given to ddsperf through CYCLONEDDS_URI), same run.
 //   round trip: ping process publishes a frame, pong process echoes it (one-way = rtt / 2)
 //   throughput: a publisher as fast as it can (reliable, KEEP_ALL), the subscriber counts
+//   peers: ddsperf in its default listener mode (answers in Cyclone's receive thread) and in
+//   waitset mode (a thread of its own waits and answers, as an icom reader does); the futex
+//   hand-off between two threads, measured right before, is what each such thread hop costs
 // Usage: bench_dds [seconds=2] [sizes=64,4096,65536,1500000,9437184] [ddsperf=ddsperf]
+//                  [wait=block|spin_then_block|busy_poll] (icom's endpoints)
 // Prints a Markdown table with the command line.
 
 #include <fcntl.h>
@@ -22,6 +26,8 @@
 
 #include <icom/icom.hpp>
 
+#include "handoff_floor.hpp"
+
 namespace {
 
 using namespace std::chrono_literals;
@@ -35,7 +41,6 @@ icom::TopicOptions frames(const std::string& name, bool block) {
   options.name = name;
   options.transport = icom::Transport::dds;
   options.max_payload = 10u << 20;
-  if (const char* policy = std::getenv("BENCH_DDS_POLICY")) block = std::string(policy) == "block";
   options.depth = block ? 8 : 2;
   options.policy = block ? icom::Policy::block : icom::Policy::keep_latest;
   options.block_timeout = 5s;
@@ -179,15 +184,17 @@ Rate icom_throughput(const std::string& self, int id, std::size_t size, double s
   return {static_cast<double>(count) / elapsed, static_cast<double>(bytes) / elapsed / 1e6};
 }
 
+// `mode`: listener (ddsperf's default: answers inside Cyclone's receive thread) or waitset (a
+// thread of its own waits and answers, as an icom reader does).
 Rtt ddsperf_rtt(const std::string& ddsperf, const std::string& config, int id, std::size_t size,
-                double seconds) {
+                double seconds, const std::string& mode) {
   const auto dur = std::to_string(static_cast<int>(seconds + 2));
-  const pid_t pong_pid =
-      spawn({ddsperf, "-i", std::to_string(id), "-D", std::to_string(static_cast<int>(seconds + 4)), "pong"},
-            nullptr, config.c_str());
+  const pid_t pong_pid = spawn(
+      {ddsperf, "-i", std::to_string(id), "-D", std::to_string(static_cast<int>(seconds + 4)), "pong", mode},
+      nullptr, config.c_str());
   int fd = -1;
   const pid_t ping_pid =
-      spawn({ddsperf, "-i", std::to_string(id), "-D", dur, "ping", "size", std::to_string(size)}, &fd,
+      spawn({ddsperf, "-i", std::to_string(id), "-D", dur, "ping", "size", std::to_string(size), mode}, &fd,
             config.c_str());
   const std::string text = read_all(fd);
   ::waitpid(ping_pid, nullptr, 0);
@@ -275,20 +282,28 @@ int main(int argc, char** argv) {
   std::printf("`%s` (domain %d; ddsperf with CYCLONEDDS_URI = icom's default configuration)\n\n",
               command.c_str(), id);
   std::printf(
-      "| size | icom rtt median / mean (us) | ddsperf rtt median / mean (us) | rtt ratio | icom one-way (us) "
-      "| "
-      "icom samples/s | icom MB/s | ddsperf samples/s | ddsperf MB/s | throughput ratio |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+      "| size | icom rtt median / mean (us) | ddsperf rtt median / mean (us) | rtt ratio | ddsperf waitset "
+      "rtt "
+      "median (us) | icom / ddsperf waitset | futex hand-off (us) | icom one-way (us) | icom samples/s | "
+      "icom MB/s "
+      "| ddsperf samples/s | ddsperf MB/s | throughput ratio |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::fflush(stdout);
   for (const auto size : sizes) {
     const Rtt a = icom_rtt(self_path, id, size, seconds);
-    const Rtt b = ddsperf_rtt(ddsperf, config, id, size, seconds);
+    const Rtt b = ddsperf_rtt(ddsperf, config, id, size, seconds, "listener");
+    const Rtt c = ddsperf_rtt(ddsperf, config, id, size, seconds, "waitset");
+    // The price of one thread hand-off here and now: an icom reader adds one per hop.
+    const double futex_us = bench::thread_handoff(bench::Wake::futex, 5000, false).median_ns / 1000.0;
     const Rate ra = icom_throughput(self_path, id, size, seconds);
     const Rate rb = ddsperf_throughput(ddsperf, config, id, size, seconds);
-    std::printf("| %s | %.1f / %.1f | %.1f / %.1f | %.2f | %.1f | %.0f | %.0f | %.0f | %.0f | %.2f |\n",
-                human(size).c_str(), a.median_us, a.mean_us, b.median_us, b.mean_us,
-                b.median_us > 0 ? a.median_us / b.median_us : 0, a.median_us / 2, ra.samples_per_s,
-                ra.mb_per_s, rb.samples_per_s, rb.mb_per_s, ra.mb_per_s > 0 ? rb.mb_per_s / ra.mb_per_s : 0);
+    std::printf(
+        "| %s | %.1f / %.1f | %.1f / %.1f | %.2f | %.1f | %.2f | %.1f | %.1f | %.0f | %.0f | %.0f | %.0f | "
+        "%.2f |\n",
+        human(size).c_str(), a.median_us, a.mean_us, b.median_us, b.mean_us,
+        b.median_us > 0 ? a.median_us / b.median_us : 0, c.median_us,
+        c.median_us > 0 ? a.median_us / c.median_us : 0, futex_us, a.median_us / 2, ra.samples_per_s,
+        ra.mb_per_s, rb.samples_per_s, rb.mb_per_s, ra.mb_per_s > 0 ? rb.mb_per_s / ra.mb_per_s : 0);
     std::fflush(stdout);
   }
   return 0;
