@@ -131,21 +131,28 @@ Rtt icom_rtt(const std::string& self, int id, std::size_t size, double seconds) 
   auto sub = d.subscriber<icom::Frame>(frames("pong", true));
   std::vector<std::byte> payload(size, std::byte{1});
   icom::FrameHeader header{};
-  // Wait for the echo path to work.
+  // Wait for the echo path to work. Every ping carries its number and only its own echo ends
+  // a round trip: an echo of a warm-up ping that arrives late would otherwise be taken for the
+  // next one's, leaving two pings in flight and measuring a pipeline, not a round trip.
+  std::uint64_t number = 0;
   for (int i = 0; i < 500; ++i) {
+    header.sequence = ++number;
     (void)pub.publish(header, payload);
     if (sub.receive(20ms)) break;
-  }
-  while (sub.try_receive()) {
   }
   std::vector<double> samples;
   const auto until = Clock::now() + std::chrono::duration<double>(seconds);
   while (Clock::now() < until) {
     const auto start = Clock::now();
+    header.sequence = ++number;
     if (!pub.publish(header, payload)) continue;
-    auto echo = sub.receive(2s);
-    if (!echo) continue;
-    samples.push_back(std::chrono::duration<double, std::micro>(Clock::now() - start).count());
+    bool answered = false;
+    while (!answered) {
+      auto echo = sub.receive(2s);
+      if (!echo) break;
+      answered = echo->header().sequence == number;
+    }
+    if (answered) samples.push_back(std::chrono::duration<double, std::micro>(Clock::now() - start).count());
   }
   ::kill(child, SIGKILL);
   ::waitpid(child, nullptr, 0);

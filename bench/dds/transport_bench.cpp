@@ -30,6 +30,7 @@
 
 struct Ack {
   std::int64_t latency_ns;
+  std::uint64_t number;  // the frame's header().sequence
 };
 ICOM_MESSAGE(Ack, "bench::Ack");
 
@@ -75,7 +76,7 @@ void echo(icom::Domain& domain, icom::Transport transport, const std::string& ta
     auto frame = frames.receive(100ms);
     if (!frame) continue;
     const std::int64_t latency = monotonic_ns() - frame->header().timestamp_ns;
-    (void)acks.publish(Ack{latency});
+    (void)acks.publish(Ack{latency, frame->header().sequence});
   }
 }
 
@@ -182,22 +183,29 @@ Latency measure_latency(icom::Domain& domain, icom::Transport transport, const s
             });
   auto frames = domain.publisher<icom::Frame>(topic("lat-" + tag, transport, size));
   auto acks = domain.subscriber<Ack>(topic("ack-" + tag, transport, 64));
+  // Each frame carries its number and only its own acknowledgement ends a measurement (a late
+  // one from the warm-up would otherwise leave two frames in flight).
+  std::uint64_t number = 0;
   auto send = [&] {
     auto loan = frames.loan(size);  // written in place; the payload's content is the application's
     if (!loan) return false;
+    loan->header().sequence = ++number;
     loan->header().timestamp_ns = monotonic_ns();
     return static_cast<bool>(frames.publish(std::move(*loan)));
   };
   bool ready = false;
   for (int i = 0; i < 1000 && !ready; ++i) ready = send() && acks.receive(20ms).ok();
-  while (acks.try_receive()) {
-  }
   std::vector<double> samples;
   const auto until = Clock::now() + std::chrono::duration<double>(seconds);
   while (ready && Clock::now() < until) {
     if (!send()) continue;
-    auto ack = acks.receive(2s);
-    if (ack) samples.push_back(static_cast<double>((*ack)->latency_ns) / 1000.0);
+    for (;;) {
+      auto ack = acks.receive(2s);
+      if (!ack) break;
+      if ((*ack)->number != number) continue;
+      samples.push_back(static_cast<double>((*ack)->latency_ns) / 1000.0);
+      break;
+    }
   }
   (void)peer.finish();
   Latency latency;
