@@ -2,7 +2,11 @@
 // (icom's default loopback configuration, given to ddsperf through CYCLONEDDS_URI), same run.
 //   round trip: ping process publishes a frame, pong process echoes it (one-way = rtt / 2)
 //   throughput: a publisher as fast as it can (reliable, KEEP_ALL), the subscriber counts
+//   peers: ddsperf in its default listener mode (answers in Cyclone's receive thread) and in
+//   waitset mode (a thread of its own waits and answers, as an icom reader does); the futex
+//   hand-off between two threads, measured right before, is what each such thread hop costs
 // Usage: bench_dds [seconds=2] [sizes=64,4096,65536,1500000,9437184] [ddsperf=ddsperf]
+//                  [wait=block|spin_then_block|busy_poll] (icom's endpoints)
 // Prints a Markdown table with the command line.
 
 #include <fcntl.h>
@@ -13,6 +17,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <string>
@@ -21,10 +26,15 @@
 
 #include <icom/icom.hpp>
 
+#include "handoff_floor.hpp"
+
 namespace {
 
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
+
+// The reader's wait strategy (wait=block|spin_then_block|busy_poll), for icom's endpoints.
+icom::WaitStrategy g_wait = icom::WaitStrategy::block;
 
 icom::TopicOptions frames(const std::string& name, bool block) {
   icom::TopicOptions options;
@@ -34,6 +44,7 @@ icom::TopicOptions frames(const std::string& name, bool block) {
   options.depth = block ? 8 : 2;
   options.policy = block ? icom::Policy::block : icom::Policy::keep_latest;
   options.block_timeout = 5s;
+  options.wait = g_wait;
   return options;
 }
 
@@ -69,7 +80,8 @@ int sink(int id, double seconds) {
     if (std::chrono::duration<double>(Clock::now() - first).count() >= seconds) break;
   }
   const double elapsed = std::chrono::duration<double>(Clock::now() - first).count();
-  std::printf("%llu %llu %.6f\n", static_cast<unsigned long long>(count), static_cast<unsigned long long>(bytes), elapsed);
+  std::printf("%llu %llu %.6f\n", static_cast<unsigned long long>(count),
+              static_cast<unsigned long long>(bytes), elapsed);
   return 0;
 }
 
@@ -119,21 +131,28 @@ Rtt icom_rtt(const std::string& self, int id, std::size_t size, double seconds) 
   auto sub = d.subscriber<icom::Frame>(frames("pong", true));
   std::vector<std::byte> payload(size, std::byte{1});
   icom::FrameHeader header{};
-  // Wait for the echo path to work.
+  // Wait for the echo path to work. Every ping carries its number and only its own echo ends
+  // a round trip: an echo of a warm-up ping that arrives late would otherwise be taken for the
+  // next one's, leaving two pings in flight and measuring a pipeline, not a round trip.
+  std::uint64_t number = 0;
   for (int i = 0; i < 500; ++i) {
+    header.sequence = ++number;
     (void)pub.publish(header, payload);
     if (sub.receive(20ms)) break;
-  }
-  while (sub.try_receive()) {
   }
   std::vector<double> samples;
   const auto until = Clock::now() + std::chrono::duration<double>(seconds);
   while (Clock::now() < until) {
     const auto start = Clock::now();
+    header.sequence = ++number;
     if (!pub.publish(header, payload)) continue;
-    auto echo = sub.receive(2s);
-    if (!echo) continue;
-    samples.push_back(std::chrono::duration<double, std::micro>(Clock::now() - start).count());
+    bool answered = false;
+    while (!answered) {
+      auto echo = sub.receive(2s);
+      if (!echo) break;
+      answered = echo->header().sequence == number;
+    }
+    if (answered) samples.push_back(std::chrono::duration<double, std::micro>(Clock::now() - start).count());
   }
   ::kill(child, SIGKILL);
   ::waitpid(child, nullptr, 0);
@@ -172,12 +191,18 @@ Rate icom_throughput(const std::string& self, int id, std::size_t size, double s
   return {static_cast<double>(count) / elapsed, static_cast<double>(bytes) / elapsed / 1e6};
 }
 
-Rtt ddsperf_rtt(const std::string& ddsperf, const std::string& config, int id, std::size_t size, double seconds) {
+// `mode`: listener (ddsperf's default: answers inside Cyclone's receive thread) or waitset (a
+// thread of its own waits and answers, as an icom reader does).
+Rtt ddsperf_rtt(const std::string& ddsperf, const std::string& config, int id, std::size_t size,
+                double seconds, const std::string& mode) {
   const auto dur = std::to_string(static_cast<int>(seconds + 2));
-  const pid_t pong_pid = spawn({ddsperf, "-i", std::to_string(id), "-D", std::to_string(static_cast<int>(seconds + 4)), "pong"},
-                               nullptr, config.c_str());
+  const pid_t pong_pid = spawn(
+      {ddsperf, "-i", std::to_string(id), "-D", std::to_string(static_cast<int>(seconds + 4)), "pong", mode},
+      nullptr, config.c_str());
   int fd = -1;
-  const pid_t ping_pid = spawn({ddsperf, "-i", std::to_string(id), "-D", dur, "ping", "size", std::to_string(size)}, &fd, config.c_str());
+  const pid_t ping_pid =
+      spawn({ddsperf, "-i", std::to_string(id), "-D", dur, "ping", "size", std::to_string(size), mode}, &fd,
+            config.c_str());
   const std::string text = read_all(fd);
   ::waitpid(ping_pid, nullptr, 0);
   ::kill(pong_pid, SIGKILL);
@@ -192,13 +217,16 @@ Rtt ddsperf_rtt(const std::string& ddsperf, const std::string& config, int id, s
   return rtt;
 }
 
-Rate ddsperf_throughput(const std::string& ddsperf, const std::string& config, int id, std::size_t size, double seconds) {
+Rate ddsperf_throughput(const std::string& ddsperf, const std::string& config, int id, std::size_t size,
+                        double seconds) {
   int fd = -1;
   const int total = static_cast<int>(seconds + 1);
-  const pid_t sub = spawn({ddsperf, "-i", std::to_string(id), "-D", std::to_string(total + 1), "sub"}, &fd, config.c_str());
+  const pid_t sub =
+      spawn({ddsperf, "-i", std::to_string(id), "-D", std::to_string(total + 1), "sub"}, &fd, config.c_str());
   std::this_thread::sleep_for(300ms);
-  const pid_t pub = spawn({ddsperf, "-i", std::to_string(id), "-D", std::to_string(total), "pub", "size", std::to_string(size)},
-                          nullptr, config.c_str());
+  const pid_t pub = spawn(
+      {ddsperf, "-i", std::to_string(id), "-D", std::to_string(total), "pub", "size", std::to_string(size)},
+      nullptr, config.c_str());
   ::waitpid(pub, nullptr, 0);
   const std::string text = read_all(fd);
   ::waitpid(sub, nullptr, 0);
@@ -225,6 +253,7 @@ std::string human(std::size_t size) {
 
 int main(int argc, char** argv) {
   const std::string self = "/proc/self/exe";
+  if (const char* wait = std::getenv("BENCH_DDS_WAIT")) g_wait = icom::parse_wait_strategy(wait);
   if (argc >= 3 && std::string(argv[1]) == "pong") return pong(std::atoi(argv[2]));
   if (argc >= 4 && std::string(argv[1]) == "sink") return sink(std::atoi(argv[2]), std::atof(argv[3]));
   std::string self_path(4096, '\0');
@@ -237,9 +266,14 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     command += " " + arg;
-    if (arg.rfind("seconds=", 0) == 0) seconds = std::atof(arg.c_str() + 8);
-    else if (arg.rfind("ddsperf=", 0) == 0) ddsperf = arg.substr(8);
-    else if (arg.rfind("sizes=", 0) == 0) {
+    if (arg.rfind("seconds=", 0) == 0)
+      seconds = std::atof(arg.c_str() + 8);
+    else if (arg.rfind("ddsperf=", 0) == 0)
+      ddsperf = arg.substr(8);
+    else if (arg.rfind("wait=", 0) == 0) {
+      g_wait = icom::parse_wait_strategy(arg.substr(5));
+      ::setenv("BENCH_DDS_WAIT", arg.c_str() + 5, 1);  // the pong and sink children too
+    } else if (arg.rfind("sizes=", 0) == 0) {
       sizes.clear();
       std::string list = arg.substr(6);
       for (std::size_t pos = 0; pos < list.size();) {
@@ -252,20 +286,31 @@ int main(int argc, char** argv) {
   const int id = static_cast<int>(::getpid() % 233);
   ::unsetenv("CYCLONEDDS_URI");
   const std::string config = icom::cyclone_config(icom::DdsSettings{});
-  std::printf("`%s` (domain %d; ddsperf with CYCLONEDDS_URI = icom's default configuration)\n\n", command.c_str(), id);
-  std::printf("| size | icom rtt median / mean (us) | ddsperf rtt median / mean (us) | rtt ratio | icom one-way (us) | "
-              "icom samples/s | icom MB/s | ddsperf samples/s | ddsperf MB/s | throughput ratio |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("`%s` (domain %d; ddsperf with CYCLONEDDS_URI = icom's default configuration)\n\n",
+              command.c_str(), id);
+  std::printf(
+      "| size | icom rtt median / mean (us) | ddsperf rtt median / mean (us) | rtt ratio | ddsperf waitset "
+      "rtt "
+      "median (us) | icom / ddsperf waitset | futex hand-off (us) | icom one-way (us) | icom samples/s | "
+      "icom MB/s "
+      "| ddsperf samples/s | ddsperf MB/s | throughput ratio |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::fflush(stdout);
   for (const auto size : sizes) {
     const Rtt a = icom_rtt(self_path, id, size, seconds);
-    const Rtt b = ddsperf_rtt(ddsperf, config, id, size, seconds);
+    const Rtt b = ddsperf_rtt(ddsperf, config, id, size, seconds, "listener");
+    const Rtt c = ddsperf_rtt(ddsperf, config, id, size, seconds, "waitset");
+    // The price of one thread hand-off here and now: an icom reader adds one per hop.
+    const double futex_us = bench::thread_handoff(bench::Wake::futex, 5000, false).median_ns / 1000.0;
     const Rate ra = icom_throughput(self_path, id, size, seconds);
     const Rate rb = ddsperf_throughput(ddsperf, config, id, size, seconds);
-    std::printf("| %s | %.1f / %.1f | %.1f / %.1f | %.2f | %.1f | %.0f | %.0f | %.0f | %.0f | %.2f |\n", human(size).c_str(),
-                a.median_us, a.mean_us, b.median_us, b.mean_us, b.median_us > 0 ? a.median_us / b.median_us : 0,
-                a.median_us / 2, ra.samples_per_s, ra.mb_per_s, rb.samples_per_s, rb.mb_per_s,
-                ra.mb_per_s > 0 ? rb.mb_per_s / ra.mb_per_s : 0);
+    std::printf(
+        "| %s | %.1f / %.1f | %.1f / %.1f | %.2f | %.1f | %.2f | %.1f | %.1f | %.0f | %.0f | %.0f | %.0f | "
+        "%.2f |\n",
+        human(size).c_str(), a.median_us, a.mean_us, b.median_us, b.mean_us,
+        b.median_us > 0 ? a.median_us / b.median_us : 0, c.median_us,
+        c.median_us > 0 ? a.median_us / c.median_us : 0, futex_us, a.median_us / 2, ra.samples_per_s,
+        ra.mb_per_s, rb.samples_per_s, rb.mb_per_s, ra.mb_per_s > 0 ? rb.mb_per_s / ra.mb_per_s : 0);
     std::fflush(stdout);
   }
   return 0;
