@@ -48,6 +48,8 @@ icom::TopicOptions Context::topic_options(std::string_view port, PortKind kind, 
   const TopicConfig* topic = core_->system().topic(wired->second);
   if (topic == nullptr) throw Error(fmt::format("[{}] topic '{}' of port '{}' is unknown", instance.name, wired->second, port));
   icom::TopicOptions options = topic->options;
+  // PUB-SUB across hosts: this host's writers also publish over DDS for the other hosts.
+  options.bridge_dds = topic->bridge_dds && kind == PortKind::publisher && options.transport != icom::Transport::dds;
   if (const auto wait = instance.waits.find(port); wait != instance.waits.end()) options.wait = wait->second;
   return options;
 }

@@ -1,8 +1,10 @@
 // A system on two hosts, described by one .ini and started on each "machine" with
 // `compage run FILE --host NAME`: the hosts are network namespaces joined by a veth pair that
 // the test creates (root only), so Cyclone DDS between them uses real interfaces and static
-// peers taken from the [host:NAME] sections. Numbers flow from robot to base, requests from
-// robot are answered on base, and base killed with kill -9 and started again resumes both.
+// peers taken from the [host:NAME] sections. Numbers flow from robot to base over DDS and, on
+// the same topic, to a reader in another process on robot over shm (the writer bridges);
+// requests from robot are answered on base; base killed with kill -9 and started again
+// resumes both while robot's own reader never stops.
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -40,6 +42,7 @@ TEST(Hosts, TwoHostsFromOneIniOverVethWithRestart) {
   ASSERT_TRUE(hosts.ok()) << "could not create the namespaces and the veth pair";
   TempDir dir;
   const auto numbers = dir / "numbers";
+  const auto near = dir / "near";  // a reader on the writer's host, in another process: shm
   const auto replies = dir / "replies";
   const std::string system = "hosts-" + std::to_string(::getpid());
   const auto ini = dir.write(
@@ -50,6 +53,7 @@ TEST(Hosts, TwoHostsFromOneIniOverVethWithRestart) {
       "[host:base]\naddress = " + hosts.address(1) + "\n"
       "[number_source:src]\nout.out = numbers\n"
       "[adder_client:client]\nout.service = sums\nrate_hz = 50\nevent_file = " + compage_test::quoted(replies) + "\n"
+      "[number_sink:near]\nprocess = logger\nin.in = numbers\nevent_file = " + compage_test::quoted(near) + "\n"
       "[number_sink:far]\nhost = base\nin.in = numbers\nevent_file = " + compage_test::quoted(numbers) + "\n"
       "[adder_server:adder]\nhost = base\nin.service = sums\n"
       "[topic:numbers]\nreliability = reliable\n");
@@ -61,7 +65,8 @@ TEST(Hosts, TwoHostsFromOneIniOverVethWithRestart) {
   const pid_t validate = spawn({COMPAGE_TEST_CLI, "validate", ini.string(), "--host", "base", "-P", plugins},
                                validate_log);
   ASSERT_EQ(wait_exit(validate, 30s), 0) << compage_test::read_file(validate_log);
-  EXPECT_THAT(compage_test::read_file(validate_log), HasSubstr("dds on base, dds on robot"));
+  EXPECT_THAT(compage_test::read_file(validate_log), HasSubstr("dds on base, shm on robot (bridged to dds)"));
+  EXPECT_THAT(compage_test::read_file(validate_log), HasSubstr("dds on base, dds on robot"));  // REQ-REP
 
   const auto base_log = dir / "base.log";
   const auto robot_log = dir / "robot.log";
@@ -76,6 +81,8 @@ TEST(Hosts, TwoHostsFromOneIniOverVethWithRestart) {
       << "numbers crossed the veth pair\n" << logs();
   ASSERT_TRUE(compage_test::eventually([&] { return count_of(replies, "reply_ok") > 20; }, 30s))
       << "requests answered across the hosts\n" << logs();
+  ASSERT_TRUE(compage_test::eventually([&] { return count_of(near, "got") > 50; }, 30s))
+      << "the same topic, zero copy on robot\n" << logs();
 
   // `compage status` on robot sees both hosts: the control endpoints speak DDS here.
   const auto status_log = dir / "status.json";
@@ -85,7 +92,7 @@ TEST(Hosts, TwoHostsFromOneIniOverVethWithRestart) {
   ASSERT_EQ(wait_exit(status, 60s), 0) << compage_test::read_file(status_log) << logs();
   const auto doc = nlohmann::json::parse(compage_test::read_file(status_log), nullptr, false);
   ASSERT_FALSE(doc.is_discarded()) << compage_test::read_file(status_log);
-  ASSERT_EQ(doc["processes"].size(), 2U);
+  ASSERT_EQ(doc["processes"].size(), 3U);  // robot: main and logger; base: main
   for (const auto& p : doc["processes"]) EXPECT_TRUE(p["reachable"].get<bool>()) << p.dump();
   for (const auto& i : doc["instances"]) {
     EXPECT_EQ(i["state"], "running") << i.dump();
@@ -98,6 +105,9 @@ TEST(Hosts, TwoHostsFromOneIniOverVethWithRestart) {
   EXPECT_EQ(wait_exit(base, 10s), 128 + SIGKILL);
   std::this_thread::sleep_for(300ms);
   EXPECT_EQ(waitpid(robot, nullptr, WNOHANG), 0) << "robot keeps running\n" << logs();
+  const auto near_before = count_of(near, "got");
+  EXPECT_TRUE(compage_test::eventually([&] { return count_of(near, "got") > near_before + 20; }, 10s))
+      << "robot's own reader does not notice\n" << logs();
   const auto numbers_before = count_of(numbers, "got");
   const auto replies_before = count_of(replies, "reply_ok");
   base = spawn(with_prefix(hosts.prefix(1), run_base), base_log);
