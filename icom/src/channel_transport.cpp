@@ -16,8 +16,8 @@ ChannelTransport::~ChannelTransport() {
 }
 
 void ChannelTransport::count_error(const ErrorInfo& error) noexcept {
-  if (error == Errc::timeout) count(timeouts_);
-  if (error == Errc::would_block) count(would_block_);
+  if (error == Errc::timeout) count(counters_.timeouts);
+  if (error == Errc::would_block) count(counters_.would_block);
 }
 
 Result<SlotView> ChannelTransport::loan(Lane lane, std::size_t size) noexcept {
@@ -27,7 +27,7 @@ Result<SlotView> ChannelTransport::loan(Lane lane, std::size_t size) noexcept {
     count_error(slot.error());
     return slot;
   }
-  count(dropped_, slot->dropped);
+  count(counters_.dropped, slot->dropped);
   return slot;
 }
 
@@ -48,32 +48,41 @@ Result<void> ChannelTransport::publish(SlotView& slot) noexcept {
     discard(slot);
     return result;
   }
-  count(dropped_, slot.dropped);
+  count(counters_.dropped, slot.dropped);
   if (slot.dropped == 0 || slot.lane == 0) {
-    count(messages_);
-    count(bytes_, slot.size);
+    count(counters_.messages);
+    count(counters_.bytes, slot.size);
   }
   return result;
 }
 
-void ChannelTransport::discard(SlotView& slot) noexcept { channel_.discard(participant_, slot); }
+void ChannelTransport::discard(SlotView& slot) noexcept {
+  channel_.discard(participant_, slot);
+}
 
-Result<SlotView> ChannelTransport::receive(Lane lane, std::uint64_t correlation, Clock::time_point deadline) noexcept {
+Result<SlotView> ChannelTransport::receive(Lane lane, std::uint64_t correlation,
+                                           Clock::time_point deadline) noexcept {
   if (closed()) return Result<SlotView>(Errc::stopped, options_.name);
   auto slot = channel_.take(participant_, lane, correlation, wait_until(deadline));
   if (!slot) {
     count_error(slot.error());
     return slot;
   }
-  count(messages_);
-  count(bytes_, slot->size);
-  count(skipped_, slot->skipped);
+  // The TSC read (PublishClock) is a few ns; the histogram a load and a store.
+  counters_.latency.record(receive_clock_.now() - slot->publish_time_ns);
+  count(counters_.messages);
+  count(counters_.bytes, slot->size);
+  count(counters_.skipped, slot->skipped);
   return slot;
 }
 
-void ChannelTransport::release(SlotView& slot) noexcept { channel_.release(participant_, slot); }
+void ChannelTransport::release(SlotView& slot) noexcept {
+  channel_.release(participant_, slot);
+}
 
-void ChannelTransport::withdraw(std::uint64_t correlation) noexcept { channel_.withdraw(participant_, correlation); }
+void ChannelTransport::withdraw(std::uint64_t correlation) noexcept {
+  channel_.withdraw(participant_, correlation);
+}
 
 void ChannelTransport::close() noexcept {
   closed_.store(true, std::memory_order_release);
@@ -81,14 +90,7 @@ void ChannelTransport::close() noexcept {
 }
 
 EndpointStatistics ChannelTransport::statistics() const noexcept {
-  EndpointStatistics stats;
-  stats.messages = messages_.load(std::memory_order_relaxed);
-  stats.bytes = bytes_.load(std::memory_order_relaxed);
-  stats.skipped = skipped_.load(std::memory_order_relaxed);
-  stats.dropped = dropped_.load(std::memory_order_relaxed);
-  stats.timeouts = timeouts_.load(std::memory_order_relaxed);
-  stats.would_block = would_block_.load(std::memory_order_relaxed);
-  return stats;
+  return counters_.snapshot();
 }
 
 }  // namespace icom::internal

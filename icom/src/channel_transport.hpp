@@ -26,7 +26,8 @@ class __attribute__((visibility("hidden"))) ChannelTransport : public TopicTrans
   Result<SlotView> loan(Lane lane, std::size_t size) noexcept override;
   Result<void> publish(SlotView& slot) noexcept override;
   void discard(SlotView& slot) noexcept override;
-  Result<SlotView> receive(Lane lane, std::uint64_t correlation, Clock::time_point deadline) noexcept override;
+  Result<SlotView> receive(Lane lane, std::uint64_t correlation,
+                           Clock::time_point deadline) noexcept override;
   void release(SlotView& slot) noexcept override;
   void withdraw(std::uint64_t correlation) noexcept override;
   void close() noexcept override;
@@ -34,15 +35,17 @@ class __attribute__((visibility("hidden"))) ChannelTransport : public TopicTrans
   EndpointStatistics statistics() const noexcept override;
 
  private:
-  WaitContext wait_until(Clock::time_point deadline) const noexcept { return {deadline, options_.wait, &closed_}; }
+  WaitContext wait_until(Clock::time_point deadline) const noexcept {
+    return {deadline, options_.wait, &closed_};
+  }
   // loan/publish: the deadline is computed only if they have to wait (see WaitContext).
   WaitContext wait_for(std::chrono::nanoseconds timeout) const noexcept {
-    return {Clock::time_point{}, options_.wait, &closed_, std::max(timeout, std::chrono::nanoseconds::zero())};
+    return {Clock::time_point{}, options_.wait, &closed_,
+            std::max(timeout, std::chrono::nanoseconds::zero())};
   }
-  // Only the endpoint's thread counts (loan, publish, receive), statistics() only reads: a
-  // load and a store, not a locked read-modify-write, on the hot path.
-  void count(std::atomic<std::uint64_t>& counter, std::uint64_t amount = 1) noexcept {
-    if (amount != 0) counter.store(counter.load(std::memory_order_relaxed) + amount, std::memory_order_relaxed);
+  // Only the endpoint's thread counts (loan, publish, receive), statistics() only reads.
+  static void count(std::atomic<std::uint64_t>& counter, std::uint64_t amount = 1) noexcept {
+    EndpointCounters::add(counter, amount);
   }
   void count_error(const ErrorInfo& error) noexcept;
 
@@ -51,12 +54,10 @@ class __attribute__((visibility("hidden"))) ChannelTransport : public TopicTrans
   Channel channel_;
   std::uint32_t participant_;
   std::atomic<bool> closed_{false};
-  std::atomic<std::uint64_t> messages_{0};
-  std::atomic<std::uint64_t> bytes_{0};
-  std::atomic<std::uint64_t> skipped_{0};
-  std::atomic<std::uint64_t> dropped_{0};
-  std::atomic<std::uint64_t> timeouts_{0};
-  std::atomic<std::uint64_t> would_block_{0};
+  // The receive side's clock for latencies (publish_time_ns is CLOCK_MONOTONIC); receive
+  // runs on the endpoint's thread only.
+  PublishClock receive_clock_;
+  EndpointCounters counters_;
 };
 
 }  // namespace icom::internal

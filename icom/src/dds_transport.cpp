@@ -400,7 +400,7 @@ Result<SlotView> DdsTransport::loan(Lane lane, std::size_t size) noexcept {
   const std::size_t capacity = expect_[index].frame ? kHeader + options_.max_payload : spec_.message_size[index];
   if (size > capacity) return Result<SlotView>(Errc::too_large, options_.name);
   auto slot = grab(index, size, capacity);
-  if (!slot && slot.error() == Errc::would_block) count(would_block_);
+  if (!slot && slot.error() == Errc::would_block) count(counters_.would_block);
   return slot;
 }
 
@@ -518,7 +518,7 @@ Result<void> DdsTransport::publish(SlotView& slot) noexcept {
     slot.origin = id_;
     if (!wait_for([&] { return (target = router_.pick()) != 0; }, deadline)) {
       if (closed()) return Result<void>(Errc::stopped, options_.name);
-      count(timeouts_);
+      count(counters_.timeouts);
       return Result<void>(Errc::timeout, options_.name);
     }
   } else if (role_ == Role::replier) {
@@ -527,7 +527,7 @@ Result<void> DdsTransport::publish(SlotView& slot) noexcept {
     const auto until = std::min(deadline, deadline_after(std::chrono::seconds(1)));
     if (!wait_for([&] { return router_.has(target); }, until)) {
       if (closed()) return Result<void>(Errc::stopped, options_.name);
-      count(dropped_);
+      count(counters_.dropped);
       return {};
     }
   } else if (routed_) {
@@ -535,21 +535,21 @@ Result<void> DdsTransport::publish(SlotView& slot) noexcept {
     if (!wait_for([&] { return (target = router_.pick()) != 0; }, block ? deadline : Clock::time_point::min())) {
       if (closed()) return Result<void>(Errc::stopped, options_.name);
       if (block) {
-        count(timeouts_);
+        count(counters_.timeouts);
         return Result<void>(Errc::timeout, options_.name);
       }
-      count(dropped_);  // keep_latest with no puller: the item gives way at once
+      count(counters_.dropped);  // keep_latest with no puller: the item gives way at once
       slot.dropped = 1;
       return {};
     }
   }
   auto written = options_.ros2 ? write_ros_image(slot) : write_envelope(slot, target);
   if (!written) {
-    if (written.error() == Errc::timeout) count(timeouts_);
+    if (written.error() == Errc::timeout) count(counters_.timeouts);
     return written;
   }
-  count(messages_);
-  count(bytes_, slot.size);
+  count(counters_.messages);
+  count(counters_.bytes, slot.size);
   return written;
 }
 
@@ -656,26 +656,26 @@ Result<SlotView> DdsTransport::receive(Lane lane, std::uint64_t correlation, Clo
       }
       ddsi_serdata_unref(data);
       if (error != dds::DecodeError::ok) {
-        count(dropped_);
+        count(counters_.dropped);
         participant_->log("topic '" + options_.name + "' (DDS '" + dds_topic_[index] + "'): rejected a sample: " +
                           std::string(dds::to_string(error)));
         continue;
       }
       if (out) {
-        count(messages_);
-        count(bytes_, out->size);
-        count(skipped_, out->skipped);
+        count(counters_.messages);
+        count(counters_.bytes, out->size);
+        count(counters_.skipped, out->skipped);
         return out;
       }
       if (out.error() == Errc::would_block) {
-        count(would_block_);
+        count(counters_.would_block);
         return Result<SlotView>(Errc::would_block, options_.name);
       }
       continue;  // skipped: another reader's or a stale reply
     }
     const auto now = Clock::now();
     if (now >= deadline) {
-      count(timeouts_);
+      count(counters_.timeouts);
       return Result<SlotView>(Errc::timeout, options_.name);
     }
     if (now < spin_until) continue;
@@ -690,15 +690,6 @@ void DdsTransport::close() noexcept {
   if (guard_ > 0) dds_set_guardcondition(guard_, true);
 }
 
-EndpointStatistics DdsTransport::statistics() const noexcept {
-  EndpointStatistics stats;
-  stats.messages = messages_.load(std::memory_order_relaxed);
-  stats.bytes = bytes_.load(std::memory_order_relaxed);
-  stats.skipped = skipped_.load(std::memory_order_relaxed);
-  stats.dropped = dropped_.load(std::memory_order_relaxed);
-  stats.timeouts = timeouts_.load(std::memory_order_relaxed);
-  stats.would_block = would_block_.load(std::memory_order_relaxed);
-  return stats;
-}
+EndpointStatistics DdsTransport::statistics() const noexcept { return counters_.snapshot(); }
 
 }  // namespace icom::internal

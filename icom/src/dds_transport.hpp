@@ -159,12 +159,7 @@ class DdsTransport final : public TopicTransport {
   std::vector<Buffer> pool_;
 
   std::atomic<bool> closed_{false};
-  std::atomic<std::uint64_t> messages_{0};
-  std::atomic<std::uint64_t> bytes_{0};
-  std::atomic<std::uint64_t> skipped_{0};
-  std::atomic<std::uint64_t> dropped_{0};
-  std::atomic<std::uint64_t> timeouts_{0};
-  std::atomic<std::uint64_t> would_block_{0};
+  EndpointCounters counters_;
 };
 
 }  // namespace icom::internal

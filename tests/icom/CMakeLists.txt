@@ -1,7 +1,7 @@
 # icom tests: unit tests (one process, threads) and integration tests (real processes
 # started from icom_test_peer). Every name they create includes the test process' pid.
 
-add_executable(icom_unit_tests options_test.cpp patterns_test.cpp)
+add_executable(icom_unit_tests options_test.cpp patterns_test.cpp statistics_test.cpp)
 target_link_libraries(icom_unit_tests PRIVATE icom::icom GTest::gtest_main)
 compage_target_warnings(icom_unit_tests)
 # Labels for every test of this directory (gtest_discover_tests flattens a LABELS list).

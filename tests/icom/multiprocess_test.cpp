@@ -26,7 +26,8 @@ class MultiProcess : public ::testing::Test {
     options.block_timeout = 5s;
     return options;
   }
-  std::vector<std::string> peer(const std::string& role, const std::string& name, std::vector<std::string> extra = {}) const {
+  std::vector<std::string> peer(const std::string& role, const std::string& name,
+                                std::vector<std::string> extra = {}) const {
     std::vector<std::string> args{role, "system=" + system, "topic=" + name};
     args.insert(args.end(), extra.begin(), extra.end());
     return args;
@@ -35,7 +36,9 @@ class MultiProcess : public ::testing::Test {
   icom::Domain domain;
 };
 
-std::uint64_t number_after(const std::string& line) { return std::stoull(line.substr(line.find(' ') + 1)); }
+std::uint64_t number_after(const std::string& line) {
+  return std::stoull(line.substr(line.find(' ') + 1));
+}
 
 TEST_F(MultiProcess, PubSubFromAnotherProcessInOrder) {
   auto sub = domain.subscriber<Pose>(topic("pose"));
@@ -45,6 +48,27 @@ TEST_F(MultiProcess, PubSubFromAnotherProcessInOrder) {
     ASSERT_TRUE(sample) << sample.error().message();
     ASSERT_EQ(sample.value()->id, i);
   }
+  EXPECT_EQ(publisher.wait(), 0);
+}
+
+// Latency across processes: both sides' clocks are CLOCK_MONOTONIC (the publisher's maybe
+// TSC-interpolated), so a message that waited 50 ms in the queue reads as about 50 ms here.
+TEST_F(MultiProcess, LatencyFromAnotherProcess) {
+  auto sub = domain.subscriber<Pose>(topic("timed"));
+  PeerProcess publisher(peer("publish", "timed", {"count=20", "policy=block", "depth=4", "delay_ms=500"}));
+  ASSERT_TRUE(publisher.expect("ready"));
+  std::this_thread::sleep_for(50ms);  // the first 4 wait in the queue (block, depth 4)
+  for (std::uint64_t i = 1; i <= 20; ++i) {
+    auto sample = sub.receive(10s);
+    ASSERT_TRUE(sample) << sample.error().message();
+    ASSERT_EQ(sample.value()->id, i);
+  }
+  const auto stats = sub.statistics();
+  EXPECT_EQ(stats.latency_count, 20u);
+  EXPECT_GE(stats.latency_max_ns, 49'000'000u);
+  EXPECT_LT(stats.latency_max_ns, 5'000'000'000u);
+  EXPECT_LE(stats.latency_p50_ns, stats.latency_p99_ns);
+  EXPECT_LE(stats.latency_p99_ns, stats.latency_max_ns);
   EXPECT_EQ(publisher.wait(), 0);
 }
 
@@ -111,7 +135,8 @@ TEST_F(MultiProcess, KilledPublisherHoldingLoansIsReclaimed) {
   auto options = topic("loans");
   auto sub = domain.subscriber<Pose>(options);
   const std::uint32_t slots = options.depth + options.max_held;
-  PeerProcess writer(peer("loan_hold", "loans", {"policy=block", "depth=4", "loans=" + std::to_string(slots)}));
+  PeerProcess writer(
+      peer("loan_hold", "loans", {"policy=block", "depth=4", "loans=" + std::to_string(slots)}));
   ASSERT_TRUE(writer.expect("loaned"));
   auto pub = domain.publisher<Pose>(options);
   std::thread killer([&] {
@@ -175,11 +200,13 @@ TEST_F(MultiProcess, KilledRequesterMidRequest) {
   ASSERT_TRUE(client.expect("sent 1"));
   auto request = replier.receive(10s);
   ASSERT_TRUE(request) << request.error().message();
-  client.kill9();  // waiting for our reply
+  client.kill9();                                           // waiting for our reply
   EXPECT_TRUE(replier.reply(*request, Answer{1, 1}).ok());  // nobody takes it; reclaimed with the dead peer
   request.value().release();
   // The next requester is served as if nothing happened.
-  std::thread server([&] { (void)replier.serve([](const Query& q) { return Answer{q.value + 1, q.client}; }, 5s); });
+  std::thread server([&] {
+    (void)replier.serve([](const Query& q) { return Answer{q.value + 1, q.client}; }, 5s);
+  });
   auto requester = domain.requester<Query, Answer>(options);
   auto reply = requester.request(Query{41, 7}, 5s);
   server.join();
@@ -235,7 +262,9 @@ TEST_F(MultiProcess, MismatchWithALiveTopicIsRefused) {
   PeerProcess writer(peer("publish", "live", {"count=1", "delay_ms=100000", "depth=7"}));
   ASSERT_TRUE(writer.expect("done"));
   EXPECT_THROW((void)domain.subscriber<Pose>(topic("live")), icom::Error);
-  EXPECT_THROW((void)domain.subscriber<Query>({.name = "live", .transport = icom::Transport::shm, .depth = 7}), icom::Error);
+  EXPECT_THROW(
+      (void)domain.subscriber<Query>({.name = "live", .transport = icom::Transport::shm, .depth = 7}),
+      icom::Error);
   writer.kill9();
   // Cleans the killed peer's segment up.
   auto sub = domain.subscriber<Pose>(topic("live"));
