@@ -20,7 +20,8 @@ namespace bench {
 namespace {
 
 std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
 
@@ -32,7 +33,9 @@ void futex_wake(std::atomic<std::uint32_t>& word) {
   syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), FUTEX_WAKE, 1, nullptr, nullptr, 0);
 }
 
-inline void cpu_relax() { __builtin_ia32_pause(); }
+inline void cpu_relax() {
+  __builtin_ia32_pause();
+}
 
 struct Channel {
   alignas(64) std::atomic<std::uint32_t> sent{0};
@@ -74,7 +77,28 @@ void receiver(Channel& ch, int iterations, Wake wake, std::int64_t* out) {
   }
 }
 
-int last_cpu() { return std::max(0, static_cast<int>(std::thread::hardware_concurrency()) - 1); }
+struct Stream {
+  alignas(64) std::atomic<std::uint32_t> sent{0};
+  alignas(64) std::atomic<std::uint32_t> taken{0};
+};
+
+void stream_writer(Stream& stream, int count, std::uint32_t depth) {
+  for (std::uint32_t i = 1; i <= static_cast<std::uint32_t>(count); ++i) {
+    while (i - stream.taken.load(std::memory_order_acquire) > depth) cpu_relax();
+    stream.sent.store(i, std::memory_order_release);
+  }
+}
+
+void stream_reader(Stream& stream, int count) {
+  for (std::uint32_t i = 1; i <= static_cast<std::uint32_t>(count); ++i) {
+    while (stream.sent.load(std::memory_order_acquire) < i) cpu_relax();
+    stream.taken.store(i, std::memory_order_release);
+  }
+}
+
+int last_cpu() {
+  return std::max(0, static_cast<int>(std::thread::hardware_concurrency()) - 1);
+}
 
 }  // namespace
 
@@ -135,6 +159,46 @@ Latency process_handoff(Wake wake, int iterations, bool pin) {
   for (int c = 0; c <= last_cpu(); ++c) CPU_SET(static_cast<std::size_t>(c), &all);
   pthread_setaffinity_np(pthread_self(), sizeof all, &all);
   return summarise(std::move(latencies));
+}
+
+double stream_rate(bool processes, int count, std::uint32_t depth, bool pin) {
+  void* memory = mmap(nullptr, sizeof(Stream), PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+  if (memory == MAP_FAILED) throw std::runtime_error("mmap failed");
+  auto* stream = new (memory) Stream();
+  std::int64_t start = 0;
+  pid_t child = -1;
+  if (processes) {
+    child = fork();
+    if (child == 0) {
+      if (pin) pin_to_cpu(last_cpu());
+      stream_reader(*stream, count);
+      _exit(0);
+    }
+    if (pin) pin_to_cpu(0);
+    start = now_ns();
+    stream_writer(*stream, count, depth);
+    while (stream->taken.load(std::memory_order_acquire) < static_cast<std::uint32_t>(count)) cpu_relax();
+  } else {
+    std::thread rx([&] {
+      if (pin) pin_to_cpu(last_cpu());
+      stream_reader(*stream, count);
+    });
+    if (pin) pin_to_cpu(0);
+    start = now_ns();
+    stream_writer(*stream, count, depth);
+    rx.join();
+  }
+  const double seconds = static_cast<double>(now_ns() - start) / 1e9;
+  if (child > 0) {
+    int status = 0;
+    waitpid(child, &status, 0);
+  }
+  munmap(memory, sizeof(Stream));
+  cpu_set_t all;
+  CPU_ZERO(&all);
+  for (int c = 0; c <= last_cpu(); ++c) CPU_SET(static_cast<std::size_t>(c), &all);
+  pthread_setaffinity_np(pthread_self(), sizeof all, &all);
+  return seconds > 0 ? count / seconds : 0;
 }
 
 Latency memcpy_cost(std::size_t bytes, int iterations) {

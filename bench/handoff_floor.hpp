@@ -27,6 +27,12 @@ Latency thread_handoff(Wake wake, int iterations, bool pin = true);
 /// The same between two processes through a MAP_SHARED page (shared futexes).
 Latency process_handoff(Wake wake, int iterations, bool pin = true);
 
+/// Messages per second of a raw stream of indices through a ring of `depth` (the writer waits
+/// while `depth` are untaken, the reader takes them one at a time), between two threads or
+/// (`processes`) two processes through a MAP_SHARED page, both busy-polling: the most any
+/// queue of that depth can move, whatever it carries.
+double stream_rate(bool processes, int count, std::uint32_t depth, bool pin = true);
+
 /// Time to memcpy `bytes` into a buffer that is not in cache (what a deep copy costs).
 Latency memcpy_cost(std::size_t bytes, int iterations);
 

@@ -3,6 +3,11 @@
 // (what a deep copy costs), and iceoryx (bench_iceoryx, when built) at the same payloads.
 //
 //   build/bin/bench_icom [iterations per cell, default 2000] [--no-iceoryx]
+//                        [--only latency|busy_poll|throughput]
+//
+// Throughput (policy block, depth 2) is measured inproc (two threads) and over shm between
+// two processes (a forked child subscribes), next to a raw index stream of the same depth
+// and the copy-bound rate of one memcpy per frame.
 //
 // Latency is measured ping-pong (a small reply before the next message), so nothing queues:
 // the sender stamps CLOCK_MONOTONIC into the frame header, the receiver subtracts it. Sender on
@@ -37,8 +42,12 @@ struct Pong {
   std::uint64_t sequence = 0;
 };
 
-std::int64_t now_ns() { return std::chrono::steady_clock::now().time_since_epoch().count(); }
-int last_cpu() { return std::max(0, static_cast<int>(std::thread::hardware_concurrency()) - 1); }
+std::int64_t now_ns() {
+  return std::chrono::steady_clock::now().time_since_epoch().count();
+}
+int last_cpu() {
+  return std::max(0, static_cast<int>(std::thread::hardware_concurrency()) - 1);
+}
 
 icom::TopicOptions topic(const std::string& name, icom::Transport transport, icom::WaitStrategy wait,
                          std::size_t max_payload) {
@@ -81,7 +90,8 @@ std::vector<std::int64_t> echo(icom::Domain& domain, icom::Transport transport, 
 }
 
 // The sending side: one ping at a time, each after the previous one's pong.
-bool ping(icom::Domain& domain, icom::Transport transport, icom::WaitStrategy wait, std::size_t payload, int total) {
+bool ping(icom::Domain& domain, icom::Transport transport, icom::WaitStrategy wait, std::size_t payload,
+          int total) {
   auto pong = domain.subscriber<Pong>(topic("bench/pong", transport, wait, 64));
   auto out = domain.publisher<icom::Frame>(topic("bench/ping", transport, wait, payload));
   // Wait for the receiver's readiness.
@@ -143,7 +153,8 @@ bench::Latency shm_latency(icom::WaitStrategy wait, std::size_t payload, int ite
     const auto bytes = latencies.size() * sizeof(std::int64_t);
     std::size_t written = 0;
     while (written < bytes) {
-      const auto n = write(fds[1], reinterpret_cast<const char*>(latencies.data()) + written, bytes - written);
+      const auto n =
+          write(fds[1], reinterpret_cast<const char*>(latencies.data()) + written, bytes - written);
       if (n <= 0) break;
       written += static_cast<std::size_t>(n);
     }
@@ -203,16 +214,84 @@ double throughput(icom::Transport transport, std::size_t payload, int count) {
   return received / seconds;
 }
 
+// The same between two processes: a forked child (this process has no thread yet) subscribes
+// and takes the frames; it says when it is attached and, at the end, how many it got and when
+// it took the last (CLOCK_MONOTONIC, comparable with ours).
+double shm_throughput(std::size_t payload, int count) {
+  const std::string system = fmt::format("bench-tp-{}-{}", getpid(), payload);
+  auto options = topic("bench/stream", icom::Transport::shm, icom::WaitStrategy::spin_then_block, payload);
+  options.policy = icom::Policy::block;
+  options.block_timeout = 5s;
+  int ready[2], done[2];
+  if (pipe(ready) != 0) return 0;
+  if (pipe(done) != 0) return 0;
+  const pid_t child = fork();
+  if (child == 0) {
+    close(ready[0]);
+    close(done[0]);
+    bench::pin_to_cpu(last_cpu());
+    std::int64_t report[2] = {0, 0};  // frames received, time of the last
+    {
+      icom::Domain domain(system, icom::Transport::shm);
+      auto in = domain.subscriber<icom::Frame>(options);
+      if (write(ready[1], "r", 1) != 1) _exit(1);
+      while (report[0] < count) {
+        auto sample = in.receive(5s);
+        if (!sample) break;
+        ++report[0];
+      }
+      report[1] = now_ns();
+    }
+    if (write(done[1], report, sizeof report) != static_cast<ssize_t>(sizeof report)) _exit(1);
+    _exit(0);
+  }
+  close(ready[1]);
+  close(done[1]);
+  bench::pin_to_cpu(0);
+  double rate = 0;
+  {
+    icom::Domain domain(system, icom::Transport::shm);
+    auto out = domain.publisher<icom::Frame>(options);
+    char byte = 0;
+    if (read(ready[0], &byte, 1) == 1) {
+      const std::int64_t start = now_ns();
+      for (int i = 0; i < count; ++i) {
+        auto loan = out.loan(payload);
+        if (!loan) break;
+        loan->header().sequence = static_cast<std::uint64_t>(i);
+        if (!out.publish(std::move(*loan))) break;
+      }
+      std::int64_t report[2] = {0, 0};
+      if (read(done[0], report, sizeof report) == static_cast<ssize_t>(sizeof report) && report[1] > start) {
+        rate = static_cast<double>(report[0]) / (static_cast<double>(report[1] - start) / 1e9);
+      }
+    }
+  }
+  close(ready[0]);
+  close(done[0]);
+  int status = 0;
+  waitpid(child, &status, 0);
+  return rate;
+}
+
+struct Throughput {
+  double rate = 0;   // frames/s
+  double floor = 0;  // raw index stream, depth 2, frames/s, measured right before
+};
+
 std::string size_name(std::size_t bytes) {
   if (bytes >= (1u << 20)) return fmt::format("{:.1f} MB", static_cast<double>(bytes) / 1e6);
   if (bytes >= 1024) return fmt::format("{} KiB", bytes / 1024);
   return fmt::format("{} B", bytes);
 }
 
-std::string us(double ns) { return fmt::format("{:.2f}", ns / 1e3); }
+std::string us(double ns) {
+  return fmt::format("{:.2f}", ns / 1e3);
+}
 
 // iceoryx peer figures from bench_iceoryx (same directory), keyed by (mode, payload).
-std::map<std::pair<std::string, std::size_t>, bench::Latency> run_iceoryx(const std::string& self, int iterations) {
+std::map<std::pair<std::string, std::size_t>, bench::Latency> run_iceoryx(const std::string& self,
+                                                                          int iterations) {
   std::map<std::pair<std::string, std::size_t>, bench::Latency> out;
   const std::string dir = self.substr(0, self.find_last_of('/') + 1);
   const std::string exe = dir + "bench_iceoryx";
@@ -241,21 +320,31 @@ std::map<std::pair<std::string, std::size_t>, bench::Latency> run_iceoryx(const 
 int main(int argc, char** argv) {
   int iterations = 2000;
   bool iceoryx = true;
+  std::string only;  // "", "latency", "busy_poll" or "throughput"
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--no-iceoryx") == 0) {
       iceoryx = false;
+    } else if (std::strcmp(argv[i], "--only") == 0 && i + 1 < argc) {
+      only = argv[++i];
     } else {
       iterations = std::atoi(argv[i]);
     }
   }
-  if (iterations < 10) {
-    fmt::print(stderr, "usage: {} [iterations >= 10] [--no-iceoryx]\n", argv[0]);
+  if (iterations < 10 ||
+      (!only.empty() && only != "latency" && only != "busy_poll" && only != "throughput")) {
+    fmt::print(stderr, "usage: {} [iterations >= 10] [--no-iceoryx] [--only latency|busy_poll|throughput]\n",
+               argv[0]);
     return 2;
   }
+  const bool latency = only != "throughput";
+  const bool streams = only.empty() || only == "throughput";
+  if (only == "busy_poll") iceoryx = false;
   // The shm runs fork: measure them first, while this process has no other thread.
   using W = icom::WaitStrategy;
-  const std::array<std::pair<W, const char*>, 3> waits{
+  std::vector<std::pair<W, const char*>> waits{
       {{W::block, "block"}, {W::spin_then_block, "spin_then_block"}, {W::busy_poll, "busy_poll"}}};
+  if (only == "busy_poll") waits = {{W::busy_poll, "busy_poll"}};
+  if (!latency) waits.clear();
   std::map<std::tuple<int, int, std::size_t>, bench::Latency> results;  // (transport, wait, payload)
   // Each cell's floor is measured right before it: on a shared machine the load drifts within
   // a run, and a floor taken minutes earlier would skew the ratio either way.
@@ -271,66 +360,125 @@ int main(int argc, char** argv) {
       results[{1, static_cast<int>(w), payload}] = shm_latency(waits[w].first, payload, iterations);
     }
   }
-  const auto process_futex = bench::process_handoff(bench::Wake::futex, iterations);
-  const auto process_spin = bench::process_handoff(bench::Wake::spin, iterations * 5);
+  // Throughput over shm (forks too), each cell after its floor: a raw two-process index
+  // stream through a ring of the same depth.
+  const int stream_count = std::max(1000, iterations * 5);
+  constexpr std::uint32_t stream_depth = 2;
+  std::map<std::pair<int, std::size_t>, Throughput> throughputs;  // (transport, payload)
+  if (streams) {
+    for (const auto payload : payloads) {
+      auto& cell = throughputs[{1, payload}];
+      cell.floor = bench::stream_rate(true, stream_count * 10, stream_depth);
+      cell.rate = shm_throughput(payload, stream_count);
+    }
+  }
+  bench::Latency process_futex, process_spin;
+  if (latency) {
+    process_futex = bench::process_handoff(bench::Wake::futex, iterations);
+    process_spin = bench::process_handoff(bench::Wake::spin, iterations * 5);
+  }
   std::map<std::pair<std::string, std::size_t>, bench::Latency> iox;
-  if (iceoryx) iox = run_iceoryx(argv[0], iterations);
+  if (iceoryx && latency) iox = run_iceoryx(argv[0], iterations);
   for (std::size_t w = 0; w < waits.size(); ++w) {
     for (const auto payload : payloads) {
       floors[{0, static_cast<int>(w), payload}] = floor_for(0, waits[w].first);
       results[{0, static_cast<int>(w), payload}] = inproc_latency(waits[w].first, payload, iterations);
     }
   }
-  const auto thread_futex = bench::thread_handoff(bench::Wake::futex, iterations);
-  const auto thread_spin = bench::thread_handoff(bench::Wake::spin, iterations * 5);
-
-  fmt::print("## Floors (index hand-off, one-way, ping-pong; {} CPUs)\n\n", std::thread::hardware_concurrency());
-  fmt::print("| floor | median us | p99 us |\n|---|---|---|\n");
-  fmt::print("| two threads, futex | {} | {} |\n", us(thread_futex.median_ns), us(thread_futex.p99_ns));
-  fmt::print("| two threads, busy-poll | {} | {} |\n", us(thread_spin.median_ns), us(thread_spin.p99_ns));
-  fmt::print("| two processes, futex | {} | {} |\n", us(process_futex.median_ns), us(process_futex.p99_ns));
-  fmt::print("| two processes, busy-poll | {} | {} |\n", us(process_spin.median_ns), us(process_spin.p99_ns));
-  fmt::print("\n## memcpy of the payload (cold): what a deep copy costs\n\n| payload | median us | p99 us |\n|---|---|---|\n");
-  for (const auto payload : payloads) {
-    const auto m = bench::memcpy_cost(payload, std::max(50, iterations / 10));
-    fmt::print("| {} | {} | {} |\n", size_name(payload), us(m.median_ns), us(m.p99_ns));
+  if (streams) {
+    for (const auto payload : payloads) {
+      auto& cell = throughputs[{0, payload}];
+      cell.floor = bench::stream_rate(false, stream_count * 10, stream_depth);
+      cell.rate = throughput(icom::Transport::inproc, payload, stream_count);
+    }
   }
 
-  fmt::print("\n## icom one-way latency (median / p99 us) and ratios\n\n");
-  fmt::print("x64B = median over the 64 B median (payload independence); xfloor = median over the median of\n"
-             "the floor measured right before the cell (block and spin_then_block: futex floor; busy_poll:\n"
-             "busy-poll floor; two threads for inproc, two processes for shm).\n\n");
-  fmt::print("| transport | wait | payload | median | p99 | x64B | floor | xfloor | iceoryx median | icom/iceoryx |\n");
-  fmt::print("|---|---|---|---|---|---|---|---|---|---|\n");
-  for (int t = 0; t < 2; ++t) {
-    for (std::size_t w = 0; w < waits.size(); ++w) {
-      const auto& base = results[{t, static_cast<int>(w), payloads.front()}];
-      for (const auto payload : payloads) {
-        const auto& r = results[{t, static_cast<int>(w), payload}];
-        const auto& floor = floors[{t, static_cast<int>(w), payload}];
-        std::string peer = "-", ratio = "-";
-        const char* mode = waits[w].first == W::busy_poll ? "polling" : waits[w].first == W::block ? "waitset" : "";
-        if (t == 1 && *mode != '\0') {
-          if (const auto it = iox.find({mode, payload}); it != iox.end() && it->second.median_ns > 0) {
-            peer = us(it->second.median_ns);
-            ratio = fmt::format("{:.2f}", r.median_ns / it->second.median_ns);
+  if (latency) {
+    const auto thread_futex = bench::thread_handoff(bench::Wake::futex, iterations);
+    const auto thread_spin = bench::thread_handoff(bench::Wake::spin, iterations * 5);
+    fmt::print("## Floors (index hand-off, one-way, ping-pong; {} CPUs)\n\n",
+               std::thread::hardware_concurrency());
+    fmt::print("| floor | median us | p99 us |\n|---|---|---|\n");
+    if (only != "busy_poll")
+      fmt::print("| two threads, futex | {} | {} |\n", us(thread_futex.median_ns), us(thread_futex.p99_ns));
+    fmt::print("| two threads, busy-poll | {} | {} |\n", us(thread_spin.median_ns), us(thread_spin.p99_ns));
+    if (only != "busy_poll")
+      fmt::print("| two processes, futex | {} | {} |\n", us(process_futex.median_ns),
+                 us(process_futex.p99_ns));
+    fmt::print("| two processes, busy-poll | {} | {} |\n", us(process_spin.median_ns),
+               us(process_spin.p99_ns));
+  }
+  if (latency || streams) {
+    fmt::print(
+        "\n## memcpy of the payload (cold): what a deep copy costs\n\n| payload | median us | p99 us | GB/s "
+        "|\n|---|---|---|---|\n");
+  }
+  std::map<std::size_t, double> copy_rate;  // bytes/s of one cold memcpy
+  for (const auto payload : payloads) {
+    const auto m = bench::memcpy_cost(payload, std::max(50, iterations / 10));
+    copy_rate[payload] = m.median_ns > 0 ? static_cast<double>(payload) / (m.median_ns / 1e9) : 0;
+    fmt::print("| {} | {} | {} | {:.1f} |\n", size_name(payload), us(m.median_ns), us(m.p99_ns),
+               copy_rate[payload] / 1e9);
+  }
+
+  if (latency) {
+    fmt::print("\n## icom one-way latency (median / p99 us) and ratios\n\n");
+    fmt::print(
+        "x64B = median over the 64 B median (payload independence); xfloor = median over the median of\n"
+        "the floor measured right before the cell (block and spin_then_block: futex floor; busy_poll:\n"
+        "busy-poll floor; two threads for inproc, two processes for shm).\n\n");
+    fmt::print(
+        "| transport | wait | payload | median | p99 | x64B | floor | xfloor | iceoryx median | icom/iceoryx "
+        "|\n");
+    fmt::print("|---|---|---|---|---|---|---|---|---|---|\n");
+    for (int t = 0; t < 2; ++t) {
+      for (std::size_t w = 0; w < waits.size(); ++w) {
+        const auto& base = results[{t, static_cast<int>(w), payloads.front()}];
+        for (const auto payload : payloads) {
+          const auto& r = results[{t, static_cast<int>(w), payload}];
+          const auto& floor = floors[{t, static_cast<int>(w), payload}];
+          std::string peer = "-", ratio = "-";
+          const char* mode = waits[w].first == W::busy_poll ? "polling"
+                             : waits[w].first == W::block   ? "waitset"
+                                                            : "";
+          if (t == 1 && *mode != '\0') {
+            if (const auto it = iox.find({mode, payload}); it != iox.end() && it->second.median_ns > 0) {
+              peer = us(it->second.median_ns);
+              ratio = fmt::format("{:.2f}", r.median_ns / it->second.median_ns);
+            }
           }
+          fmt::print("| {} | {} | {} | {} | {} | {:.2f} | {} | {:.2f} | {} | {} |\n",
+                     t == 0 ? "inproc" : "shm", waits[w].second, size_name(payload), us(r.median_ns),
+                     us(r.p99_ns), base.median_ns > 0 ? r.median_ns / base.median_ns : 0, us(floor.median_ns),
+                     floor.median_ns > 0 ? r.median_ns / floor.median_ns : 0, peer, ratio);
         }
-        fmt::print("| {} | {} | {} | {} | {} | {:.2f} | {} | {:.2f} | {} | {} |\n", t == 0 ? "inproc" : "shm",
-                   waits[w].second, size_name(payload), us(r.median_ns), us(r.p99_ns),
-                   base.median_ns > 0 ? r.median_ns / base.median_ns : 0, us(floor.median_ns),
-                   floor.median_ns > 0 ? r.median_ns / floor.median_ns : 0, peer, ratio);
       }
     }
   }
 
-  fmt::print("\n## icom throughput (policy block, depth 2, frames streamed as fast as they are taken)\n\n");
-  fmt::print("| transport | payload | frames/s | payload GB/s (not copied) |\n|---|---|---|---|\n");
-  for (const auto transport : {icom::Transport::inproc}) {
-    for (const auto payload : payloads) {
-      const double rate = throughput(transport, payload, std::max(1000, iterations * 5));
-      fmt::print("| {} | {} | {:.0f} | {:.1f} |\n", icom::to_string(transport), size_name(payload), rate,
-                 rate * static_cast<double>(payload) / 1e9);
+  if (streams) {
+    fmt::print(
+        "\n## icom throughput (policy block, depth 2, spin_then_block; frames streamed as fast as they are "
+        "taken)\n\n");
+    fmt::print(
+        "floor = a raw index stream through a depth-2 ring (busy-polling; two threads for inproc, two\n"
+        "processes for shm), measured right before the cell; xfloor = frames/s over it; copy-bound =\n"
+        "frames/s of one cold memcpy of the payload per frame (what a copying transport could at most\n"
+        "reach); MB/s = payload bytes handed over (not copied, not touched).\n\n");
+    fmt::print(
+        "| transport | payload | frames/s | MB/s | floor frames/s | xfloor | copy-bound frames/s | x "
+        "copy-bound |\n");
+    fmt::print("|---|---|---|---|---|---|---|---|\n");
+    for (int t = 0; t < 2; ++t) {
+      for (const auto payload : payloads) {
+        const auto& cell = throughputs[{t, payload}];
+        const double copy_frames = copy_rate[payload] / static_cast<double>(payload);
+        fmt::print("| {} | {} | {:.0f} | {:.0f} | {:.0f} | {:.2f} | {:.0f} | {:.1f} |\n",
+                   t == 0 ? "inproc" : "shm", size_name(payload), cell.rate,
+                   cell.rate * static_cast<double>(payload) / 1e6, cell.floor,
+                   cell.floor > 0 ? cell.rate / cell.floor : 0, copy_frames,
+                   copy_frames > 0 ? cell.rate / copy_frames : 0);
+      }
     }
   }
   return 0;
