@@ -23,12 +23,16 @@ constexpr auto reap_interval = std::chrono::milliseconds(20);
 // long belongs to a stopped process or a scribbled-over segment.
 constexpr time_t lock_timeout_seconds = 2;
 
-constexpr std::uint32_t state(SlotState value) noexcept { return static_cast<std::uint32_t>(value); }
+constexpr std::uint32_t state(SlotState value) noexcept {
+  return static_cast<std::uint32_t>(value);
+}
 // A lock-free take that keeps losing races to writers recycling slots under it goes through
 // the lock instead (where writers cannot interfere) after this many tries.
 constexpr int lock_free_attempts = 8;
 
-Clock::time_point slice_end() noexcept { return Clock::now() + reap_interval; }
+Clock::time_point slice_end() noexcept {
+  return Clock::now() + reap_interval;
+}
 
 }  // namespace
 
@@ -70,7 +74,8 @@ bool Geometry::derive() noexcept {
     }
     if (message_size[lane] == 0 || message_size[lane] > max_message_bytes) return false;
     lane_offset[lane] = offset;
-    slot_stride[lane] = sizeof(SlotHeader) + round_up(static_cast<std::size_t>(message_size[lane]), cache_line);
+    slot_stride[lane] =
+        sizeof(SlotHeader) + round_up(static_cast<std::size_t>(message_size[lane]), cache_line);
     const std::size_t lane_bytes = sizeof(LaneHeader) + slot_stride[lane] * slot_count;
     if (lane_bytes / slot_count < slot_stride[lane]) return false;
     offset += lane_bytes;
@@ -84,7 +89,8 @@ std::string Geometry::mismatch(const Geometry& other) const {
   auto differ = [&](const char* what, std::uint64_t mine, std::uint64_t theirs) {
     if (mine == theirs) return;
     if (!out.empty()) out += ", ";
-    out += std::string(what) + " " + std::to_string(theirs) + " (this endpoint: " + std::to_string(mine) + ")";
+    out +=
+        std::string(what) + " " + std::to_string(theirs) + " (this endpoint: " + std::to_string(mine) + ")";
   };
   differ("pattern", pattern, other.pattern);
   differ("policy", policy, other.policy);
@@ -139,16 +145,19 @@ std::uint32_t Channel::initialise(std::byte* base, const Geometry& geometry, con
   pthread_mutexattr_setrobust(&attributes, PTHREAD_MUTEX_ROBUST);
   const int rc = pthread_mutex_init(&header->mutex, &attributes);
   pthread_mutexattr_destroy(&attributes);
-  if (rc != 0) throw Error("topic '" + spec.identity + "': cannot initialise the segment's mutex: " + std::strerror(rc));
+  if (rc != 0)
+    throw Error("topic '" + spec.identity + "': cannot initialise the segment's mutex: " + std::strerror(rc));
 
   for (std::uint32_t p = 0; p < geometry.participant_capacity; ++p) {
-    ::new (static_cast<void*>(base + geometry.participants_offset + p * sizeof(ParticipantRecord))) ParticipantRecord{};
+    ::new (static_cast<void*>(base + geometry.participants_offset + p * sizeof(ParticipantRecord)))
+        ParticipantRecord{};
   }
   for (std::uint32_t lane = 0; lane < geometry.lane_count; ++lane) {
     std::byte* lane_base = base + geometry.lane_offset[lane];
     ::new (static_cast<void*>(lane_base)) LaneHeader{};
     for (std::uint32_t s = 0; s < geometry.slot_count; ++s) {
-      ::new (static_cast<void*>(lane_base + sizeof(LaneHeader) + s * geometry.slot_stride[lane])) SlotHeader{};
+      ::new (static_cast<void*>(lane_base + sizeof(LaneHeader) + s * geometry.slot_stride[lane]))
+          SlotHeader{};
     }
   }
   const ProcessIdentity self = ProcessIdentity::self();
@@ -167,12 +176,14 @@ void Channel::publish_ready(std::byte* base) noexcept {
 }
 
 Channel::Readiness Channel::readiness(const std::byte* base) noexcept {
-  const std::uint64_t magic = reinterpret_cast<const SegmentHeader*>(base)->magic.load(std::memory_order_acquire);
+  const std::uint64_t magic =
+      reinterpret_cast<const SegmentHeader*>(base)->magic.load(std::memory_order_acquire);
   if (magic == segment_magic) return Readiness::ready;
   return magic == 0 ? Readiness::initialising : Readiness::corrupt;
 }
 
-Channel::Channel(std::byte* base, std::size_t size, std::string_view topic, std::string_view what, bool cross_process)
+Channel::Channel(std::byte* base, std::size_t size, std::string_view topic, std::string_view what,
+                 bool cross_process)
     : base_(base), topic_(topic), cross_process_(cross_process), own_pid_(::getpid()) {
   auto fail = [&](const std::string& why) {
     throw Error(std::string(what) + " of topic '" + topic_ + "' is corrupt or incompatible: " + why);
@@ -180,7 +191,8 @@ Channel::Channel(std::byte* base, std::size_t size, std::string_view topic, std:
   if (size < sizeof(SegmentHeader)) fail("shorter than its header");
   const SegmentHeader& h = header();
   if (h.magic.load(std::memory_order_acquire) != segment_magic) fail("bad magic");
-  if (h.version != layout_version) fail("layout version " + std::to_string(h.version) + ", expected " + std::to_string(layout_version));
+  if (h.version != layout_version)
+    fail("layout version " + std::to_string(h.version) + ", expected " + std::to_string(layout_version));
   if (h.layout_hash != layout_hash) fail("layout hash differs (built with another icom?)");
   geometry_.pattern = h.pattern;
   geometry_.policy = h.policy;
@@ -193,14 +205,17 @@ Channel::Channel(std::byte* base, std::size_t size, std::string_view topic, std:
   geometry_.message_size[1] = h.message_size[1];
   if (!geometry_.derive()) fail("counts or sizes out of range");
   if (geometry_.total_size != h.total_size || geometry_.total_size != size) {
-    fail("size " + std::to_string(size) + " does not match its layout (" + std::to_string(geometry_.total_size) + ")");
+    fail("size " + std::to_string(size) + " does not match its layout (" +
+         std::to_string(geometry_.total_size) + ")");
   }
 }
 
 Channel::AttachOutcome Channel::attach(const Geometry& wanted, const TopicSpec& spec, Role role,
                                        std::uint32_t& participant_index) {
   auto guard = lock();
-  if (!guard) throw Error("topic '" + topic_ + "': cannot lock its segment (" + std::string(to_string(guard.error().code())) + ")");
+  if (!guard)
+    throw Error("topic '" + topic_ + "': cannot lock its segment (" +
+                std::string(to_string(guard.error().code())) + ")");
   SegmentHeader& h = header();
   if (h.closing.load(std::memory_order_acquire) != 0) return AttachOutcome::retry;
   reap_locked();
@@ -212,7 +227,8 @@ Channel::AttachOutcome Channel::attach(const Geometry& wanted, const TopicSpec& 
   const std::uint64_t identity_hash = fnv1a(spec.identity.data(), spec.identity.size());
   if (h.identity_hash != identity_hash) {
     std::string existing(h.identity, strnlen(h.identity, identity_capacity));
-    throw Error("topic '" + topic_ + "' carries '" + existing + "', not '" + spec.identity + "' (type mismatch)");
+    throw Error("topic '" + topic_ + "' carries '" + existing + "', not '" + spec.identity +
+                "' (type mismatch)");
   }
   if (const std::string diff = geometry_.mismatch(wanted); !diff.empty()) {
     throw Error("topic '" + topic_ + "' exists with different options: " + diff);
@@ -227,7 +243,8 @@ Channel::AttachOutcome Channel::attach(const Geometry& wanted, const TopicSpec& 
     record.start_time = self.start_time;
     record.incarnation = ++h.incarnations;
     for (std::uint32_t lane = 0; lane < geometry_.lane_count; ++lane) {
-      for (std::uint32_t s = 0; s < geometry_.slot_count; ++s) hold(p, lane, s).store(0, std::memory_order_relaxed);
+      for (std::uint32_t s = 0; s < geometry_.slot_count; ++s)
+        hold(p, lane, s).store(0, std::memory_order_relaxed);
     }
     record.state = static_cast<std::uint32_t>(ParticipantState::active);
     if (h.participants_used <= p) h.participants_used = p + 1;
@@ -401,7 +418,8 @@ bool Channel::check_lane_locked(std::uint32_t lane) const noexcept {
 }
 
 bool Channel::valid_view(std::uint32_t p, const SlotView& view) const noexcept {
-  return p < geometry_.participant_capacity && view.lane < geometry_.lane_count && view.index < geometry_.slot_count;
+  return p < geometry_.participant_capacity && view.lane < geometry_.lane_count &&
+         view.index < geometry_.slot_count;
 }
 
 std::uint32_t Channel::queued_count_locked(std::uint32_t lane) const noexcept {
@@ -457,9 +475,11 @@ bool Channel::retire_locked(std::uint32_t lane, std::uint32_t index) noexcept {
 
 // ---- the operations --------------------------------------------------------------------------
 
-Result<SlotView> Channel::loan(std::uint32_t p, Lane lane_id, std::size_t size, const WaitContext& wait) noexcept {
+Result<SlotView> Channel::loan(std::uint32_t p, Lane lane_id, std::size_t size,
+                               const WaitContext& wait) noexcept {
   const auto lane = static_cast<std::uint32_t>(lane_id);
-  if (lane >= geometry_.lane_count || p >= geometry_.participant_capacity) return Result<SlotView>(error(Errc::closed));
+  if (lane >= geometry_.lane_count || p >= geometry_.participant_capacity)
+    return Result<SlotView>(error(Errc::closed));
   if (size > geometry_.message_size[lane]) return Result<SlotView>(error(Errc::too_large));
   LaneHeader& lh = lane_header(lane);
   // A keep_latest writer never waits for readers; replies always wait for a slot.
@@ -480,6 +500,11 @@ Result<SlotView> Channel::loan(std::uint32_t p, Lane lane_id, std::size_t size, 
         }
         return none;
       };
+      if (!may_wait && geometry_.pattern == static_cast<std::uint32_t>(Pattern::pub_sub)) {
+        // What the last lock-free publish left for us (see publish_lock_free): back to depth.
+        SlotView trimmed;
+        make_room_locked(lane, trimmed, geometry_.depth);
+      }
       std::uint32_t chosen = find_free();
       while (chosen == none && !may_wait && queued_count_locked(lane) > 1) {
         // Every slot is queued or held: the oldest unheld queued message gives way. A reader
@@ -507,7 +532,8 @@ Result<SlotView> Channel::loan(std::uint32_t p, Lane lane_id, std::size_t size, 
     }
     if (!may_wait) return Result<SlotView>(error(Errc::would_block));
     if (!deadline_set) deadline = wait.deadline_now(), deadline_set = true;
-    switch (wait_for_change(lh.released, lh.released_waiters, seen, deadline, slice_end(), wait.strategy, *wait.stop)) {
+    switch (wait_for_change(lh.released, lh.released_waiters, seen, deadline, slice_end(), wait.strategy,
+                            *wait.stop)) {
       case WaitOutcome::timeout: return Result<SlotView>(error(Errc::timeout));
       case WaitOutcome::stopped: return Result<SlotView>(error(Errc::stopped));
       case WaitOutcome::slice: reap(); break;
@@ -565,8 +591,8 @@ Result<void> Channel::publish_lock_free(std::uint32_t p, SlotView& view) noexcep
   }
   SlotHeader& sh = slot(lane, view.index);
   // Our loan: only we change it (a reaper frees it only once we are dead).
-  if (state_of(lane, view.index).load(std::memory_order_acquire) != state(SlotState::loaned) || sh.owner != p ||
-      view.size > geometry_.message_size[lane]) {
+  if (state_of(lane, view.index).load(std::memory_order_acquire) != state(SlotState::loaned) ||
+      sh.owner != p || view.size > geometry_.message_size[lane]) {
     return Result<void>(error(Errc::corrupt));
   }
   LaneHeader& lh = lane_header(lane);
@@ -580,10 +606,16 @@ Result<void> Channel::publish_lock_free(std::uint32_t p, SlotView& view) noexcep
   view.sequence = sequence;
   lh.published.fetch_add(1, std::memory_order_seq_cst);
   wake_waiters(lh.published, lh.published_waiters);
-  // Push the oldest out only now, with readers already on their way (the latency-critical
-  // part is over); until then the queue holds depth + 1 messages, which readers cannot tell
-  // from a reader having been a moment faster.
-  if (auto guard = lock()) make_room_locked(lane, view, geometry_.depth);
+  // PUSH-PULL: push the oldest out only now, with readers already on their way (the
+  // latency-critical part is over); until then the queue holds depth + 1 messages, which
+  // readers cannot tell from a reader having been a moment faster.
+  // PUB-SUB: a keep_latest subscriber only ever takes the newest message, so the older ones
+  // matter only as slots for the next loan: the next loan pushes them out, in the critical
+  // section it takes anyway (one robust-mutex section per message instead of two, and none
+  // right after the publish, while readers take).
+  if (geometry_.pattern != static_cast<std::uint32_t>(Pattern::pub_sub)) {
+    if (auto guard = lock()) make_room_locked(lane, view, geometry_.depth);
+  }
   return Result<void>();
 }
 
@@ -614,10 +646,11 @@ Result<void> Channel::publish(std::uint32_t p, SlotView& view, const WaitContext
       if (lane == 1) {
         // A reply: addressed to a requester, which must still be the one that asked.
         const std::uint64_t destination = view.origin;
-        const bool present = destination < geometry_.participant_capacity &&
-                             participant(static_cast<std::uint32_t>(destination)).state ==
-                                 static_cast<std::uint32_t>(ParticipantState::active) &&
-                             participant(static_cast<std::uint32_t>(destination)).incarnation == (view.correlation >> 32);
+        const bool present =
+            destination < geometry_.participant_capacity &&
+            participant(static_cast<std::uint32_t>(destination)).state ==
+                static_cast<std::uint32_t>(ParticipantState::active) &&
+            participant(static_cast<std::uint32_t>(destination)).incarnation == (view.correlation >> 32);
         if (!present) {
           free_slot_locked(lane, view.index);
           ++view.dropped;
@@ -658,7 +691,8 @@ Result<void> Channel::publish(std::uint32_t p, SlotView& view, const WaitContext
     }
     // Policy::block and the queue is full: wait (outside the lock) for a reader to make room.
     if (!deadline_set) deadline = wait.deadline_now(), deadline_set = true;
-    switch (wait_for_change(lh.released, lh.released_waiters, seen, deadline, slice_end(), wait.strategy, *wait.stop)) {
+    switch (wait_for_change(lh.released, lh.released_waiters, seen, deadline, slice_end(), wait.strategy,
+                            *wait.stop)) {
       case WaitOutcome::timeout: return Result<void>(error(Errc::timeout));
       case WaitOutcome::stopped: return Result<void>(error(Errc::stopped));
       case WaitOutcome::slice: reap(); break;
@@ -680,7 +714,8 @@ void Channel::discard(std::uint32_t p, const SlotView& view) noexcept {
 }
 
 // REQ-REP only (under the lock): requests oldest first, replies by correlation.
-std::uint32_t Channel::find_take_locked(std::uint32_t p, std::uint32_t lane, std::uint64_t correlation) noexcept {
+std::uint32_t Channel::find_take_locked(std::uint32_t p, std::uint32_t lane,
+                                        std::uint64_t correlation) noexcept {
   if (lane == 0) return oldest_queued_locked(lane, false);
   std::uint32_t found = none;
   for (std::uint32_t s = 0; s < geometry_.slot_count; ++s) {
@@ -732,6 +767,10 @@ Channel::Take Channel::take_lock_free(std::uint32_t p, std::uint32_t lane, SlotV
   auto try_take = [&](std::uint32_t s, std::uint64_t sequence, std::uint64_t cursor) {
     // Announce, then re-check: still queued, still the message we chose (not a recycled slot).
     hold(p, lane, s).fetch_add(1, std::memory_order_seq_cst);
+    // The receive time, for the endpoint's latency statistics. Read after the RMW (a locked
+    // instruction waits for everything before it, so a clock read there, ~50 ns on this VM,
+    // would delay it), where it overlaps the loads of the slot's lines below.
+    const std::int64_t taken_at = clock_.now();
     if (state_of(lane, s).load() != state(SlotState::queued) ||
         sequence_of(lane, s).load(std::memory_order_acquire) != sequence) {
       back_out(s);
@@ -757,6 +796,7 @@ Channel::Take Channel::take_lock_free(std::uint32_t p, std::uint32_t lane, SlotV
       return Try::corrupt;
     }
     view = view_of(lane, s);
+    view.receive_time_ns = taken_at;
     if (pub_sub) {
       view.skipped = cursor != 0 && sequence > cursor ? sequence - cursor : 0;
       cursor_of(p).store(sequence + 1, std::memory_order_release);
@@ -774,6 +814,7 @@ Channel::Take Channel::take_lock_free(std::uint32_t p, std::uint32_t lane, SlotV
       const std::uint32_t s = lh.head_index.load(std::memory_order_relaxed);
       if (s < geometry_.slot_count) {
         // Its header and the message's first line, fetched while the hold's RMW waits.
+        // (Measured: also prefetching our hold cell for writing makes it slower.)
         __builtin_prefetch(&slot(lane, s));
         __builtin_prefetch(payload(lane, s));
         switch (try_take(s, newest, cursor)) {
@@ -812,9 +853,11 @@ Channel::Take Channel::take_lock_free(std::uint32_t p, std::uint32_t lane, SlotV
   return Take::contended;
 }
 
-Result<SlotView> Channel::take(std::uint32_t p, Lane lane_id, std::uint64_t correlation, const WaitContext& wait) noexcept {
+Result<SlotView> Channel::take(std::uint32_t p, Lane lane_id, std::uint64_t correlation,
+                               const WaitContext& wait) noexcept {
   const auto lane = static_cast<std::uint32_t>(lane_id);
-  if (lane >= geometry_.lane_count || p >= geometry_.participant_capacity) return Result<SlotView>(error(Errc::closed));
+  if (lane >= geometry_.lane_count || p >= geometry_.participant_capacity)
+    return Result<SlotView>(error(Errc::closed));
   LaneHeader& lh = lane_header(lane);
   const bool pub_sub = geometry_.pattern == static_cast<std::uint32_t>(Pattern::pub_sub);
   const bool lock_free = geometry_.pattern != static_cast<std::uint32_t>(Pattern::req_rep);
@@ -850,6 +893,7 @@ Result<SlotView> Channel::take(std::uint32_t p, Lane lane_id, std::uint64_t corr
       if (s != none) {
         hold(p, lane, s).fetch_add(1);
         view = view_of(lane, s);
+        view.receive_time_ns = clock_.now();
         state_of(lane, s).store(state(SlotState::retired));  // claimed: exactly one taker
         lh.released.fetch_add(1, std::memory_order_seq_cst);
         wake_writers = took = true;
@@ -857,8 +901,8 @@ Result<SlotView> Channel::take(std::uint32_t p, Lane lane_id, std::uint64_t corr
     }
     if (wake_writers) wake_waiters(lh.released, lh.released_waiters);
     if (took) return view;
-    switch (wait_for_change(lh.published, lh.published_waiters, seen, wait.deadline_now(), Clock::time_point::max(),
-                            wait.strategy, *wait.stop)) {
+    switch (wait_for_change(lh.published, lh.published_waiters, seen, wait.deadline_now(),
+                            Clock::time_point::max(), wait.strategy, *wait.stop)) {
       case WaitOutcome::timeout: return Result<SlotView>(error(Errc::timeout));
       case WaitOutcome::stopped: return Result<SlotView>(error(Errc::stopped));
       case WaitOutcome::slice:
@@ -889,7 +933,8 @@ void Channel::withdraw(std::uint32_t p, std::uint64_t correlation) noexcept {
     if (!guard) return;
     for (std::uint32_t s = 0; s < geometry_.slot_count; ++s) {
       const SlotHeader& sh = slot(0, s);
-      if (state_of(0, s).load() == state(SlotState::queued) && sh.peer == p && sh.correlation == correlation) {
+      if (state_of(0, s).load() == state(SlotState::queued) && sh.peer == p &&
+          sh.correlation == correlation) {
         retire_locked(0, s);
       }
     }

@@ -86,14 +86,16 @@ class __attribute__((visibility("hidden"))) Channel {
 
   // A view of an initialised block of `size` bytes. @throws Error when the header is not a
   // valid icom layout of exactly that size (naming `what`, the segment or topic).
-  Channel(std::byte* base, std::size_t size, std::string_view topic, std::string_view what, bool cross_process);
+  Channel(std::byte* base, std::size_t size, std::string_view topic, std::string_view what,
+          bool cross_process);
 
   // @throws Error when the topic's type or shape differs from ours, or no place is left.
   AttachOutcome attach(const Geometry& wanted, const TopicSpec& spec, Role role, std::uint32_t& participant);
   // Leaves; true when it was the last participant (the segment is then marked closing).
   bool leave(std::uint32_t participant) noexcept;
 
-  Result<SlotView> loan(std::uint32_t participant, Lane lane, std::size_t size, const WaitContext& wait) noexcept;
+  Result<SlotView> loan(std::uint32_t participant, Lane lane, std::size_t size,
+                        const WaitContext& wait) noexcept;
   Result<void> publish(std::uint32_t participant, SlotView& slot, const WaitContext& wait) noexcept;
 
   void discard(std::uint32_t participant, const SlotView& slot) noexcept;
@@ -122,10 +124,13 @@ class __attribute__((visibility("hidden"))) Channel {
     return *reinterpret_cast<ParticipantRecord*>(base_ + geometry_.participants_offset +
                                                  index * sizeof(ParticipantRecord));
   }
-  std::atomic_ref<std::uint32_t> hold(std::uint32_t p, std::uint32_t lane, std::uint32_t s) const noexcept {
+  std::uint32_t* hold_cell(std::uint32_t p, std::uint32_t lane, std::uint32_t s) const noexcept {
     const std::size_t column = static_cast<std::size_t>(lane) * geometry_.slot_count + s;
-    return std::atomic_ref<std::uint32_t>(*reinterpret_cast<std::uint32_t*>(
-        base_ + geometry_.holds_offset + column * geometry_.hold_stride + p * sizeof(std::uint32_t)));
+    return reinterpret_cast<std::uint32_t*>(base_ + geometry_.holds_offset + column * geometry_.hold_stride +
+                                            p * sizeof(std::uint32_t));
+  }
+  std::atomic_ref<std::uint32_t> hold(std::uint32_t p, std::uint32_t lane, std::uint32_t s) const noexcept {
+    return std::atomic_ref<std::uint32_t>(*hold_cell(p, lane, s));
   }
   LaneHeader& lane_header(std::uint32_t lane) const noexcept {
     return *reinterpret_cast<LaneHeader*>(base_ + geometry_.lane_offset[lane]);
@@ -157,9 +162,11 @@ class __attribute__((visibility("hidden"))) Channel {
   std::uint32_t oldest_queued_locked(std::uint32_t lane, bool unheld_only) const noexcept;
   enum class Room { ready, wait };
   Room make_room_locked(std::uint32_t lane, SlotView& view, std::uint32_t limit) noexcept;
-  std::uint32_t find_take_locked(std::uint32_t participant, std::uint32_t lane, std::uint64_t correlation) noexcept;
+  std::uint32_t find_take_locked(std::uint32_t participant, std::uint32_t lane,
+                                 std::uint64_t correlation) noexcept;
   enum class Take { took, empty, contended, corrupt };
-  Take take_lock_free(std::uint32_t participant, std::uint32_t lane, SlotView& view, bool& freed, bool locked) noexcept;
+  Take take_lock_free(std::uint32_t participant, std::uint32_t lane, SlotView& view, bool& freed,
+                      bool locked) noexcept;
   bool unhold(std::uint32_t participant, std::uint32_t lane, std::uint32_t slot) noexcept;
   Result<void> publish_lock_free(std::uint32_t participant, SlotView& view) noexcept;
   std::uint64_t advance_head(LaneHeader& lane, std::uint32_t index) noexcept;
@@ -178,7 +185,8 @@ class __attribute__((visibility("hidden"))) Channel {
   std::string topic_;
   bool cross_process_;
   pid_t own_pid_;
-  PublishClock clock_;  // publish_time_ns; publish runs on the endpoint's thread only
+  // publish_time_ns and receive_time_ns; publish and take run on the endpoint's thread only.
+  PublishClock clock_;
 };
 
 }  // namespace icom::internal

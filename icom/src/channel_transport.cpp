@@ -68,8 +68,9 @@ Result<SlotView> ChannelTransport::receive(Lane lane, std::uint64_t correlation,
     count_error(slot.error());
     return slot;
   }
-  // The TSC read (PublishClock) is a few ns; the histogram a load and a store.
-  counters_.latency.record(receive_clock_.now() - slot->publish_time_ns);
+  // receive_time_ns was read inside the take (see Channel::take_lock_free); recording is a
+  // load and a store.
+  counters_.latency.record(slot->receive_time_ns - slot->publish_time_ns);
   count(counters_.messages);
   count(counters_.bytes, slot->size);
   count(counters_.skipped, slot->skipped);

@@ -54,9 +54,6 @@ class __attribute__((visibility("hidden"))) ChannelTransport : public TopicTrans
   Channel channel_;
   std::uint32_t participant_;
   std::atomic<bool> closed_{false};
-  // The receive side's clock for latencies (publish_time_ns is CLOCK_MONOTONIC); receive
-  // runs on the endpoint's thread only.
-  PublishClock receive_clock_;
   EndpointCounters counters_;
 };
 

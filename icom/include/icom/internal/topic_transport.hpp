@@ -41,6 +41,7 @@ struct SlotView {
   std::size_t size = 0;              ///< bytes of the message
   std::uint64_t sequence = 0;        ///< per-lane publish order, from 1
   std::int64_t publish_time_ns = 0;  ///< CLOCK_MONOTONIC at publish
+  std::int64_t receive_time_ns = 0;  ///< reader (inproc, shm): CLOCK_MONOTONIC when it was taken
   std::uint64_t correlation = 0;     ///< REQ-REP: pairs a reply with its request
   std::uint64_t origin = 0;          ///< REQ-REP: the requester's return address
   std::uint64_t skipped = 0;         ///< reader: messages skipped to reach this one
