@@ -276,7 +276,7 @@ double shm_throughput(std::size_t payload, int count) {
 
 struct Throughput {
   double rate = 0;   // frames/s
-  double floor = 0;  // raw index stream, depth 2, frames/s, measured right before
+  double floor = 0;  // raw index stream, depth 2, frames/s, best of the rounds, in turn with the cell
 };
 
 std::string size_name(std::size_t bytes) {
@@ -364,12 +364,17 @@ int main(int argc, char** argv) {
   // stream through a ring of the same depth.
   const int stream_count = std::max(1000, iterations * 5);
   constexpr std::uint32_t stream_depth = 2;
+  // Best of a few rounds, floor and icom taken in turn: a rate only ever loses to the load of a
+  // shared machine (a spinning side preempted), so the best round is the one least disturbed.
+  constexpr int stream_rounds = 3;
   std::map<std::pair<int, std::size_t>, Throughput> throughputs;  // (transport, payload)
   if (streams) {
     for (const auto payload : payloads) {
       auto& cell = throughputs[{1, payload}];
-      cell.floor = bench::stream_rate(true, stream_count * 10, stream_depth);
-      cell.rate = shm_throughput(payload, stream_count);
+      for (int round = 0; round < stream_rounds; ++round) {
+        cell.floor = std::max(cell.floor, bench::stream_rate(true, stream_count * 10, stream_depth));
+        cell.rate = std::max(cell.rate, shm_throughput(payload, stream_count));
+      }
     }
   }
   bench::Latency process_futex, process_spin;
@@ -388,8 +393,10 @@ int main(int argc, char** argv) {
   if (streams) {
     for (const auto payload : payloads) {
       auto& cell = throughputs[{0, payload}];
-      cell.floor = bench::stream_rate(false, stream_count * 10, stream_depth);
-      cell.rate = throughput(icom::Transport::inproc, payload, stream_count);
+      for (int round = 0; round < stream_rounds; ++round) {
+        cell.floor = std::max(cell.floor, bench::stream_rate(false, stream_count * 10, stream_depth));
+        cell.rate = std::max(cell.rate, throughput(icom::Transport::inproc, payload, stream_count));
+      }
     }
   }
 
@@ -461,10 +468,11 @@ int main(int argc, char** argv) {
         "\n## icom throughput (policy block, depth 2, spin_then_block; frames streamed as fast as they are "
         "taken)\n\n");
     fmt::print(
-        "floor = a raw index stream through a depth-2 ring (busy-polling; two threads for inproc, two\n"
-        "processes for shm), measured right before the cell; xfloor = frames/s over it; copy-bound =\n"
-        "frames/s of one cold memcpy of the payload per frame (what a copying transport could at most\n"
-        "reach); MB/s = payload bytes handed over (not copied, not touched).\n\n");
+        "floor = a raw index stream through a depth-2 ring (busy-polling; two threads for inproc,\n"
+        "two processes for shm), measured in turn with the cell, both best of 3 rounds; xfloor =\n"
+        "frames/s over it; copy-bound = frames/s of one cold memcpy of the payload per frame (what a\n"
+        "copying transport could at most reach); MB/s = payload bytes handed over (not copied, not\n"
+        "touched).\n\n");
     fmt::print(
         "| transport | payload | frames/s | MB/s | floor frames/s | xfloor | copy-bound frames/s | x "
         "copy-bound |\n");
@@ -473,7 +481,7 @@ int main(int argc, char** argv) {
       for (const auto payload : payloads) {
         const auto& cell = throughputs[{t, payload}];
         const double copy_frames = copy_rate[payload] / static_cast<double>(payload);
-        fmt::print("| {} | {} | {:.0f} | {:.0f} | {:.0f} | {:.2f} | {:.0f} | {:.1f} |\n",
+        fmt::print("| {} | {} | {:.0f} | {:.0f} | {:.0f} | {:.2f} | {:.0f} | {:.2f} |\n",
                    t == 0 ? "inproc" : "shm", size_name(payload), cell.rate,
                    cell.rate * static_cast<double>(payload) / 1e6, cell.floor,
                    cell.floor > 0 ? cell.rate / cell.floor : 0, copy_frames,
