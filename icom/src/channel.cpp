@@ -581,8 +581,8 @@ std::uint64_t Channel::advance_head(LaneHeader& lh, std::uint32_t index) noexcep
 }
 
 // keep_latest, lane 0 of PUB-SUB and PUSH-PULL (see channel.hpp): the writer never waits and
-// nothing but its own loaned slot changes, so no lock until the push-out, after readers were
-// woken.
+// nothing but its own loaned slot changes, so no lock until the push-out (PUSH-PULL: after
+// readers were woken; PUB-SUB: in the next loan).
 Result<void> Channel::publish_lock_free(std::uint32_t p, SlotView& view) noexcept {
   constexpr std::uint32_t lane = 0;
   const SegmentHeader& h = header();

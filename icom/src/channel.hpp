@@ -28,8 +28,10 @@
 // fetch_add, and the slot goes loaned -> queued by one release store, so whatever instant
 // the writer dies at, the slot is either its loan (reclaimed by whoever reaps it) or an
 // ordinary queued message. The push-out of the oldest message (and every reclamation) still
-// happens under the mutex, after readers were woken. Policy::block and REQ-REP publish under
-// the mutex (room and order must be decided atomically there).
+// happens under the mutex: PUSH-PULL right after the publish, readers already woken; PUB-SUB
+// in the next loan's critical section (a keep_latest subscriber only takes the newest, so the
+// older ones are only slots to reuse). Policy::block and REQ-REP publish under the mutex
+// (room and order must be decided atomically there).
 //
 // The lane's head (the slot of the newest publish and the sequence counter, on the cache line
 // readers poll) lets a subscriber go straight to the newest message: it announces its hold
