@@ -24,7 +24,7 @@ set_target_properties(compage PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${
 compage_target_warnings(compage)
 
 # The command-line tool.
-add_executable(compage_cli app/main.cpp app/launcher.cpp app/signal_waiter.cpp)
+add_executable(compage_cli app/main.cpp app/graph.cpp app/launcher.cpp app/signal_waiter.cpp)
 set_target_properties(compage_cli PROPERTIES OUTPUT_NAME compage EXPORT_NAME cli)
 target_link_libraries(compage_cli PRIVATE compage::compage CLI11::CLI11)
 

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <mutex>
@@ -26,6 +27,7 @@
 #include "compage/error.hpp"
 #include "compage/registry.hpp"
 #include "compage/system.hpp"
+#include "graph.hpp"
 #include "launcher.hpp"
 #include "signal_waiter.hpp"
 
@@ -206,6 +208,45 @@ int command_validate(const PluginOptions& plugins, const RunOptions& options) {
   }
 }
 
+// `compage graph`: the system as Graphviz DOT (stdout or -o), and/or as SVG through `dot`.
+int command_graph(const PluginOptions& plugins, const RunOptions& options, const std::string& dot_file,
+                  const std::string& svg_file) {
+  compage::SystemConfig config;
+  try {
+    config = load(plugins, options);
+  } catch (const compage::Error& e) {
+    print_error(e.what());
+    return exit_bad_input;
+  }
+  compage::cli::GraphOptions graph_options;
+  graph_options.only_host = options.host;
+  const std::string dot = compage::cli::graph_dot(config, graph_options);
+  if (!dot_file.empty()) {
+    std::FILE* out = std::fopen(dot_file.c_str(), "wb");
+    const bool written = out != nullptr && std::fwrite(dot.data(), 1, dot.size(), out) == dot.size();
+    if (out == nullptr || std::fclose(out) != 0 || !written) {
+      print_error(fmt::format("cannot write {}: {}", dot_file, std::strerror(errno)));
+      return exit_runtime_failure;
+    }
+  } else if (svg_file.empty()) {
+    if (std::fwrite(dot.data(), 1, dot.size(), stdout) != dot.size() || std::fflush(stdout) != 0) {
+      print_error(fmt::format("cannot write the graph to standard output: {}", std::strerror(errno)));
+      return exit_runtime_failure;
+    }
+  }
+  if (svg_file.empty()) return exit_ok;
+  try {
+    compage::cli::render_svg(dot, svg_file);
+  } catch (const compage::cli::DotNotFound& e) {
+    print_error(e.what());
+    return exit_bad_input;
+  } catch (const std::exception& e) {
+    print_error(e.what());
+    return exit_runtime_failure;
+  }
+  return exit_ok;
+}
+
 int run_system(const std::string& group, compage::SystemConfig config);
 
 int command_run(const PluginOptions& plugins, const RunOptions& options) {
@@ -373,6 +414,19 @@ int main(int argc, char** argv) {
   config->add_option("name", component, "component name, or plugin file name")->required();
   plugins.add_to(*config);
 
+  std::string graph_dot_file;
+  std::string graph_svg_file;
+  auto* graph = app.add_subcommand(
+      "graph", "draw a system as Graphviz DOT: instances by host and process, topics as edges");
+  graph->add_option("file", options.file, "the system's .ini file")->required();
+  graph->add_option("-o,--output", graph_dot_file, "write the DOT to this file (default: standard output)");
+  graph->add_option("--svg", graph_svg_file, "also render it to this SVG file with Graphviz's `dot`");
+  graph->add_option("-s,--set", options.overrides, "override a key, as for run (repeatable)")
+      ->allow_extra_args(false);
+  graph->add_option("-H,--host", options.host,
+                    "draw only the part of a multi-host system placed on this [host:NAME]");
+  plugins.add_to(*graph);
+
   bool with_components = false;
   auto* reference = app.add_subcommand("reference", "print the configuration reference (Markdown) of the built-in keys");
   reference->add_flag("--components", with_components, "also every loaded component's parameters");
@@ -394,6 +448,7 @@ int main(int argc, char** argv) {
     if (*run) return command_run(plugins, options);
     if (*run_group) return command_run_group(plugins, options);
     if (*validate) return command_validate(plugins, options);
+    if (*graph) return command_graph(plugins, options, graph_dot_file, graph_svg_file);
     if (*list) return command_list(plugins);
     if (*config) return command_config(plugins, component);
     if (*reference) return command_reference(plugins, with_components);

@@ -31,6 +31,7 @@ gtest_discover_tests(compage_unit_tests
 
 compage_test_program(compage_integration_tests
   integration/cli_test.cpp
+  integration/graph_test.cpp
   integration/loader_test.cpp
   integration/hosts_test.cpp
   integration/placement_test.cpp
