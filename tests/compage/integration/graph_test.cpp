@@ -244,6 +244,17 @@ TEST(Graph, SvgWithoutDotIsAClearError) {
   EXPECT_FALSE(fs::exists(svg));
 }
 
+TEST(Graph, DotThatFailsIsARunTimeFailure) {
+  if (!dot_installed()) GTEST_SKIP() << "Graphviz `dot` is not installed";
+  TempDir dir;
+  const auto ini = dir.write("groups.ini", groups_ini(unique("graph-dotfail")));
+  const auto svg = dir / "no-such-dir" / "out.svg";
+  const auto r = graph(dir, ini, {"--svg", svg.string()});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.out, "");  // with --svg and no -o, no DOT on standard output
+  EXPECT_THAT(r.err, HasSubstr("compage: error: dot failed writing " + svg.string() + " (exit code"));
+}
+
 TEST(Graph, BadIniExitsTwoWithTheMessagesOfValidate) {
   TempDir dir;
   const auto ini = dir.write("bad.ini", "[system]\nname = " + unique("graph-bad") +
