@@ -12,8 +12,9 @@
 /// Left->right winner-take-all takes the smallest aggregated cost (smallest d on ties);
 /// right->left takes, for right pixel xr, the smallest cost over d of the same volume at
 /// (xr + d, d). Then: uniqueness (OpenCV's rule), LR check, parabola subpixel, speckle filter
-/// (cv::filterSpeckles). The whole volume is never stored: rows are processed in bands and
-/// each band keeps window_size rows of raw costs and one row of column sums per disparity.
+/// (cv::filterSpeckles). The whole volume is never stored: rows are processed in bands (more
+/// bands than threads, taken as threads become free) and each band keeps window_size rows of
+/// raw costs and one row of column sums per disparity.
 
 #include <memory>
 #include <vector>
@@ -38,7 +39,9 @@ struct CensusCost {
   int gradient_cap = 48;
 
   /// @brief The largest per-pixel cost these weights produce.
-  int cost_cap() const { return census_weight * 24 + intensity_weight * intensity_cap + gradient_weight * gradient_cap; }
+  int cost_cap() const {
+    return census_weight * 24 + intensity_weight * intensity_cap + gradient_weight * gradient_cap;
+  }
 };
 
 /// @brief Timings of the last compute(), in milliseconds.

@@ -420,18 +420,16 @@ struct FeatureRows {
     const std::uint8_t* in = f.intensity.data() + f.index(0, y);
     const std::int16_t* gx = f.gradient_x.data() + f.index(0, y);
     const std::int16_t* gy = f.gradient_y.data() + f.index(0, y);
-    std::uint16_t* lo = plane[0];
-    std::uint16_t* hi = plane[1];
-    std::uint16_t* i16 = plane[2];
-    std::uint16_t* x16 = plane[3];
-    std::uint16_t* y16 = plane[4];
-    for (int x = 0; x < w; ++x) {
-      lo[x] = static_cast<std::uint16_t>(cs[x] & 0xffff);
-      hi[x] = static_cast<std::uint16_t>(cs[x] >> 16);
-      i16[x] = in[x];
-      x16[x] = static_cast<std::uint16_t>(gx[x]);
-      y16[x] = static_cast<std::uint16_t>(gy[x]);
-    }
+    // One plane per loop, through restrict pointers: each loop vectorises (one loop writing
+    // all five planes did not: it reloaded the pointers for every pixel).
+    std::uint16_t* __restrict lo = plane[0];
+    std::uint16_t* __restrict hi = plane[1];
+    std::uint16_t* __restrict i16 = plane[2];
+    for (int x = 0; x < w; ++x) lo[x] = static_cast<std::uint16_t>(cs[x] & 0xffff);
+    for (int x = 0; x < w; ++x) hi[x] = static_cast<std::uint16_t>(cs[x] >> 16);
+    for (int x = 0; x < w; ++x) i16[x] = in[x];
+    std::memcpy(plane[3], gx, static_cast<std::size_t>(w) * sizeof(std::uint16_t));
+    std::memcpy(plane[4], gy, static_cast<std::size_t>(w) * sizeof(std::uint16_t));
     for (auto* p : plane) {
       std::fill(p - pad, p, p[0]);
       std::fill(p + w, p + w + pad, p[w - 1]);
