@@ -159,6 +159,7 @@ int main(int argc, char** argv) {
     std::printf("| features: intensity, Sobel x/y, census 5x5 (2 images) | %.2f |\n", median(t_features));
     std::printf("| matching: cost, box aggregation, L->R + R->L WTA, uniqueness, LR check, subpixel | %.2f |\n", median(t_matching));
     std::printf("| **census end-to-end** (target < 50) | **%.2f** |\n", total);
+    std::printf("| census pipeline throughput, one frame after the other (frames/s) | %.1f |\n", 1000.0 / total);
     std::printf("| cv::StereoBM on the rectified pair, same run | %.2f |\n", bm_ms);
     std::printf("| cv::StereoSGBM MODE_SGBM_3WAY on the rectified pair, same run | %.2f |\n", sgbm_ms);
     std::printf("| census end-to-end / StereoBM (target < 0.6) | %.2f |\n", total / bm_ms);
