@@ -30,7 +30,9 @@
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
+double ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
 
 // CPU time of the whole process (all threads, OpenCV's included), in milliseconds: on a shared
 // machine it shows the work done, where wall time also shows what other processes took.
@@ -77,22 +79,32 @@ int main(int argc, char** argv) {
       return argv[++i];
     };
     const std::string a = argv[i];
-    if (a == "--frames") frames = std::stoi(next());
-    else if (a == "--threads") threads = std::stoi(next());
-    else if (a == "--isa") isa = stereo::parse_isa(next());
-    else if (a == "--data") data = next();
-    else if (a == "--aloe-disparities") aloe_disparities = std::stoi(next());
-    else if (a == "--window") window = std::stoi(next());
+    if (a == "--frames")
+      frames = std::stoi(next());
+    else if (a == "--threads")
+      threads = std::stoi(next());
+    else if (a == "--isa")
+      isa = stereo::parse_isa(next());
+    else if (a == "--data")
+      data = next();
+    else if (a == "--aloe-disparities")
+      aloe_disparities = std::stoi(next());
+    else if (a == "--window")
+      window = std::stoi(next());
     else {
-      std::fprintf(stderr, "usage: %s [--frames N] [--threads T] [--isa NAME] [--data DIR] [--aloe-disparities D] [--window W]\n", argv[0]);
+      std::fprintf(stderr,
+                   "usage: %s [--frames N] [--threads T] [--isa NAME] [--data DIR] [--aloe-disparities D] "
+                   "[--window W]\n",
+                   argv[0]);
       return 2;
     }
   }
   try {
     cv::setNumThreads(threads);
     const stereo::Isa resolved = stereo::resolve_isa(isa);
-    std::printf("`%s`\n\nISA %s, %d threads, OpenCV %s with %d threads, median of %d frames.\n\n", command.c_str(),
-                stereo::to_string(resolved).c_str(), threads, CV_VERSION, cv::getNumThreads(), frames);
+    std::printf("`%s`\n\nISA %s, %d threads, OpenCV %s with %d threads, median of %d frames.\n\n",
+                command.c_str(), stereo::to_string(resolved).c_str(), threads, CV_VERSION,
+                cv::getNumThreads(), frames);
 
     // ---- (a) 1440 x 1080 Bayer, 128 disparities, the whole chain -------------------------
     const cv::Size size(1440, 1080);
@@ -118,7 +130,8 @@ int main(int argc, char** argv) {
     mp.threads = threads;
     mp.speckle_window = 0;  // the FPGA chain has no speckle filter
     stereo::CensusMatcher census(mp, {}, resolved);
-    cv::Mat gray_l(size, CV_8UC1), gray_r(size, CV_8UC1), rect_l(size, CV_8UC1), rect_r(size, CV_8UC1), disp(size, CV_16UC1);
+    cv::Mat gray_l(size, CV_8UC1), gray_r(size, CV_8UC1), rect_l(size, CV_8UC1), rect_r(size, CV_8UC1),
+        disp(size, CV_16UC1);
     std::vector<double> t_demosaic, t_rectify, t_features, t_matching, t_total, c_total;
     for (int f = 0; f < frames + 2; ++f) {
       const auto t0 = Clock::now();
@@ -147,8 +160,10 @@ int main(int argc, char** argv) {
     const int cv_runs = std::max(3, frames / 3);
     bm.compute(rect_l, rect_r, d_bm);
     double bm_cpu = 0, sgbm_cpu = 0;
-    const double bm_ms = time_median(cv_runs, [&] { bm.compute(rect_l, rect_r, d_bm); }, &bm_cpu);
-    const double sgbm_ms = time_median(cv_runs, [&] { sgbm.compute(rect_l, rect_r, d_sgbm); }, &sgbm_cpu);
+    const double bm_ms = time_median(
+        cv_runs, [&] { bm.compute(rect_l, rect_r, d_bm); }, &bm_cpu);
+    const double sgbm_ms = time_median(
+        cv_runs, [&] { sgbm.compute(rect_l, rect_r, d_sgbm); }, &sgbm_cpu);
     const double total_cpu = median(c_total);
     const double total = median(t_total);
     const stereo::Evaluation syn = stereo::evaluate(disp, scene.disparity);
@@ -157,18 +172,24 @@ int main(int argc, char** argv) {
     std::printf("| demosaic + gray lightness (2 images) | %.2f |\n", median(t_demosaic));
     std::printf("| rectification, own remap (2 images) | %.2f |\n", median(t_rectify));
     std::printf("| features: intensity, Sobel x/y, census 5x5 (2 images) | %.2f |\n", median(t_features));
-    std::printf("| matching: cost, box aggregation, L->R + R->L WTA, uniqueness, LR check, subpixel | %.2f |\n", median(t_matching));
+    std::printf(
+        "| matching: cost, box aggregation, L->R + R->L WTA, uniqueness, LR check, subpixel | %.2f |\n",
+        median(t_matching));
     std::printf("| **census end-to-end** (target < 50) | **%.2f** |\n", total);
-    std::printf("| census pipeline throughput, one frame after the other (frames/s) | %.1f |\n", 1000.0 / total);
+    std::printf("| census pipeline throughput, one frame after the other (frames/s) | %.1f |\n",
+                1000.0 / total);
     std::printf("| cv::StereoBM on the rectified pair, same run | %.2f |\n", bm_ms);
     std::printf("| cv::StereoSGBM MODE_SGBM_3WAY on the rectified pair, same run | %.2f |\n", sgbm_ms);
     std::printf("| census end-to-end / StereoBM (target < 0.6) | %.2f |\n", total / bm_ms);
     std::printf("| census end-to-end / StereoSGBM | %.2f |\n", total / sgbm_ms);
-    std::printf("| CPU time (all threads): census end-to-end / StereoBM / StereoSGBM | %.1f / %.1f / %.1f |\n", total_cpu,
-                bm_cpu, sgbm_cpu);
+    std::printf(
+        "| CPU time (all threads): census end-to-end / StereoBM / StereoSGBM | %.1f / %.1f / %.1f |\n",
+        total_cpu, bm_cpu, sgbm_cpu);
     std::printf("| CPU time: census end-to-end / StereoBM | %.2f |\n\n", total_cpu / bm_cpu);
-    std::printf("Synthetic scene (through the distortion+rectification, so only indicative): density %.1f%%, bad-2 %.2f%%.\n\n",
-                100 * syn.density, 100 * syn.bad2);
+    std::printf(
+        "Synthetic scene (through the distortion+rectification, so only indicative): density %.1f%%, bad-2 "
+        "%.2f%%.\n\n",
+        100 * syn.density, 100 * syn.bad2);
 
     // ---- (b) Aloe at native size ------------------------------------------------------------
     const cv::Mat aloe_l = stereo::read_image(data + "/aloeL.jpg");
@@ -186,10 +207,11 @@ int main(int argc, char** argv) {
     stereo::CensusMatcher c_aloe(ap, {}, resolved);
     stereo::OpenCvBmMatcher bm_aloe(bp);
     stereo::OpenCvSgbmMatcher sgbm_aloe(bp);
-    std::printf("### (b) Aloe %dx%d, %d disparities, window %d, uniqueness %d, LR %d, speckle %d/%d\n\n", aloe_l.cols,
-                aloe_l.rows, ap.num_disparities, ap.window_size, ap.uniqueness_ratio, ap.lr_tolerance, ap.speckle_window,
-                ap.speckle_range);
-    std::printf("| backend | ms | bad-1 | bad-2 | density | bad-2 with invalid |\n|---|---:|---:|---:|---:|---:|\n");
+    std::printf("### (b) Aloe %dx%d, %d disparities, window %d, uniqueness %d, LR %d, speckle %d/%d\n\n",
+                aloe_l.cols, aloe_l.rows, ap.num_disparities, ap.window_size, ap.uniqueness_ratio,
+                ap.lr_tolerance, ap.speckle_window, ap.speckle_range);
+    std::printf(
+        "| backend | ms | bad-1 | bad-2 | density | bad-2 with invalid |\n|---|---:|---:|---:|---:|---:|\n");
     struct Row {
       const char* name;
       stereo::Matcher* m;
@@ -200,11 +222,17 @@ int main(int argc, char** argv) {
       r.m->compute(aloe_l, aloe_r, d);
       const double t = time_median(3, [&] { r.m->compute(aloe_l, aloe_r, d); });
       const stereo::Evaluation e = stereo::evaluate(d, gt);
-      std::printf("| %s | %.1f | %.1f%% | %.1f%% | %.1f%% | %.1f%% |\n", r.name, t, 100 * e.bad1, 100 * e.bad2, 100 * e.density,
-                  100 * e.bad2_with_invalid);
-      if (r.m == &c_aloe) { census_b2i = e.bad2_with_invalid; census_ms = t; }
+      std::printf("| %s | %.1f | %.1f%% | %.1f%% | %.1f%% | %.1f%% |\n", r.name, t, 100 * e.bad1,
+                  100 * e.bad2, 100 * e.density, 100 * e.bad2_with_invalid);
+      if (r.m == &c_aloe) {
+        census_b2i = e.bad2_with_invalid;
+        census_ms = t;
+      }
       if (r.m == &bm_aloe) bm_aloe_ms = t;
-      if (r.m == &sgbm_aloe) { sgbm_b2i = e.bad2_with_invalid; sgbm_aloe_ms = t; }
+      if (r.m == &sgbm_aloe) {
+        sgbm_b2i = e.bad2_with_invalid;
+        sgbm_aloe_ms = t;
+      }
       if (const char* out = std::getenv("STEREO_BENCH_OUT")) {
         cv::Mat vis;
         d.convertTo(vis, CV_8U, 255.0 / (256.0 * ap.num_disparities));
@@ -212,9 +240,11 @@ int main(int argc, char** argv) {
         cv::imwrite(std::string(out) + "/aloe_" + r.name + ".png", vis);
       }
     }
-    std::printf("\nAloe: census / BM time %.2f, census / SGBM time %.2f; census bad-2-with-invalid %.1f%% vs SGBM %.1f%% "
-                "(target: at or below SGBM).\n",
-                census_ms / bm_aloe_ms, census_ms / sgbm_aloe_ms, 100 * census_b2i, 100 * sgbm_b2i);
+    std::printf(
+        "\nAloe: census / BM time %.2f, census / SGBM time %.2f; census bad-2-with-invalid %.1f%% vs SGBM "
+        "%.1f%% "
+        "(target: at or below SGBM).\n",
+        census_ms / bm_aloe_ms, census_ms / sgbm_aloe_ms, 100 * census_b2i, 100 * sgbm_b2i);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_stereo: %s\n", e.what());
     return 1;
