@@ -30,12 +30,19 @@ void put_text(ControlReply& reply, std::string_view text) {
 
 json port_json(const PortStatus& p) {
   const auto& s = p.statistics;
-  return json{{"port", p.port},         {"kind", to_string(p.kind)},
+  json out{{"port", p.port},         {"kind", to_string(p.kind)},
               {"topic", p.topic},       {"transport", std::string(icom::to_string(p.transport))},
               {"open", p.open},         {"messages", s.messages},
               {"bytes", s.bytes},       {"skipped", s.skipped},
               {"dropped", s.dropped},   {"timeouts", s.timeouts},
               {"would_block", s.would_block}};
+  if (s.latency_count > 0) {  // readers over inproc and shm: publish -> receive
+    out["latency_count"] = s.latency_count;
+    out["latency_p50_us"] = us(static_cast<double>(s.latency_p50_ns));
+    out["latency_p99_us"] = us(static_cast<double>(s.latency_p99_ns));
+    out["latency_max_us"] = us(static_cast<double>(s.latency_max_ns));
+  }
+  return out;
 }
 
 json loop_json(const LoopStatistics& s) {

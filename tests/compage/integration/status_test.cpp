@@ -94,10 +94,13 @@ TEST(Status, JsonDescribesTheRunningSystem) {
   ASSERT_NE(sink, nullptr);
   EXPECT_EQ((*sink)["pid"], launcher);
   EXPECT_GT((*sink)["ports"][0]["messages"].get<std::uint64_t>(), 100U);
+  EXPECT_GT((*sink)["ports"][0]["latency_count"].get<std::uint64_t>(), 100U);
+  EXPECT_GT((*sink)["ports"][0]["latency_p99_us"].get<double>(), 0.0);
   const json* numbers = named(doc["topics"], "numbers");
   ASSERT_NE(numbers, nullptr);
   EXPECT_EQ((*numbers)["pattern"], "PUB-SUB");
   EXPECT_GT((*numbers)["messages"].get<std::uint64_t>(), 100U);
+  EXPECT_GE((*numbers)["latency_p99_us"].get<double>(), (*numbers)["latency_p50_us"].get<double>());
   const json* sums = named(doc["topics"], "sums");
   ASSERT_NE(sums, nullptr);
   EXPECT_EQ((*sums)["pattern"], "REQ-REP");
