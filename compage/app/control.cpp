@@ -413,10 +413,10 @@ std::string format_status(const json& status) {
                        rate > 0 ? fmt::format("{:.1f} Hz", rate) : "-",
                        rate > 0 ? fmt::format("{:.1f} us", number(loop, "jitter_us")) : "-");
   }
-  out += fmt::format("\n{:<28} {:<9} {:<22} {:>11} {:>12} {:>8} {:>8} {:>17}\n", "TOPIC", "PATTERN", "TRANSPORT", "MSG/S",
+  out += fmt::format("\n{:<28} {:<9} {:<34} {:>9} {:>11} {:>8} {:>8} {:>17}\n", "TOPIC", "PATTERN", "TRANSPORT", "MSG/S",
                      "BYTES/S", "DROPPED", "SKIPPED", "LATENCY p50/p99");
   for (const auto& t : status["topics"]) {
-    out += fmt::format("{:<28} {:<9} {:<22} {:>11} {:>12} {:>8} {:>8} {:>17}\n", t.value("name", std::string()),
+    out += fmt::format("{:<28} {:<9} {:<34} {:>9} {:>11} {:>8} {:>8} {:>17}\n", t.value("name", std::string()),
                        t.value("pattern", std::string()), t.value("transport", std::string()),
                        fmt::format("{:.1f}", number(t, "messages_per_s")), human_rate(number(t, "bytes_per_s"), "B"),
                        t.value("dropped", std::uint64_t{0}), t.value("skipped", std::uint64_t{0}),

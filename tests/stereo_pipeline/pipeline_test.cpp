@@ -76,8 +76,13 @@ TEST(Pipeline, SyntheticSceneIsRecoveredWhereNotOccluded) {
 
 TEST(Pipeline, ReplicasShareTheFramesAndTheOrderIsRestored) {
   TempDir dir;
-  constexpr int kFrames = 12;
-  stereo_test::LoggedSystem s(stereo_test::config(synthetic_system(dir, kFrames, 2)));
+  // Which puller claims a frame is first come, first served: with 40 frames at 100 Hz both
+  // replicas get some unless one of them is starved of CPU for the whole run (12 frames at 50
+  // Hz under a loaded parallel ctest once went all to one).
+  constexpr int kFrames = 40;
+  auto text = synthetic_system(dir, kFrames, 2);
+  text.replace(text.find("rate_hz = 50"), 12, "rate_hz = 100");
+  stereo_test::LoggedSystem s(stereo_test::config(text));
   run_to_end(s);
   const auto seq = sequences(dir / "frames.csv");
   ASSERT_EQ(seq.size(), static_cast<std::size_t>(kFrames)) << s.log();

@@ -246,3 +246,24 @@ TEST(DemoSystems, SplitDemoCrossesProcessesThroughSharedMemory) {
 }
 
 }  // namespace
+
+namespace {
+// Every shipped configuration validates (the stereo ones where the stereo plugin is built).
+TEST(DemoSystems, EveryShippedConfigValidates) {
+  TempDir dir;
+  const bool stereo_built =
+      compage_test::fs::exists(compage_test::fs::path(COMPAGE_TEST_CLI).parent_path().parent_path() / "lib" /
+                               "compage" / "stereo.so");
+  int checked = 0;
+  for (const auto& entry : compage_test::fs::directory_iterator(COMPAGE_TEST_SOURCE_DIR "/configs")) {
+    if (entry.path().extension() != ".ini") continue;
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("stereo", 0) == 0 && !stereo_built) continue;
+    const auto log = dir / (name + ".log");
+    const pid_t pid = spawn({COMPAGE_TEST_CLI, "validate", entry.path().string()}, log);
+    EXPECT_EQ(wait_exit(pid, std::chrono::seconds(30)), 0) << name << "\n" << compage_test::read_file(log);
+    ++checked;
+  }
+  EXPECT_GE(checked, 6);
+}
+}  // namespace
