@@ -4,6 +4,7 @@ add_library(compage SHARED
   src/context.cpp
   src/ini_document.cpp
   src/parameter.cpp
+  src/elf_symbols.cpp
   src/registry.cpp
   src/statistics.cpp
   src/system.cpp

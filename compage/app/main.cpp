@@ -163,7 +163,10 @@ std::vector<std::string> all_overrides(const RunOptions& options) {
 }
 
 compage::SystemConfig load(const PluginOptions& plugins, const RunOptions& options) {
-  auto& registry = load_plugins(plugins, true);
+  // Only the plugins whose components the .ini uses are opened (ComponentRegistry::index):
+  // every process of a system starts without loading, say, OpenCV for a plugin it never uses.
+  auto& registry = compage::ComponentRegistry::global();
+  (void)registry.index(plugins.search_path());
   compage::ConfigOptions config_options;
   config_options.overrides = all_overrides(options);
   config_options.host = options.host;

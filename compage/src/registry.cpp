@@ -1,5 +1,7 @@
 #include "compage/registry.hpp"
 
+#include "elf_symbols.hpp"
+
 #include <dlfcn.h>
 #include <unistd.h>
 
@@ -149,6 +151,11 @@ void ComponentRegistry::load(const fs::path& file) {
   if (const auto refused = refused_.find(key); refused != refused_.end()) throw Error(refused->second);
   if (std::find(loaded_files_.begin(), loaded_files_.end(), key) != loaded_files_.end()) return;
 
+  if (const std::string why = detail::unloadable_reason(key); !why.empty()) {
+    const std::string message = fmt::format("{}: cannot load plugin: {}", file.string(), why);
+    refused_[key] = message;
+    throw Error(message);
+  }
   loading_ = key;
   loading_errors_.clear();
   loading_count_ = 0;
@@ -202,16 +209,93 @@ ScanReport ComponentRegistry::scan(const std::vector<fs::path>& directories) {
   return report;
 }
 
-const ComponentInfo* ComponentRegistry::find(std::string_view name) const {
+ScanReport ComponentRegistry::index(const std::vector<fs::path>& directories) {
   const std::scoped_lock lock(mutex_);
+  ScanReport report;
+  std::set<std::string> seen_files;  // earlier directories shadow later ones
+  std::vector<fs::path> eager;
+  std::map<std::string, fs::path> declared;  // name -> first file, to spot duplicates
+  std::vector<std::pair<std::string, fs::path>> lazy;
+  for (const auto& dir : directories) {
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) continue;
+    std::vector<fs::path> files;
+    for (const auto& entry : fs::directory_iterator(dir, ec)) {
+      if (entry.path().extension() == ".so" && entry.is_regular_file(ec)) files.push_back(entry.path());
+    }
+    std::sort(files.begin(), files.end());
+    for (const auto& file : files) {
+      if (!seen_files.insert(file.filename().string()).second) continue;
+      const auto names = detail::exported_symbols(file, "compage_component_");
+      if (!names || names->empty()) {
+        eager.push_back(file);
+        continue;
+      }
+      bool clash = false;
+      for (const auto& name : *names) {
+        const auto [it, fresh] = declared.emplace(name, file);
+        if (!fresh || find_loaded(name) != nullptr) {
+          clash = true;
+          if (!fresh) eager.push_back(it->second);
+        }
+      }
+      if (clash) {
+        eager.push_back(file);
+        continue;
+      }
+      for (const auto& name : *names) lazy.emplace_back(name, file);
+    }
+  }
+  for (const auto& [name, file] : lazy) {
+    if (std::find(eager.begin(), eager.end(), file) == eager.end()) indexed_.emplace(name, file);
+  }
+  std::sort(eager.begin(), eager.end());
+  eager.erase(std::unique(eager.begin(), eager.end()), eager.end());
+  for (const auto& file : eager) {
+    try {
+      load(file);
+      report.loaded.push_back(file);
+    } catch (const Error& e) {
+      report.failures.push_back({file, e.what()});
+    }
+  }
+  failures_ = report.failures;
+  return report;
+}
+
+const ComponentInfo* ComponentRegistry::find_loaded(std::string_view name) const {
   for (const auto& c : components_) {
     if (c->name == name) return c.get();
   }
   return nullptr;
 }
 
+// Opens the plugin that declares `name` (and so every component of it). A failure is kept in
+// failures() and refused for good: the caller sees an unknown component and the reason.
+void ComponentRegistry::load_indexed(std::string_view name) {
+  const auto it = indexed_.find(name);
+  if (it == indexed_.end()) return;
+  const fs::path file = it->second;
+  std::erase_if(indexed_, [&](const auto& entry) { return entry.second == file; });
+  try {
+    load(file);
+  } catch (const Error& e) {
+    failures_.push_back({file, e.what()});
+  }
+}
+
+const ComponentInfo* ComponentRegistry::find(std::string_view name) const {
+  const std::scoped_lock lock(mutex_);
+  if (const auto* loaded = find_loaded(name)) return loaded;
+  if (indexed_.find(name) == indexed_.end()) return nullptr;
+  // Loading on first use fills a cache; what the registry answers does not change.
+  const_cast<ComponentRegistry*>(this)->load_indexed(name);
+  return find_loaded(name);
+}
+
 std::vector<ComponentInfo> ComponentRegistry::components() const {
   const std::scoped_lock lock(mutex_);
+  while (!indexed_.empty()) const_cast<ComponentRegistry*>(this)->load_indexed(indexed_.begin()->first);
   std::vector<ComponentInfo> out;
   for (const auto& c : components_) out.push_back(*c);
   std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
@@ -222,6 +306,7 @@ std::vector<std::string> ComponentRegistry::names() const {
   const std::scoped_lock lock(mutex_);
   std::vector<std::string> out;
   for (const auto& c : components_) out.push_back(c->name);
+  for (const auto& [name, file] : indexed_) out.push_back(name);
   return out;
 }
 

@@ -65,9 +65,20 @@ class ComponentRegistry {
   /// same name in later ones. Failures are collected, not thrown.
   ScanReport scan(const std::vector<std::filesystem::path>& directories);
 
-  /// nullptr when unknown.
+  /// @brief Like scan(), but a plugin is only opened when one of its components is first
+  /// asked for (find()): the component names are read from each file's exported
+  /// `compage_component_<name>` symbols, without loading it. A process that runs two demo
+  /// components does not pay for loading a plugin that links OpenCV. Files whose symbols cannot
+  /// be read, that export none, or that declare a name another file declares too, are loaded at
+  /// once, as scan() would, so their errors are reported the same way.
+  ScanReport index(const std::vector<std::filesystem::path>& directories);
+
+  /// nullptr when unknown (or when the plugin that declares it fails to load: see failures()).
+  /// Opens the plugin of an indexed component on first use.
   const ComponentInfo* find(std::string_view name) const;
+  /// Every component; indexed plugins are loaded first.
   std::vector<ComponentInfo> components() const;
+  /// Names of every component, indexed ones included (without loading them).
   std::vector<std::string> names() const;
   /// Failures of the last scan (to explain an unknown component).
   std::vector<PluginFailure> failures() const;
@@ -81,7 +92,10 @@ class ComponentRegistry {
   std::vector<std::unique_ptr<ComponentInfo>> components_;
   std::vector<std::filesystem::path> loaded_files_;
   std::map<std::filesystem::path, std::string> refused_;  // opened, but refused: why
-  std::vector<PluginFailure> failures_;
+  mutable std::vector<PluginFailure> failures_;
+  std::map<std::string, std::filesystem::path, std::less<>> indexed_;  // not loaded yet: name -> file
+  void load_indexed(std::string_view name);
+  const ComponentInfo* find_loaded(std::string_view name) const;
   // Set while a plugin is being opened: where its registrations come from, and what failed.
   std::filesystem::path loading_;
   std::vector<std::string> loading_errors_;

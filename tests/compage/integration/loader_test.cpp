@@ -25,6 +25,7 @@ namespace fs = std::filesystem;
 using compage_test::error_message;
 using compage_test::TempDir;
 using testing::HasSubstr;
+using testing::Not;
 
 compage::ComponentRegistry& registry() { return compage::ComponentRegistry::global(); }
 
@@ -188,6 +189,43 @@ TEST(Loader, UnknownComponentNotesThePluginsThatFailed) {
       error_message([&] { (void)compage::parse_system_config("[test_abi_mismatch:x]\n", "s.ini", registry()); });
   EXPECT_THAT(message, HasSubstr("s.ini:1: [test_abi_mismatch:x] unknown component 'test_abi_mismatch'"));
   EXPECT_THAT(message, HasSubstr("note: a plugin failed to load: " + (dir / "future.so").string()));
+}
+
+// Real processes (the registry is process-wide): `compage validate` indexes the plugin
+// directory and opens only the plugin the .ini needs.
+TEST(Loader, IndexOpensOnlyThePluginsASystemUses) {
+  TempDir dir;
+  copy_of(dir, COMPAGE_TEST_PORTS_PLUGIN, "a_ports.so");
+  copy_of(dir, COMPAGE_TEST_UNDEFINED_PLUGIN, "b_unresolved.so");  // exports a component, cannot load
+  {  // unreadable symbol tables (a truncated plugin, garbage): opened at once and refused, never a crash
+    const auto whole = compage_test::read_file(COMPAGE_TEST_PORTS_PLUGIN);
+    dir.write("c_truncated.so", whole.substr(0, 3000));
+    dir.write("d_garbage.so", std::string("\x7f" "ELF\x02\x01\x01", 7) + std::string(200, '\xff'));
+  }
+  const auto good = dir.write("good.ini", "[number_source:src]\nout.out = numbers\n[number_sink:sink]\nin.in = numbers\n");
+  const auto bad = dir.write("bad.ini", "[test_undefined_symbol:x]\n");
+  const auto run = [&](const fs::path& ini, const std::string& log_name) {
+    const auto log = dir / log_name;
+    const pid_t pid = compage_test::spawn({COMPAGE_TEST_CLI, "validate", ini.string(), "-P", dir.path().string()}, log);
+    const int code = compage_test::wait_exit(pid, std::chrono::seconds(30));
+    return std::make_pair(code, compage_test::read_file(log));
+  };
+  const auto [good_code, good_text] = run(good, "good.log");
+  EXPECT_EQ(good_code, 0) << good_text;
+  EXPECT_THAT(good_text, Not(HasSubstr("b_unresolved.so"))) << "never opened";
+  const auto [bad_code, bad_text] = run(bad, "bad.log");
+  EXPECT_EQ(bad_code, 2) << bad_text;
+  EXPECT_THAT(bad_text, HasSubstr("bad.ini:1: [test_undefined_symbol:x] unknown component 'test_undefined_symbol'"));
+  EXPECT_THAT(bad_text, HasSubstr("note: a plugin failed to load: " + (dir / "b_unresolved.so").string()));
+  EXPECT_THAT(bad_text, HasSubstr("undefined symbol"));
+  // `compage list` opens everything and names each refused file.
+  const auto log = dir / "list.log";
+  const pid_t pid = compage_test::spawn({COMPAGE_TEST_CLI, "list", "-P", dir.path().string()}, log);
+  EXPECT_EQ(compage_test::wait_exit(pid, std::chrono::seconds(30)), 1);
+  const auto text = compage_test::read_file(log);
+  EXPECT_THAT(text, HasSubstr("c_truncated.so: cannot load plugin: truncated"));
+  EXPECT_THAT(text, HasSubstr("d_garbage.so: cannot load plugin:"));
+  EXPECT_THAT(text, HasSubstr("number_source"));
 }
 
 TEST(Loader, SearchPathOrder) {
