@@ -134,6 +134,45 @@ TEST(Status, JsonDescribesTheRunningSystem) {
   EXPECT_EQ(wait_exit(launcher, 30s), 0) << compage_test::read_file(log);
 }
 
+TEST(Status, WatchRefreshesUntilInterruptedAndTheControlSegmentIsOwnerOnly) {
+  TempDir dir;
+  const std::string system = unique("status-watch");
+  const auto ini = dir.write("watch.ini", system_ini(system, dir / "events"));
+  const auto log = dir / "run.log";
+  const pid_t launcher = spawn({COMPAGE_TEST_CLI, "run", ini.string(), "-P", plugins}, log);
+  ASSERT_GT(launcher, 0);
+  // Only the same user may ask: the control topics are shm segments created 0600.
+  std::vector<fs::path> control;
+  ASSERT_TRUE(compage_test::eventually([&] {
+    control.clear();
+    for (const auto& entry : fs::directory_iterator("/dev/shm")) {
+      const auto name = entry.path().filename().string();
+      if (name.find(system) != std::string::npos && name.find("compage_control") != std::string::npos) {
+        control.push_back(entry.path());
+      }
+    }
+    return control.size() == 2;  // the launcher and process group prod
+  })) << compage_test::read_file(log);
+  for (const auto& path : control) {
+    EXPECT_EQ(fs::status(path).permissions() & fs::perms::all, fs::perms::owner_read | fs::perms::owner_write) << path;
+  }
+  const auto watch_log = dir / "watch.txt";
+  const pid_t watch = spawn({COMPAGE_TEST_CLI, "status", ini.string(), "--watch", "0.2", "-P", plugins}, watch_log);
+  ASSERT_GT(watch, 0);
+  const auto screens = [&] {
+    const auto text = compage_test::read_file(watch_log);
+    std::size_t n = 0;
+    for (auto at = text.find("system " + system); at != std::string::npos; at = text.find("system " + system, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_TRUE(compage_test::eventually([&] { return screens() >= 3; })) << compage_test::read_file(watch_log);
+  ASSERT_EQ(kill(watch, SIGINT), 0);
+  EXPECT_EQ(wait_exit(watch, 10s), 0) << "Ctrl-C ends --watch cleanly";
+  ASSERT_EQ(kill(launcher, SIGTERM), 0);
+  EXPECT_EQ(wait_exit(launcher, 30s), 0) << compage_test::read_file(log);
+  for (const auto& path : control) EXPECT_FALSE(fs::exists(path)) << "left behind: " << path;
+}
+
 TEST(Status, MalformedRequestsGetErrorReplies) {
   TempDir dir;
   const std::string system = unique("status-bad");
