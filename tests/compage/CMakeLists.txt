@@ -51,9 +51,11 @@ if(COMPAGE_SANITIZE MATCHES "thread")
   set(COMPAGE_INTEGRATION_ENV ENVIRONMENT
       "TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=${PROJECT_SOURCE_DIR}/tests/dds/tsan.supp")
 endif()
+# 180 s: the two-host test runs Cyclone DDS in four processes, slow under the sanitizers;
+# every wait inside the tests has its own, shorter limit.
 gtest_discover_tests(compage_integration_tests
   TEST_PREFIX "compage.integration."
   DISCOVERY_MODE PRE_TEST
-  PROPERTIES TIMEOUT 60 LABELS core ${COMPAGE_INTEGRATION_ENV})
+  PROPERTIES TIMEOUT 180 LABELS core ${COMPAGE_INTEGRATION_ENV})
 
 add_subdirectory(consumer)
