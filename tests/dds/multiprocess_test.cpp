@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "dds_test_support.hpp"
+#include "network_namespaces.hpp"
 #include "peer_process.hpp"
 
 struct Item {
@@ -239,59 +240,20 @@ TEST(DdsBridge, ShmPublisherReachesShmAndDdsSubscribersFrames) {
   EXPECT_EQ(pub.statistics().messages, published);
 }
 
-// Two "hosts": network namespaces joined by a veth pair, with addresses that exist only in
-// them; Cyclone in each is bound to its veth end with the other end as its static peer.
-class NamespacePair {
- public:
-  NamespacePair() {
-    const std::string tag = std::to_string(::getpid());
-    ns_[0] = "icdds-a-" + tag;
-    ns_[1] = "icdds-b-" + tag;
-    veth_[0] = "icva" + tag.substr(tag.size() > 8 ? tag.size() - 8 : 0);
-    veth_[1] = "icvb" + tag.substr(tag.size() > 8 ? tag.size() - 8 : 0);
-    const int subnet = 1 + static_cast<int>(::getpid() % 250);
-    address_[0] = "10.231." + std::to_string(subnet) + ".1";
-    address_[1] = "10.231." + std::to_string(subnet) + ".2";
-    ok_ = run("ip netns add " + ns_[0]) && run("ip netns add " + ns_[1]) &&
-          run("ip link add " + veth_[0] + " netns " + ns_[0] + " type veth peer name " + veth_[1] +
-              " netns " + ns_[1]);
-    for (int i = 0; ok_ && i < 2; ++i) {
-      ok_ = run(exec(i) + "ip addr add " + address_[i] + "/24 dev " + veth_[i]) &&
-            run(exec(i) + "ip link set " + veth_[i] + " up") && run(exec(i) + "ip link set lo up");
-    }
-  }
-  ~NamespacePair() {  // always, also after a failed assertion; removing a namespace removes its veth end
-    for (const auto& ns : ns_) {
-      if (!ns.empty()) (void)run("ip netns pids " + ns + " | xargs -r kill -9; ip netns del " + ns, true);
-    }
-  }
-  NamespacePair(const NamespacePair&) = delete;
-  NamespacePair& operator=(const NamespacePair&) = delete;
-
-  bool ok() const { return ok_; }
-  std::vector<std::string> prefix(int i) const { return {"ip", "netns", "exec", ns_[i]}; }
-  std::vector<std::string> dds_args(int i, const std::string& system) const {
-    return {domain_arg(), system, "iface=" + veth_[i], "peer=" + address_[1 - i]};
-  }
-
- private:
-  std::string exec(int i) const { return "ip netns exec " + ns_[i] + " "; }
-  static bool run(const std::string& command, bool quiet = false) {
-    const int status = std::system((command + (quiet ? " >/dev/null 2>&1" : "")).c_str());
-    return status == 0;
-  }
-  std::string ns_[2], veth_[2], address_[2];
-  bool ok_ = false;
-};
+// Two "hosts": network namespaces joined by a veth pair (tests/support/network_namespaces.hpp);
+// Cyclone in each is bound to its veth end with the other end as its static peer.
+std::vector<std::string> dds_args(const test_support::NamespacePair& hosts, int i, const std::string& system) {
+  return {domain_arg(), system, "iface=" + hosts.interface(i), "peer=" + hosts.address(1 - i)};
+}
 
 TEST(DdsNamespaces, TwoHostsOverVethWithRestart) {
   if (::geteuid() != 0) GTEST_SKIP() << "needs root for ip netns";
-  NamespacePair hosts;
+  test_support::NamespacePair hosts("icdds", 231);
   ASSERT_TRUE(hosts.ok()) << "could not create the namespaces and the veth pair";
   const std::string system = "system=" + dds_test::unique("hosts");
-  auto client_args = hosts.dds_args(0, system);
+  auto client_args = dds_args(hosts, 0, system);
   client_args.push_back("bytes=1500000");
-  kill_and_resume(hosts.prefix(1), hosts.prefix(0), hosts.dds_args(1, system), client_args);
+  kill_and_resume(hosts.prefix(1), hosts.prefix(0), dds_args(hosts, 1, system), client_args);
 }
 
 }  // namespace
