@@ -374,7 +374,7 @@ int run_system(const std::string& group, compage::SystemConfig config) {
 struct StatusOptions {
   bool json = false;
   double watch = -1;  // seconds between refreshes; < 0: once
-  std::string timeout = "1s";
+  std::string timeout;  // empty: 1 s, or 3 s with hosts (DDS discovery comes first)
 };
 
 // `compage status FILE`: asks every process of the running system (on every host) for its
@@ -392,7 +392,8 @@ int command_status(const PluginOptions& plugins, const RunOptions& options, cons
   std::chrono::milliseconds timeout{};
   try {
     config = load(plugins, options);
-    timeout = std::chrono::duration_cast<std::chrono::milliseconds>(icom::parse_duration(status.timeout));
+    const std::string text = !status.timeout.empty() ? status.timeout : config.hosts.size() > 1 ? "3s" : "1s";
+    timeout = std::chrono::duration_cast<std::chrono::milliseconds>(icom::parse_duration(text));
   } catch (const compage::Error& e) {
     print_error(e.what());
     return exit_bad_input;
@@ -493,7 +494,7 @@ int main(int argc, char** argv) {
   status->add_option("-w,--watch", status_options.watch, "refresh every SECONDS until Ctrl-C")
       ->expected(0, 1)
       ->default_str("1");
-  status->add_option("--timeout", status_options.timeout, "how long to wait for each process's reply (default 1s)");
+  status->add_option("--timeout", status_options.timeout, "how long to wait for each process's reply (default 1s; 3s with hosts)");
   plugins.add_to(*status);
 
   auto* list = app.add_subcommand("list", "list the plugins found and the components they hold");

@@ -66,6 +66,26 @@ TEST_F(BadInput, MissingImageFileFailsInitialisationNamingIt) {
   EXPECT_THAT(error, HasSubstr("no such file"));
 }
 
+TEST_F(BadInput, RecordedRawFramesThatAreNotRawAreRefusedNamingTheFile) {
+  const auto raw_system = [&](const std::string& files) {
+    return stereo_test::with_dir(
+        "[system]\nname = badraw-" + std::to_string(::getpid()) +
+            "\n[acquisition:cam]\nsource = raw\nraw_from = recorded\nraw_files = " + files +
+            "\ncameras = 3\nbayer_pattern = none\nrate_hz = 50\nout.frames = t/frames\n"
+            "[stereo:match]\nbyte_map = 2, 0, 1\nthreads = 1\nnum_disparities = 16\nin.frames = t/frames\n"
+            "out.disparity = t/disparity\n"
+            "[transfer:out]\noutput_dir = @DIR@/out\nwrite = kitti\nin.disparity = t/disparity\n"
+            "out.results = t/results\n" + stereo_test::topics("1MiB", "1MiB"),
+        dir.path());
+  };
+  cv::imwrite((dir / "colour.png").string(), cv::Mat(120, 480, CV_8UC3, cv::Scalar(1, 2, 3)));
+  cv::imwrite((dir / "odd.png").string(), cv::Mat(120, 481, CV_8UC1, cv::Scalar(7)));
+  EXPECT_THAT(start_error(raw_system("@DIR@/colour.png")), HasSubstr("colour.png: a raw frame is one 8-bit channel"));
+  EXPECT_THAT(start_error(raw_system("@DIR@/odd.png")), HasSubstr("odd.png: a raw frame 481 bytes wide cannot hold 3"));
+  EXPECT_THAT(start_error(raw_system("@DIR@/corrupt.png")), HasSubstr("corrupt.png: not a readable image"));
+  EXPECT_THAT(start_error(raw_system("@DIR@/gone.png")), HasSubstr("gone.png: raw frame file not found"));
+}
+
 TEST_F(BadInput, GlobMatchingNothingIsAnError) {
   EXPECT_THAT(start_error(files_system("@DIR@/zz*.png", "@DIR@/r1.png")), HasSubstr("matches no file"));
 }

@@ -10,6 +10,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "pipeline_support.hpp"
+#include "stereo/deinterleave.hpp"
 #include "stereo/evaluation.hpp"
 #include "stereo/stereo_calibration.hpp"
 #include "stereo/synthetic_scene.hpp"
@@ -115,6 +116,47 @@ TEST(Pipeline, RawBayerStreamThroughTheWholeChain) {
   EXPECT_LT(e.bad2, 0.05) << "bad-2 " << e.bad2;
   EXPECT_GT(e.density, 0.7) << "density " << e.density;
   EXPECT_THAT(s.log(), testing::ContainsRegex("deinterleave 0\\.[0-9]*[1-9]"));
+}
+
+// Raw frames as a Bumblebee-style camera records them: three gray sensors byte-interleaved in
+// one 8-bit image per frame (the third repeats the left), saved as PNG files.
+TEST(Pipeline, RecordedRawFramesThroughTheWholeChain) {
+  TempDir dir;
+  stereo::SyntheticSceneOptions o;
+  o.size = {320, 240};
+  o.background_disparity = 4;
+  const auto scene = stereo::make_random_dot_scene(o);
+  const std::vector<int> byte_map{2, 0, 1};  // byte i of a pixel group comes from camera byte_map[i]
+  const std::vector<cv::Mat> sensors{scene.left, scene.right, scene.left};
+  const cv::Mat raw = stereo::interleave(sensors, byte_map);
+  ASSERT_EQ(raw.cols, 3 * 320);
+  for (int i = 1; i <= 2; ++i) ASSERT_TRUE(cv::imwrite((dir / ("raw_" + std::to_string(i) + ".png")).string(), raw));
+  cv::Mat gt(scene.disparity.size(), CV_16UC1, cv::Scalar(0));
+  for (int y = 0; y < gt.rows; ++y) {
+    for (int x = 0; x < gt.cols; ++x) {
+      if (scene.visible.at<std::uint8_t>(y, x) != 0) {
+        gt.at<std::uint16_t>(y, x) = static_cast<std::uint16_t>(scene.disparity.at<float>(y, x) * 256.0f + 0.5f);
+      }
+    }
+  }
+  const std::string text = stereo_test::with_dir(
+      "[system]\nname = recorded-" + std::to_string(::getpid()) +
+          "\n[acquisition:cam]\nsource = raw\nraw_from = recorded\nraw_files = @DIR@/raw_*.png\ncameras = 3\n"
+          "bayer_pattern = none\nrate_hz = 50\nout.frames = t/frames\n"
+          "[stereo:match]\nbyte_map = 2, 0, 1\nthreads = 1\nnum_disparities = 32\nin.frames = t/frames\n"
+          "out.disparity = t/disparity\n"
+          "[transfer:out]\noutput_dir = @DIR@/out\nwrite = kitti\nexpect = 2\nin.disparity = t/disparity\n"
+          "out.results = t/results\n" + stereo_test::topics("1MiB", "1MiB"),
+      dir.path());
+  stereo_test::LoggedSystem s(stereo_test::config(text));
+  run_to_end(s);
+  EXPECT_THAT(s.log(), HasSubstr("recorded: 2 file(s)"));
+  EXPECT_THAT(s.log(), HasSubstr("320x240 per camera"));
+  const cv::Mat disparity = cv::imread((dir / "out/disparity_000002.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(disparity.empty()) << s.log();
+  const stereo::Evaluation e = stereo::evaluate(disparity, gt, 256.0);
+  EXPECT_LT(e.bad2, 0.02) << "bad-2 " << e.bad2;
+  EXPECT_GT(e.density, 0.85) << "density " << e.density;
 }
 
 TEST(Pipeline, RectificationWithACalibrationFile) {

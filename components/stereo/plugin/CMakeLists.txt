@@ -11,7 +11,7 @@ set_target_properties(stereo_pipeline_io PROPERTIES POSITION_INDEPENDENT_CODE ON
 compage_target_warnings(stereo_pipeline_io)
 
 compage_add_component(stereo
-  SOURCES acquisition.cpp pair_source.cpp file_source.cpp video_source.cpp synthetic_source.cpp raw_source.cpp
+  SOURCES acquisition.cpp pair_source.cpp file_source.cpp video_source.cpp synthetic_source.cpp raw_source.cpp recorded_raw_source.cpp
           stereo_driver.cpp transfer.cpp
   LINK stereo::core stereo_pipeline_io fmt::fmt ${OpenCV_LIBS})
 # The per-pixel helpers (lightness.hpp) are plain loops for the auto-vectoriser.

@@ -31,7 +31,13 @@ class Acquisition : public compage::PeriodicComponent {
         Parameter::string("bayer_pattern", "rggb", "mosaic of format = bayer and of raw sensors; none = gray raw sensors")
             .choices({"rggb", "bggr", "grbg", "gbrg", "none"}),
         Parameter::string("video", "0", "video: camera index or video file (side by side: left half, right half)"),
-        Parameter::string("raw_from", "synthetic", "raw: what the sensors see").choices({"synthetic", "files"}),
+        Parameter::string("raw_from", "synthetic",
+                          "raw: synthetic or files (pairs interleaved here), or recorded (raw frames as the camera "
+                          "sent them, from raw_files)")
+            .choices({"synthetic", "files", "recorded"}),
+        Parameter::strings("raw_files", {},
+                           "raw, raw_from = recorded: 8-bit single-channel images of interleaved sensor bytes "
+                           "(names or glob patterns, in order)"),
         Parameter::integer("cameras", 2, "raw: sensors interleaved in one image").range(2, 3),
         Parameter::integers("byte_map", {0, 1}, "raw: camera of byte i of each pixel group (a permutation)").range(0, 2),
         Parameter::integer("width", 640, "synthetic: image width").range(16, 8192),
@@ -165,6 +171,10 @@ class Acquisition : public compage::PeriodicComponent {
     if (source == "video") return make_video_source(param<std::string>("video"), param<bool>("loop"), format, pattern);
     if (source == "synthetic") return synthetic_source(format, pattern);
     // raw: the sensors' images come as gray (gray sensors) or colour (to be mosaiced).
+    if (param<std::string>("raw_from") == "recorded") {
+      return make_recorded_raw_source(expand_file_list(param<compage::StringList>("raw_files")), param<bool>("loop"),
+                                      param<int>("cameras"), bayer, pattern);
+    }
     const PairFormat sensors = bayer ? PairFormat::bgr : PairFormat::gray;
     auto inner = param<std::string>("raw_from") == "files" ? file_source(sensors, pattern) : synthetic_source(sensors, pattern);
     std::vector<int> byte_map;

@@ -77,6 +77,14 @@ std::unique_ptr<PairSource> make_synthetic_source(const SyntheticOptions& option
 std::unique_ptr<PairSource> make_raw_source(std::unique_ptr<PairSource> sensors, int cameras,
                                             std::vector<int> byte_map, bool bayer, BayerPattern pattern);
 
+/// @brief Raw frames recorded from a Bumblebee-style camera: each file one 8-bit single-channel
+/// image (PGM, PNG, ...) `cameras` × width bytes wide, the sensors byte-interleaved as the camera
+/// sent them (the stereo component's byte_map and bayer_pattern undo it).
+/// @throws stereo::Error naming the file: missing, unreadable, not 8-bit single-channel, or a
+/// width that is not a multiple of `cameras`; later frames of another size fail on their own.
+std::unique_ptr<PairSource> make_recorded_raw_source(std::vector<std::filesystem::path> files, bool loop, int cameras,
+                                                     bool bayer, BayerPattern pattern);
+
 /// @brief Expands glob patterns and plain names in order (a pattern matching nothing is an
 /// error naming it; a plain name is kept as is so the missing file is reported by name).
 std::vector<std::filesystem::path> expand_file_list(const std::vector<std::string>& patterns);
