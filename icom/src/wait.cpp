@@ -1,7 +1,6 @@
 #include "wait.hpp"
 
 #include <linux/futex.h>
-#include <sched.h>
 #include <sys/syscall.h>
 #include <unistd.h>
 
@@ -55,10 +54,6 @@ WaitOutcome wait_for_change(std::atomic<std::uint32_t>& word, std::atomic<std::u
         if (now >= deadline) return WaitOutcome::timeout;
         if (now >= slice_end) return WaitOutcome::slice;
         if (now >= spin_end) break;
-        // spin_then_block gives the CPU away now and then: the writer we wait for may be
-        // queued on this very CPU (2 vCPUs under load), and a spin that holds it for the whole
-        // budget turns a hand-off into 50 us. busy_poll owns its core and never yields.
-        if (strategy == WaitStrategy::spin_then_block) sched_yield();
       }
       cpu_relax();
     }
