@@ -744,7 +744,7 @@ bool Channel::unhold(std::uint32_t p, std::uint32_t lane, std::uint32_t s) noexc
 // PUB-SUB and PUSH-PULL readers, without the lock (see channel.hpp), or with it (`locked`)
 // after losing too many races. `freed`: a slot was freed on the way (wake waiting writers).
 Channel::Take Channel::take_lock_free(std::uint32_t p, std::uint32_t lane, SlotView& view, bool& freed,
-                                      bool locked) noexcept {
+                                      bool locked, bool timed) noexcept {
   const bool pub_sub = geometry_.pattern == static_cast<std::uint32_t>(Pattern::pub_sub);
   const bool latest = pub_sub && geometry_.policy == static_cast<std::uint32_t>(Policy::keep_latest);
   // Backs out of a slot we announced a hold on but may not take. If it was retired meanwhile,
@@ -770,7 +770,7 @@ Channel::Take Channel::take_lock_free(std::uint32_t p, std::uint32_t lane, SlotV
     // The receive time, for the endpoint's latency statistics. Read after the RMW (a locked
     // instruction waits for everything before it, so a clock read there, ~50 ns on this VM,
     // would delay it), where it overlaps the loads of the slot's lines below.
-    const std::int64_t taken_at = clock_.now();
+    const std::int64_t taken_at = timed ? clock_.now() : 0;
     if (state_of(lane, s).load() != state(SlotState::queued) ||
         sequence_of(lane, s).load(std::memory_order_acquire) != sequence) {
       back_out(s);
@@ -861,6 +861,7 @@ Result<SlotView> Channel::take(std::uint32_t p, Lane lane_id, std::uint64_t corr
   LaneHeader& lh = lane_header(lane);
   const bool pub_sub = geometry_.pattern == static_cast<std::uint32_t>(Pattern::pub_sub);
   const bool lock_free = geometry_.pattern != static_cast<std::uint32_t>(Pattern::req_rep);
+  const bool timed = wait.strategy != WaitStrategy::busy_poll || (busy_poll_takes_++ & 7u) == 0;
   for (;;) {
     if (wait.stop->load(std::memory_order_relaxed)) return Result<SlotView>(error(Errc::stopped));
     // Read before looking: a publish we miss below bumps it after this load, so the wait
@@ -870,12 +871,12 @@ Result<SlotView> Channel::take(std::uint32_t p, Lane lane_id, std::uint64_t corr
     bool wake_writers = false;
     SlotView view;
     if (lock_free) {
-      Take outcome = take_lock_free(p, lane, view, wake_writers, false);
+      Take outcome = take_lock_free(p, lane, view, wake_writers, false, timed);
       if (outcome == Take::contended) {
         // Writers keep recycling slots under us: under the lock they cannot.
         auto guard = lock();
         if (!guard) return Result<SlotView>(guard.error());
-        outcome = take_lock_free(p, lane, view, wake_writers, true);
+        outcome = take_lock_free(p, lane, view, wake_writers, true, timed);
       }
       if (outcome == Take::corrupt) return Result<SlotView>(error(Errc::corrupt));
       took = outcome == Take::took;

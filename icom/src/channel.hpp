@@ -168,7 +168,7 @@ class __attribute__((visibility("hidden"))) Channel {
                                  std::uint64_t correlation) noexcept;
   enum class Take { took, empty, contended, corrupt };
   Take take_lock_free(std::uint32_t participant, std::uint32_t lane, SlotView& view, bool& freed,
-                      bool locked) noexcept;
+                      bool locked, bool timed) noexcept;
   bool unhold(std::uint32_t participant, std::uint32_t lane, std::uint32_t slot) noexcept;
   Result<void> publish_lock_free(std::uint32_t participant, SlotView& view) noexcept;
   std::uint64_t advance_head(LaneHeader& lane, std::uint32_t index) noexcept;
@@ -189,6 +189,10 @@ class __attribute__((visibility("hidden"))) Channel {
   pid_t own_pid_;
   // publish_time_ns and receive_time_ns; publish and take run on the endpoint's thread only.
   PublishClock clock_;
+  // busy_poll readers time one take in 8 (receive_time_ns 0 otherwise): the clock read costs
+  // as much as the rest of a busy-poll take on this VM; the latency histogram stays a fair
+  // sample. Every other reader times every take.
+  std::uint32_t busy_poll_takes_ = 0;
 };
 
 }  // namespace icom::internal

@@ -70,7 +70,7 @@ Result<SlotView> ChannelTransport::receive(Lane lane, std::uint64_t correlation,
   }
   // receive_time_ns was read inside the take (see Channel::take_lock_free); recording is a
   // load and a store.
-  counters_.latency.record(slot->receive_time_ns - slot->publish_time_ns);
+  if (slot->receive_time_ns != 0) counters_.latency.record(slot->receive_time_ns - slot->publish_time_ns);
   count(counters_.messages);
   count(counters_.bytes, slot->size);
   count(counters_.skipped, slot->skipped);
