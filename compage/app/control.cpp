@@ -19,9 +19,13 @@ using json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 
-double us(double ns) { return ns / 1000.0; }
+double us(double ns) {
+  return ns / 1000.0;
+}
 
-std::string process_label(const std::string& process) { return process.empty() ? std::string("main") : process; }
+std::string process_label(const std::string& process) {
+  return process.empty() ? std::string("main") : process;
+}
 
 void put_text(ControlReply& reply, std::string_view text) {
   reply.size = static_cast<std::uint32_t>(std::min(text.size(), sizeof reply.text));
@@ -30,12 +34,17 @@ void put_text(ControlReply& reply, std::string_view text) {
 
 json port_json(const PortStatus& p) {
   const auto& s = p.statistics;
-  json out{{"port", p.port},         {"kind", to_string(p.kind)},
-              {"topic", p.topic},       {"transport", std::string(icom::to_string(p.transport))},
-              {"open", p.open},         {"messages", s.messages},
-              {"bytes", s.bytes},       {"skipped", s.skipped},
-              {"dropped", s.dropped},   {"timeouts", s.timeouts},
-              {"would_block", s.would_block}};
+  json out{{"port", p.port},
+           {"kind", to_string(p.kind)},
+           {"topic", p.topic},
+           {"transport", std::string(icom::to_string(p.transport))},
+           {"open", p.open},
+           {"messages", s.messages},
+           {"bytes", s.bytes},
+           {"skipped", s.skipped},
+           {"dropped", s.dropped},
+           {"timeouts", s.timeouts},
+           {"would_block", s.would_block}};
   if (s.latency_count > 0) {  // readers over inproc and shm: publish -> receive
     out["latency_count"] = s.latency_count;
     out["latency_p50_us"] = us(static_cast<double>(s.latency_p50_ns));
@@ -95,11 +104,6 @@ ControlServer::~ControlServer() {
   if (thread_.joinable()) thread_.join();
 }
 
-json ControlServer::snapshot() {
-  const std::scoped_lock lock(mutex_);
-  return render();
-}
-
 json ControlServer::render() {
   json doc{{"protocol", control_version},
            {"system", config_.name},
@@ -141,7 +145,8 @@ void ControlServer::sample_rates() {
   if (now - window_start_ < 1s && !window_counters_.is_null()) return;
   json counters = json::object();
   for (const auto& s : report_.system->status()) {
-    for (const auto& p : s.ports) counters[s.name + "/" + p.port] = {p.statistics.messages, p.statistics.bytes};
+    for (const auto& p : s.ports)
+      counters[s.name + "/" + p.port] = {p.statistics.messages, p.statistics.bytes};
   }
   if (!window_counters_.is_null()) {
     const double seconds = std::chrono::duration<double>(now - window_start_).count();
@@ -183,9 +188,11 @@ ControlReply ControlServer::answer(const ControlRequest& request) {
     document_ = render().dump();
     token_ = request.token;
   }
-  const std::size_t pages = std::max<std::size_t>(1, (document_.size() + control_page_bytes - 1) / control_page_bytes);
+  const std::size_t pages =
+      std::max<std::size_t>(1, (document_.size() + control_page_bytes - 1) / control_page_bytes);
   reply.pages = static_cast<std::uint32_t>(pages);
-  if (request.page >= pages) return refuse(fmt::format("page {} of a {}-page document does not exist", request.page, pages));
+  if (request.page >= pages)
+    return refuse(fmt::format("page {} of a {}-page document does not exist", request.page, pages));
   const std::size_t begin = std::size_t{request.page} * control_page_bytes;
   put_text(reply, std::string_view(document_).substr(begin, control_page_bytes));
   return reply;
@@ -194,10 +201,10 @@ ControlReply ControlServer::answer(const ControlRequest& request) {
 void ControlServer::serve() {
   while (!stop_.load()) {
     auto request = replier_.receive(100ms);
-    const std::scoped_lock lock(mutex_);
     sample_rates();
     if (!request) {
-      if (request.error().code() == icom::Errc::stopped || request.error().code() == icom::Errc::closed) return;
+      if (request.error().code() == icom::Errc::stopped || request.error().code() == icom::Errc::closed)
+        return;
       continue;
     }
     auto loan = replier_.loan_reply();
@@ -215,11 +222,12 @@ struct Target {
 };
 
 // One process's document, or why there is none.
-json ask(icom::Domain& domain, const SystemConfig& config, const Target& target, std::chrono::milliseconds timeout) {
+json ask(icom::Domain& domain, const SystemConfig& config, const Target& target,
+         std::chrono::milliseconds timeout) {
   json out{{"host", target.host}, {"process", process_label(target.process)}, {"reachable", false}};
   try {
-    auto requester =
-        domain.requester<ControlRequest, ControlReply>(control_options(config, control_topic(target.host, target.process)));
+    auto requester = domain.requester<ControlRequest, ControlReply>(
+        control_options(config, control_topic(target.host, target.process)));
     ControlRequest request;
     request.token = std::random_device{}() | (std::uint64_t{std::random_device{}()} << 32);
     std::string text;
@@ -234,8 +242,8 @@ json ask(icom::Domain& domain, const SystemConfig& config, const Target& target,
         return out;
       }
       const ControlReply& r = **reply;
-      if (r.magic != control_magic || r.version != control_version || r.size > sizeof r.text || r.page != page ||
-          r.token != request.token || (r.code == 0 && (r.pages == 0 || r.pages > 4096))) {
+      if (r.magic != control_magic || r.version != control_version || r.size > sizeof r.text ||
+          r.page != page || r.token != request.token || (r.code == 0 && (r.pages == 0 || r.pages > 4096))) {
         out["error"] = "a malformed reply";
         return out;
       }
@@ -289,24 +297,31 @@ json query_status(const SystemConfig& config, std::chrono::milliseconds timeout)
   icom::Domain domain(icom_domain_name(config.name), icom::Transport::shm, config.dds);
   std::vector<std::future<json>> answers;
   for (const auto& target : targets) {
-    answers.push_back(std::async(std::launch::async, [&, target] { return ask(domain, config, target, timeout); }));
+    answers.push_back(
+        std::async(std::launch::async, [&, target] { return ask(domain, config, target, timeout); }));
   }
   json processes = json::array();
   for (auto& a : answers) processes.push_back(a.get());
 
   const auto process_doc = [&](const std::string& host, const std::string& process) -> const json* {
     for (const auto& p : processes) {
-      if (p.value("host", std::string()) == host && p.value("process", std::string()) == process_label(process)) return &p;
+      if (p.value("host", std::string()) == host &&
+          p.value("process", std::string()) == process_label(process))
+        return &p;
     }
     return nullptr;
   };
   json instances = json::array();
   for (const auto& i : config.instances) {
-    json out{{"name", i.name}, {"component", i.component}, {"host", i.host}, {"process", process_label(i.process)}};
+    json out{{"name", i.name},
+             {"component", i.component},
+             {"host", i.host},
+             {"process", process_label(i.process)}};
     const json* doc = process_doc(i.host, i.process);
     const json* launcher = process_doc(i.host, "");
-    const json* group = launcher != nullptr && launcher->contains("groups") ? find_named((*launcher)["groups"], i.process)
-                                                                            : nullptr;
+    const json* group = launcher != nullptr && launcher->contains("groups")
+                            ? find_named((*launcher)["groups"], i.process)
+                            : nullptr;
     out["restarts"] = group != nullptr ? group->value("restarts", 0) : 0;
     if (doc != nullptr && doc->value("reachable", false)) {
       out["pid"] = doc->value("pid", 0);
@@ -319,7 +334,8 @@ json query_status(const SystemConfig& config, std::chrono::milliseconds timeout)
         out["state"] = "unknown";
       }
     } else {
-      out["state"] = group != nullptr ? group->value("state", std::string("unreachable")) : std::string("unreachable");
+      out["state"] =
+          group != nullptr ? group->value("state", std::string("unreachable")) : std::string("unreachable");
       if (doc != nullptr && doc->contains("error")) out["error"] = (*doc)["error"];
     }
     instances.push_back(std::move(out));
@@ -377,7 +393,9 @@ json query_status(const SystemConfig& config, std::chrono::milliseconds timeout)
     topics.push_back(std::move(out));
   }
   for (auto& p : processes) p.erase("instances");  // merged into `instances` above
-  return json{{"system", config.name}, {"processes", std::move(processes)}, {"instances", std::move(instances)},
+  return json{{"system", config.name},
+              {"processes", std::move(processes)},
+              {"instances", std::move(instances)},
               {"topics", std::move(topics)}};
 }
 
@@ -395,34 +413,37 @@ std::string format_status(const json& status) {
   out += fmt::format("{:<10} {:<14} {:>8} {:>9}  {}\n", "HOST", "PROCESS", "PID", "UPTIME", "");
   for (const auto& p : status["processes"]) {
     const bool up = p.value("reachable", false);
-    out += fmt::format("{:<10} {:<14} {:>8} {:>9}  {}\n", p.value("host", std::string()).empty() ? "-" : p.value("host", std::string()),
+    out += fmt::format("{:<10} {:<14} {:>8} {:>9}  {}\n",
+                       p.value("host", std::string()).empty() ? "-" : p.value("host", std::string()),
                        p.value("process", std::string()), up ? std::to_string(p.value("pid", 0)) : "-",
                        up ? fmt::format("{:.1f} s", number(p, "uptime_s")) : "-",
                        up ? "" : "not reachable: " + p.value("error", std::string()));
   }
-  out += fmt::format("\n{:<20} {:<16} {:<10} {:<14} {:>8} {:<10} {:>4} {:>11} {:>11}\n", "INSTANCE", "COMPONENT", "HOST",
-                     "PROCESS", "PID", "STATE", "RST", "LOOP", "JITTER");
+  out += fmt::format("\n{:<20} {:<16} {:<10} {:<14} {:>8} {:<10} {:>4} {:>11} {:>11}\n", "INSTANCE",
+                     "COMPONENT", "HOST", "PROCESS", "PID", "STATE", "RST", "LOOP", "JITTER");
   for (const auto& i : status["instances"]) {
     const json loop = i.value("loop", json::object());
     const double rate = number(loop, "rate_hz");
-    out += fmt::format("{:<20} {:<16} {:<10} {:<14} {:>8} {:<10} {:>4} {:>11} {:>11}\n", i.value("name", std::string()),
-                       i.value("component", std::string()),
+    out += fmt::format("{:<20} {:<16} {:<10} {:<14} {:>8} {:<10} {:>4} {:>11} {:>11}\n",
+                       i.value("name", std::string()), i.value("component", std::string()),
                        i.value("host", std::string()).empty() ? "-" : i.value("host", std::string()),
-                       i.value("process", std::string()), i.contains("pid") ? std::to_string(i.value("pid", 0)) : "-",
+                       i.value("process", std::string()),
+                       i.contains("pid") ? std::to_string(i.value("pid", 0)) : "-",
                        i.value("state", std::string()), i.value("restarts", 0),
                        rate > 0 ? fmt::format("{:.1f} Hz", rate) : "-",
                        rate > 0 ? fmt::format("{:.1f} us", number(loop, "jitter_us")) : "-");
   }
-  out += fmt::format("\n{:<28} {:<9} {:<34} {:>9} {:>11} {:>8} {:>8} {:>17}\n", "TOPIC", "PATTERN", "TRANSPORT", "MSG/S",
-                     "BYTES/S", "DROPPED", "SKIPPED", "LATENCY p50/p99");
+  out += fmt::format("\n{:<28} {:<9} {:<34} {:>9} {:>11} {:>8} {:>8} {:>17}\n", "TOPIC", "PATTERN",
+                     "TRANSPORT", "MSG/S", "BYTES/S", "DROPPED", "SKIPPED", "LATENCY p50/p99");
   for (const auto& t : status["topics"]) {
-    out += fmt::format("{:<28} {:<9} {:<34} {:>9} {:>11} {:>8} {:>8} {:>17}\n", t.value("name", std::string()),
-                       t.value("pattern", std::string()), t.value("transport", std::string()),
-                       fmt::format("{:.1f}", number(t, "messages_per_s")), human_rate(number(t, "bytes_per_s"), "B"),
-                       t.value("dropped", std::uint64_t{0}), t.value("skipped", std::uint64_t{0}),
-                       t.contains("latency_p50_us")
-                           ? fmt::format("{:.1f}/{:.1f} us", number(t, "latency_p50_us"), number(t, "latency_p99_us"))
-                           : std::string("-"));
+    out += fmt::format(
+        "{:<28} {:<9} {:<34} {:>9} {:>11} {:>8} {:>8} {:>17}\n", t.value("name", std::string()),
+        t.value("pattern", std::string()), t.value("transport", std::string()),
+        fmt::format("{:.1f}", number(t, "messages_per_s")), human_rate(number(t, "bytes_per_s"), "B"),
+        t.value("dropped", std::uint64_t{0}), t.value("skipped", std::uint64_t{0}),
+        t.contains("latency_p50_us")
+            ? fmt::format("{:.1f}/{:.1f} us", number(t, "latency_p50_us"), number(t, "latency_p99_us"))
+            : std::string("-"));
   }
   return out;
 }

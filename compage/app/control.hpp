@@ -10,7 +10,6 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <thread>
 
@@ -78,9 +77,6 @@ class ControlServer {
   ControlServer(const ControlServer&) = delete;
   ControlServer& operator=(const ControlServer&) = delete;
 
-  /// The document a status request gets now (also for tests).
-  nlohmann::json snapshot();
-
  private:
   void serve();
   void sample_rates();
@@ -93,7 +89,7 @@ class ControlServer {
   std::chrono::steady_clock::time_point started_;
   icom::Domain domain_;
   icom::Replier<ControlRequest, ControlReply> replier_;
-  std::mutex mutex_;  // what follows: the serving thread, and snapshot() from others
+  // What follows belongs to the serving thread.
   std::chrono::steady_clock::time_point window_start_;
   nlohmann::json window_counters_;  // "instance/port" -> [messages, bytes] at window_start_
   nlohmann::json rates_;            // "instance/port" -> [messages/s, bytes/s], last window

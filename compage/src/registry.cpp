@@ -107,9 +107,9 @@ void ComponentRegistry::add(const compage_component_descriptor* d) {
   }
   for (const auto& existing : components_) {
     if (existing->name == d->name) {
-      loading_errors_.push_back(fmt::format(
-          "component '{}' is already provided by {}", d->name,
-          existing->plugin.empty() ? std::string("this program") : existing->plugin.string()));
+      loading_errors_.push_back(
+          fmt::format("component '{}' is already provided by {}", d->name,
+                      existing->plugin.empty() ? std::string("this program") : existing->plugin.string()));
       return;
     }
   }
@@ -117,7 +117,8 @@ void ComponentRegistry::add(const compage_component_descriptor* d) {
   for (std::size_t i = 0; i < ports->size(); ++i) {
     const Port& port = (*ports)[i];
     if (!is_identifier(port.name.c_str())) {
-      loading_errors_.push_back(fmt::format("component '{}': port name '{}' is not an identifier", d->name, port.name));
+      loading_errors_.push_back(
+          fmt::format("component '{}': port name '{}' is not an identifier", d->name, port.name));
       return;
     }
     for (std::size_t j = 0; j < i; ++j) {
@@ -164,7 +165,8 @@ void ComponentRegistry::load(const fs::path& file) {
   loading_.clear();
   if (handle == nullptr) {
     const char* why = dlerror();
-    throw Error(fmt::format("{}: cannot load plugin: {}", file.string(), why == nullptr ? "unknown dlopen error" : why));
+    throw Error(fmt::format("{}: cannot load plugin: {}", file.string(),
+                            why == nullptr ? "unknown dlopen error" : why));
   }
   loaded_files_.push_back(key);  // never dlclose: component code must stay mapped
   if (!loading_errors_.empty()) {
@@ -183,10 +185,12 @@ void ComponentRegistry::load(const fs::path& file) {
   }
 }
 
-ScanReport ComponentRegistry::scan(const std::vector<fs::path>& directories) {
-  const std::scoped_lock lock(mutex_);
-  ScanReport report;
-  std::set<std::string> seen_names;  // earlier directories shadow later ones
+namespace {
+// The `*.so` files of `directories`, each directory's in name order; a file name found in an
+// earlier directory shadows the same name in later ones.
+std::vector<fs::path> plugin_files(const std::vector<fs::path>& directories) {
+  std::vector<fs::path> out;
+  std::set<std::string> seen_names;
   for (const auto& dir : directories) {
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) continue;
@@ -195,63 +199,16 @@ ScanReport ComponentRegistry::scan(const std::vector<fs::path>& directories) {
       if (entry.path().extension() == ".so" && entry.is_regular_file(ec)) files.push_back(entry.path());
     }
     std::sort(files.begin(), files.end());
-    for (const auto& file : files) {
-      if (!seen_names.insert(file.filename().string()).second) continue;
-      try {
-        load(file);
-        report.loaded.push_back(file);
-      } catch (const Error& e) {
-        report.failures.push_back({file, e.what()});
-      }
+    for (auto& file : files) {
+      if (seen_names.insert(file.filename().string()).second) out.push_back(std::move(file));
     }
   }
-  failures_ = report.failures;
-  return report;
+  return out;
 }
+}  // namespace
 
-ScanReport ComponentRegistry::index(const std::vector<fs::path>& directories) {
-  const std::scoped_lock lock(mutex_);
-  ScanReport report;
-  std::set<std::string> seen_files;  // earlier directories shadow later ones
-  std::vector<fs::path> eager;
-  std::map<std::string, fs::path> declared;  // name -> first file, to spot duplicates
-  std::vector<std::pair<std::string, fs::path>> lazy;
-  for (const auto& dir : directories) {
-    std::error_code ec;
-    if (!fs::is_directory(dir, ec)) continue;
-    std::vector<fs::path> files;
-    for (const auto& entry : fs::directory_iterator(dir, ec)) {
-      if (entry.path().extension() == ".so" && entry.is_regular_file(ec)) files.push_back(entry.path());
-    }
-    std::sort(files.begin(), files.end());
-    for (const auto& file : files) {
-      if (!seen_files.insert(file.filename().string()).second) continue;
-      const auto names = detail::exported_symbols(file, "compage_component_");
-      if (!names || names->empty()) {
-        eager.push_back(file);
-        continue;
-      }
-      bool clash = false;
-      for (const auto& name : *names) {
-        const auto [it, fresh] = declared.emplace(name, file);
-        if (!fresh || find_loaded(name) != nullptr) {
-          clash = true;
-          if (!fresh) eager.push_back(it->second);
-        }
-      }
-      if (clash) {
-        eager.push_back(file);
-        continue;
-      }
-      for (const auto& name : *names) lazy.emplace_back(name, file);
-    }
-  }
-  for (const auto& [name, file] : lazy) {
-    if (std::find(eager.begin(), eager.end(), file) == eager.end()) indexed_.emplace(name, file);
-  }
-  std::sort(eager.begin(), eager.end());
-  eager.erase(std::unique(eager.begin(), eager.end()), eager.end());
-  for (const auto& file : eager) {
+void ComponentRegistry::load_all(const std::vector<fs::path>& files, ScanReport& report) {
+  for (const auto& file : files) {
     try {
       load(file);
       report.loaded.push_back(file);
@@ -259,6 +216,48 @@ ScanReport ComponentRegistry::index(const std::vector<fs::path>& directories) {
       report.failures.push_back({file, e.what()});
     }
   }
+}
+
+ScanReport ComponentRegistry::scan(const std::vector<fs::path>& directories) {
+  const std::scoped_lock lock(mutex_);
+  ScanReport report;
+  load_all(plugin_files(directories), report);
+  failures_ = report.failures;
+  return report;
+}
+
+ScanReport ComponentRegistry::index(const std::vector<fs::path>& directories) {
+  const std::scoped_lock lock(mutex_);
+  ScanReport report;
+  std::vector<fs::path> eager;
+  std::map<std::string, fs::path> declared;  // name -> first file, to spot duplicates
+  std::vector<std::pair<std::string, fs::path>> lazy;
+  for (const auto& file : plugin_files(directories)) {
+    const auto names = detail::exported_symbols(file, "compage_component_");
+    if (!names || names->empty()) {
+      eager.push_back(file);
+      continue;
+    }
+    bool clash = false;
+    for (const auto& name : *names) {
+      const auto [it, fresh] = declared.emplace(name, file);
+      if (!fresh || find_loaded(name) != nullptr) {
+        clash = true;
+        if (!fresh) eager.push_back(it->second);
+      }
+    }
+    if (clash) {
+      eager.push_back(file);
+      continue;
+    }
+    for (const auto& name : *names) lazy.emplace_back(name, file);
+  }
+  for (const auto& [name, file] : lazy) {
+    if (std::find(eager.begin(), eager.end(), file) == eager.end()) indexed_.emplace(name, file);
+  }
+  std::sort(eager.begin(), eager.end());
+  eager.erase(std::unique(eager.begin(), eager.end()), eager.end());
+  load_all(eager, report);
   failures_ = report.failures;
   return report;
 }

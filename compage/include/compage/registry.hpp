@@ -96,6 +96,7 @@ class ComponentRegistry {
   std::map<std::string, std::filesystem::path, std::less<>> indexed_;  // not loaded yet: name -> file
   void load_indexed(std::string_view name);
   const ComponentInfo* find_loaded(std::string_view name) const;
+  void load_all(const std::vector<std::filesystem::path>& files, ScanReport& report);  // failures collected
   // Set while a plugin is being opened: where its registrations come from, and what failed.
   std::filesystem::path loading_;
   std::vector<std::string> loading_errors_;

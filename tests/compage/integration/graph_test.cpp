@@ -84,9 +84,7 @@ bool dot_installed() {
   return false;
 }
 
-std::string unique(const std::string& stem) {
-  return stem + "-" + std::to_string(::getpid());
-}
+using compage_test::unique;
 
 // Two process groups, a replicated puller and a PUB-SUB pair in the main process.
 std::string groups_ini(const std::string& system) {

@@ -75,7 +75,7 @@ std::size_t occurrences(const std::string& text, const std::string& what) {
   return n;
 }
 
-std::string unique(const std::string& stem) { return stem + "-" + std::to_string(getpid()); }
+using compage_test::unique;
 
 // prod publishes numbers, cons (another process) records them; both restart on failure.
 std::string two_groups(const std::string& system, const fs::path& events) {

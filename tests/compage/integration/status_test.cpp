@@ -27,7 +27,7 @@ namespace fs = compage_test::fs;
 
 const std::string plugins = fs::path(COMPAGE_TEST_PORTS_PLUGIN).parent_path().string();
 
-std::string unique(const std::string& stem) { return stem + "-" + std::to_string(getpid()); }
+using compage_test::unique;
 
 struct Output {
   int code = -1;

@@ -153,6 +153,9 @@ inline pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
   return pid;
 }
 
+/// `stem-PID`: names (systems, topics) that two test programs running at once never share.
+inline std::string unique(const std::string& stem) { return stem + "-" + std::to_string(::getpid()); }
+
 /// Its exit code (128 + signal when killed); -1, after killing it, when `timeout` passes.
 inline int wait_exit(pid_t pid, std::chrono::seconds timeout) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
