@@ -43,10 +43,12 @@ endif()
 target_compile_options(stereo_core PRIVATE $<$<CONFIG:RelWithDebInfo,Release>:-O3>)
 set_source_files_properties(src/kernels/kernels_avx2.cpp PROPERTIES
   COMPILE_OPTIONS "-mavx2;-mfma;-mbmi;-mbmi2;-mpopcnt")
-# -Wno-maybe-uninitialized: gcc 12 warns inside its own avx512fintrin.h (_mm512_undefined_*).
+# -Wno-(maybe-)uninitialized: gcc 12 warns inside its own avx512fintrin.h (the self-initialised
+# _mm256/_mm512_undefined_* operands of extract/shuffle intrinsics). The scalar build of the same
+# kernels.inc keeps both warnings.
 set_source_files_properties(src/kernels/kernels_avx512.cpp PROPERTIES
-  COMPILE_OPTIONS "-mavx2;-mfma;-mbmi;-mbmi2;-mpopcnt;-mavx512f;-mavx512bw;-mavx512vl;-mavx512dq;-mprefer-vector-width=512;-Wno-maybe-uninitialized")
+  COMPILE_OPTIONS "-mavx2;-mfma;-mbmi;-mbmi2;-mpopcnt;-mavx512f;-mavx512bw;-mavx512vl;-mavx512dq;-mprefer-vector-width=512;-Wno-maybe-uninitialized;-Wno-uninitialized")
 set_source_files_properties(src/kernels/kernels_avx512_bitalg.cpp PROPERTIES
-  COMPILE_OPTIONS "-mavx2;-mfma;-mbmi;-mbmi2;-mpopcnt;-mavx512f;-mavx512bw;-mavx512vl;-mavx512dq;-mavx512bitalg;-mavx512vpopcntdq;-mprefer-vector-width=512;-Wno-maybe-uninitialized")
+  COMPILE_OPTIONS "-mavx2;-mfma;-mbmi;-mbmi2;-mpopcnt;-mavx512f;-mavx512bw;-mavx512vl;-mavx512dq;-mavx512bitalg;-mavx512vpopcntdq;-mavx512vbmi;-mprefer-vector-width=512;-Wno-maybe-uninitialized;-Wno-uninitialized")
 add_subdirectory(plugin)
 add_subdirectory(tools)

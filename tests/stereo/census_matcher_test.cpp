@@ -106,6 +106,11 @@ TEST_P(CensusMatching, MatchesThePlainReferenceBitExact) {
       {2, 16, 17, 10, 1, true, {}},
       // All three cost terms and a large uniqueness ratio.
       {5, 80, 11, 40, 0, true, {3, 2, 40, 1, 30}},
+      // Byte-difference path of the column sums (cost cap <= 127) with every term, at the
+      // boundary (cap 127) and below it, and caps at their maximum (63).
+      {0, 32, 9, 10, 1, true, {1, 1, 63, 1, 40}},
+      {4, 48, 5, 10, 1, true, {2, 1, 20, 1, 39}},
+      {0, 16, 7, 0, 1, false, {0, 1, 63, 1, 63}},
   };
   for (const Case& k : cases) {
     MatcherParameters p;
@@ -131,6 +136,21 @@ TEST_P(CensusMatching, MatchesThePlainReferenceBitExact) {
     EXPECT_EQ(right_mismatch, 0) << "case D=" << k.num_disparities;
     EXPECT_GT(cv::countNonZero(disp), s.area() / 4);
   }
+}
+
+TEST(CensusCostLimits, CapsAbove63AndCostsAbove255AreRejectedByName) {
+  auto message = [](const CensusCost& c) {
+    try {
+      CensusMatcher m({}, c, Isa::scalar);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message({2, 1, 64, 1, 32}).find("intensity_cap must be <= 63"), std::string::npos);
+  EXPECT_NE(message({2, 0, 32, 1, 64}).find("gradient_cap must be <= 63"), std::string::npos);
+  EXPECT_NE(message({9, 0, 32, 1, 63}).find("[1, 255]"), std::string::npos);
+  EXPECT_EQ(message({}), "");
 }
 
 TEST_P(CensusMatching, SimdPathEqualsScalarPathOnLargerImages) {

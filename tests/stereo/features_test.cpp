@@ -25,8 +25,8 @@ FeatureImage reference_features(const cv::Mat& g) {
         sx += wgt * (at(x + 1, y + k) - at(x - 1, y + k));
         sy += wgt * (at(x + k, y + 1) - at(x + k, y - 1));
       }
-      f.gradient_x[i] = static_cast<std::int16_t>(sx >= 0 ? sx / 4 : -((-sx + 3) / 4));  // floor
-      f.gradient_y[i] = static_cast<std::int16_t>(sy >= 0 ? sy / 4 : -((-sy + 3) / 4));
+      f.gradient_x[i] = static_cast<std::int16_t>(std::clamp(sx >= 0 ? sx / 4 : -((-sx + 3) / 4), -128, 127));  // floor
+      f.gradient_y[i] = static_cast<std::int16_t>(std::clamp(sy >= 0 ? sy / 4 : -((-sy + 3) / 4), -128, 127));
       std::uint32_t code = 0;
       int bit = 0;
       for (int dy = -2; dy <= 2; ++dy) {

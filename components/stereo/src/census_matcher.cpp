@@ -35,6 +35,9 @@ CensusMatcher::CensusMatcher(const MatcherParameters& parameters, const CensusCo
                          {cost_.gradient_cap, "gradient_cap"}}) {
     if (v < 0) fail(std::string(name) + " must be >= 0, got " + std::to_string(v));
   }
+  for (auto [v, name] : {std::pair{cost_.intensity_cap, "intensity_cap"}, {cost_.gradient_cap, "gradient_cap"}}) {
+    if (v > 63) fail(std::string(name) + " must be <= 63 (the cost tables have 64 entries), got " + std::to_string(v));
+  }
   if (cost_.cost_cap() <= 0 || cost_.cost_cap() > 255) {
     fail(
         "census cost: census_weight * 24 + intensity_weight * intensity_cap + gradient_weight * gradient_cap "

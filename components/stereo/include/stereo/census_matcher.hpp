@@ -7,6 +7,8 @@
 ///     + intensity_weight * min(|I_L - I_R|, intensity_cap)
 ///     + gradient_weight * min(|Gx_L - Gx_R| + |Gy_L - Gy_R|, gradient_cap)
 /// and c = cost_cap (the largest c the weights allow) where x - d falls outside the image.
+/// The gradients are signed bytes (features.hpp), the caps at most 63: raw costs are computed as
+/// bytes, 64 pixels per AVX-512 operation, each weighted term read from a 64-entry table.
 /// The costs are summed over a window_size^2 box (incremental vertical and horizontal running
 /// sums, O(1) per pixel and disparity; rows/columns beyond the border replicate the edge).
 /// Left->right winner-take-all takes the smallest aggregated cost (smallest d on ties);
@@ -14,7 +16,7 @@
 /// (xr + d, d). Then: uniqueness (OpenCV's rule), LR check, parabola subpixel, speckle filter
 /// (cv::filterSpeckles). The whole volume is never stored: rows are processed in bands (more
 /// bands than threads, taken as threads become free) and each band keeps window_size rows of
-/// raw costs and one row of column sums per disparity.
+/// raw costs (bytes) and one row of column sums per disparity.
 
 #include <memory>
 #include <vector>
@@ -32,11 +34,12 @@ struct CensusWorkspace;
 
 /// @brief Weights of the census cost (see the file comment).
 struct CensusCost {
-  int census_weight = 4;
+  // Defaults chosen on Middlebury Aloe (docs/benchmarks.md): cost cap 80.
+  int census_weight = 2;
   int intensity_weight = 0;
-  int intensity_cap = 32;
+  int intensity_cap = 32;   ///< at most 63
   int gradient_weight = 1;
-  int gradient_cap = 48;
+  int gradient_cap = 32;    ///< at most 63
 
   /// @brief The largest per-pixel cost these weights produce.
   int cost_cap() const {

@@ -14,8 +14,9 @@ class ThreadPool;
 
 /// @brief The features of one image, one value per pixel in row-major planes:
 /// - intensity: the gray value (0..255);
-/// - gradient_x: horizontal Sobel (uses the left and right neighbour columns) / 4, floor, in [-255, 255];
-/// - gradient_y: vertical Sobel / 4, in [-255, 255];
+/// - gradient_x: horizontal Sobel (uses the left and right neighbour columns) / 4, floor, clamped to
+///   [-128, 127] (a signed byte: the matcher computes its costs 64 pixels per AVX-512 operation);
+/// - gradient_y: vertical Sobel / 4, floor, clamped to [-128, 127];
 /// - census: 5x5 census, 24 bits; bit k is set when the k-th neighbour (row-major order, centre
 ///   skipped) is darker than the centre.
 /// Borders replicate the edge pixels.

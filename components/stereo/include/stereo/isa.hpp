@@ -15,7 +15,7 @@ enum class Isa {
   scalar,         ///< plain C++ reference path
   avx2,           ///< AVX2, 16 x 16-bit lanes
   avx512,         ///< AVX-512 BW/VL, 32 x 16-bit lanes, popcount by vpshufb
-  avx512_bitalg,  ///< avx512 plus BITALG/VPOPCNTDQ (vpopcntw)
+  avx512_bitalg,  ///< avx512 plus BITALG/VPOPCNTDQ (vpopcntb/w) and VBMI (vpermb): Ice Lake and later
 };
 
 /// @brief The best ISA of this CPU.  @note Thread-safe.

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 #include <utility>
 
 #if defined(__AVX2__)
@@ -155,12 +156,17 @@ void feature_rows(ConstGrayView gray, FeatureImage& f, int y0, int y1) {
     std::uint8_t* __restrict intensity = f.intensity.data() + f.index(0, y);
     std::int16_t* __restrict gx = f.gradient_x.data() + f.index(0, y);
     std::int16_t* __restrict gy = f.gradient_y.data() + f.index(0, y);
+    std::memcpy(intensity, mid, static_cast<std::size_t>(w));
+    // 16-bit arithmetic throughout (|Sobel| <= 1020), one output per loop: both loops
+    // vectorise (a single loop over int temporaries writing three rows did not).
     for (int x = 0; x < w; ++x) {
-      intensity[x] = mid[x];
-      const int sx = (up[x + 1] - up[x - 1]) + 2 * (mid[x + 1] - mid[x - 1]) + (dn[x + 1] - dn[x - 1]);
-      const int sy = (dn[x - 1] + 2 * dn[x] + dn[x + 1]) - (up[x - 1] + 2 * up[x] + up[x + 1]);
-      gx[x] = static_cast<std::int16_t>(sx >> 2);
-      gy[x] = static_cast<std::int16_t>(sy >> 2);
+      const auto sx = static_cast<std::int16_t>((up[x + 1] - up[x - 1]) + 2 * (mid[x + 1] - mid[x - 1]) +
+                                                (dn[x + 1] - dn[x - 1]));
+      gx[x] = std::clamp(static_cast<std::int16_t>(sx >> 2), std::int16_t{-128}, std::int16_t{127});
+    }
+    for (int x = 0; x < w; ++x) {
+      const auto sy = static_cast<std::int16_t>((dn[x - 1] + 2 * dn[x] + dn[x + 1]) - (up[x - 1] + 2 * up[x] + up[x + 1]));
+      gy[x] = std::clamp(static_cast<std::int16_t>(sy >> 2), std::int16_t{-128}, std::int16_t{127});
     }
     // Census bits gathered in three byte planes (8 neighbours each): byte-wide compares and
     // ORs vectorise over 32/64 pixels, the 32-bit code is assembled once at the end.
@@ -206,7 +212,7 @@ struct Lanes {
 #if defined(__AVX512BITALG__)
     return _mm512_popcnt_epi16(x);
 #else
-    const V lut = _mm512_broadcast_i32x4(_mm_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4));
+    const V lut = _mm512_set4_epi32(0x04030302, 0x03020201, 0x03020201, 0x02010100);  // bytes 0 1 1 2 1 2 2 3 ...
     const V nib = _mm512_set1_epi8(0x0f);
     const V lo = _mm512_shuffle_epi8(lut, _mm512_and_si512(x, nib));
     const V hi = _mm512_shuffle_epi8(lut, _mm512_and_si512(_mm512_srli_epi16(x, 4), nib));
@@ -214,6 +220,10 @@ struct Lanes {
 #endif
   }
   static M less(V a, V b) { return _mm512_cmplt_epu16_mask(a, b); }
+  static M not_less(V a, V b) { return _mm512_cmpge_epu16_mask(a, b); }
+  static M not_equal(V a, V b) { return _mm512_cmpneq_epi16_mask(a, b); }
+  // m ? min(a, b) : a
+  static V min_where(M m, V a, V b) { return _mm512_mask_min_epu16(a, m, a, b); }
   static M mask_and(M a, M b) { return static_cast<M>(a & b); }
   static M equal(V a, V b) { return _mm512_cmpeq_epi16_mask(a, b); }
   static V select(M m, V if_true, V if_false) { return _mm512_mask_mov_epi16(if_false, m, if_true); }
@@ -256,6 +266,9 @@ struct Lanes {
   static M less(V a, V b) {  // unsigned a < b  <=>  min(a, b) != b
     return _mm256_xor_si256(_mm256_cmpeq_epi16(_mm256_min_epu16(a, b), b), _mm256_set1_epi16(-1));
   }
+  static M not_less(V a, V b) { return _mm256_cmpeq_epi16(_mm256_min_epu16(a, b), b); }  // a >= b
+  static M not_equal(V a, V b) { return _mm256_xor_si256(_mm256_cmpeq_epi16(a, b), _mm256_set1_epi16(-1)); }
+  static V min_where(M m, V a, V b) { return _mm256_blendv_epi8(a, _mm256_min_epu16(a, b), m); }
   static M mask_and(M a, M b) { return _mm256_and_si256(a, b); }
   static M equal(V a, V b) { return _mm256_cmpeq_epi16(a, b); }
   static V select(M m, V if_true, V if_false) { return _mm256_blendv_epi8(if_false, if_true, m); }
@@ -288,6 +301,9 @@ struct Lanes {
   static V xor_(V a, V b) { return static_cast<V>(a ^ b); }
   static V popcount(V x) { return static_cast<V>(__builtin_popcount(x)); }
   static M less(V a, V b) { return a < b; }
+  static M not_less(V a, V b) { return a >= b; }
+  static M not_equal(V a, V b) { return a != b; }
+  static V min_where(M m, V a, V b) { return m ? std::min(a, b) : a; }
   static M mask_and(M a, M b) { return a && b; }
   static M equal(V a, V b) { return a == b; }
   static V select(M m, V if_true, V if_false) { return m ? if_true : if_false; }
@@ -298,6 +314,165 @@ struct Lanes {
 using V = Lanes::V;
 using M = Lanes::M;
 constexpr int L = Lanes::kLanes;
+
+// ---- bytes: 8-bit vectors of the census matcher's raw costs (lane = pixel) -----------------
+// Raw costs fit a byte (cost_cap <= 255), so they are computed kBytes pixels per operation
+// (twice the 16-bit lanes) and only the column sums are 16-bit. kBytes == 2 * L but in the
+// scalar build (1).
+
+#if defined(__AVX512BW__)
+struct Bytes {
+  using B = __m512i;
+  using K = __mmask64;
+  static constexpr int kBytes = 64;
+  static B load(const std::uint8_t* p) { return _mm512_loadu_si512(p); }
+  static void store(std::uint8_t* p, B v) { _mm512_storeu_si512(p, v); }
+  static B set1(std::uint8_t v) { return _mm512_set1_epi8(static_cast<char>(v)); }
+  static B xor_(B a, B b) { return _mm512_xor_si512(a, b); }
+  static B add(B a, B b) { return _mm512_add_epi8(a, b); }  // wraps
+  static B sub(B a, B b) { return _mm512_sub_epi8(a, b); }  // wraps
+  static B adds_u8(B a, B b) { return _mm512_adds_epu8(a, b); }
+  static B min_u8(B a, B b) { return _mm512_min_epu8(a, b); }
+  // |a - b| of unsigned bytes.
+  static B absdiff_u8(B a, B b) { return _mm512_or_si512(_mm512_subs_epu8(a, b), _mm512_subs_epu8(b, a)); }
+  // min(|a - b|, 128) of signed bytes (saturating subtraction, then the absolute value read
+  // as unsigned: -128 -> 128).
+  static B absdiff_i8_sat(B a, B b) { return _mm512_abs_epi8(_mm512_subs_epi8(a, b)); }
+  static B popcount(B x) {
+#if defined(__AVX512BITALG__)
+    return _mm512_popcnt_epi8(x);
+#else
+    const B lut = _mm512_set4_epi32(0x04030302, 0x03020201, 0x03020201, 0x02010100);  // bytes 0 1 1 2 1 2 2 3 ...
+    const B nib = _mm512_set1_epi8(0x0f);
+    return _mm512_add_epi8(_mm512_shuffle_epi8(lut, _mm512_and_si512(x, nib)),
+                           _mm512_shuffle_epi8(lut, _mm512_and_si512(_mm512_srli_epi16(x, 4), nib)));
+#endif
+  }
+  // table[i] for i in [0, 64) (bytes of i above 63 are not used by the callers).
+  struct Table {
+    B t;
+#if !defined(__AVX512VBMI__)
+    B q[4];
+#endif
+    explicit Table(const std::uint8_t* table64) {
+      t = _mm512_loadu_si512(table64);
+#if !defined(__AVX512VBMI__)
+      alignas(64) std::uint8_t rep[64];
+      for (int k = 0; k < 4; ++k) {
+        for (int j = 0; j < 64; ++j) rep[j] = table64[16 * k + (j & 15)];
+        q[k] = _mm512_load_si512(rep);
+      }
+#endif
+    }
+  };
+  static B lookup(const Table& tb, B i) {
+#if defined(__AVX512VBMI__)
+    return _mm512_permutexvar_epi8(i, tb.t);
+#else
+    const B lo = _mm512_mask_blend_epi8(_mm512_test_epi8_mask(i, _mm512_set1_epi8(16)), _mm512_shuffle_epi8(tb.q[0], i),
+                                        _mm512_shuffle_epi8(tb.q[1], i));
+    const B hi = _mm512_mask_blend_epi8(_mm512_test_epi8_mask(i, _mm512_set1_epi8(16)), _mm512_shuffle_epi8(tb.q[2], i),
+                                        _mm512_shuffle_epi8(tb.q[3], i));
+    return _mm512_mask_blend_epi8(_mm512_test_epi8_mask(i, _mm512_set1_epi8(32)), lo, hi);
+#endif
+  }
+  static B select(K m, B if_true, B if_false) { return _mm512_mask_mov_epi8(if_false, m, if_true); }
+  static K range(int base, int lo, int hi) {
+    const int a = std::clamp(lo - base, 0, 64), b = std::clamp(hi - base, 0, 64);
+    const std::uint64_t upto_b = b >= 64 ? ~0ull : ((1ull << b) - 1);
+    const std::uint64_t upto_a = a >= 64 ? ~0ull : ((1ull << a) - 1);
+    return upto_b & ~upto_a;
+  }
+  // The two 16-bit halves (lanes [0, L) and [L, 2L)), sign- or zero-extended.
+  static V sext_lo(B v) { return _mm512_cvtepi8_epi16(_mm512_castsi512_si256(v)); }
+  static V sext_hi(B v) { return _mm512_cvtepi8_epi16(_mm512_extracti64x4_epi64(v, 1)); }
+  static V zext_lo(B v) { return _mm512_cvtepu8_epi16(_mm512_castsi512_si256(v)); }
+  static V zext_hi(B v) { return _mm512_cvtepu8_epi16(_mm512_extracti64x4_epi64(v, 1)); }
+};
+#elif defined(__AVX2__)
+struct Bytes {
+  using B = __m256i;
+  using K = __m256i;
+  static constexpr int kBytes = 32;
+  static B load(const std::uint8_t* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); }
+  static void store(std::uint8_t* p, B v) { _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), v); }
+  static B set1(std::uint8_t v) { return _mm256_set1_epi8(static_cast<char>(v)); }
+  static B xor_(B a, B b) { return _mm256_xor_si256(a, b); }
+  static B add(B a, B b) { return _mm256_add_epi8(a, b); }
+  static B sub(B a, B b) { return _mm256_sub_epi8(a, b); }
+  static B adds_u8(B a, B b) { return _mm256_adds_epu8(a, b); }
+  static B min_u8(B a, B b) { return _mm256_min_epu8(a, b); }
+  static B absdiff_u8(B a, B b) { return _mm256_or_si256(_mm256_subs_epu8(a, b), _mm256_subs_epu8(b, a)); }
+  static B absdiff_i8_sat(B a, B b) { return _mm256_abs_epi8(_mm256_subs_epi8(a, b)); }
+  static B popcount(B x) {
+    const B lut = _mm256_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4, 0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2,
+                                   3, 3, 4);
+    const B nib = _mm256_set1_epi8(0x0f);
+    return _mm256_add_epi8(_mm256_shuffle_epi8(lut, _mm256_and_si256(x, nib)),
+                           _mm256_shuffle_epi8(lut, _mm256_and_si256(_mm256_srli_epi16(x, 4), nib)));
+  }
+  struct Table {
+    B q[4];
+    explicit Table(const std::uint8_t* table64) {
+      for (int k = 0; k < 4; ++k) q[k] = _mm256_broadcastsi128_si256(_mm_loadu_si128(reinterpret_cast<const __m128i*>(table64 + 16 * k)));
+    }
+  };
+  static B lookup(const Table& tb, B i) {
+    const B b16 = _mm256_cmpeq_epi8(_mm256_and_si256(i, _mm256_set1_epi8(16)), _mm256_set1_epi8(16));
+    const B b32 = _mm256_cmpeq_epi8(_mm256_and_si256(i, _mm256_set1_epi8(32)), _mm256_set1_epi8(32));
+    const B idx = _mm256_and_si256(i, _mm256_set1_epi8(15));
+    const B lo = _mm256_blendv_epi8(_mm256_shuffle_epi8(tb.q[0], idx), _mm256_shuffle_epi8(tb.q[1], idx), b16);
+    const B hi = _mm256_blendv_epi8(_mm256_shuffle_epi8(tb.q[2], idx), _mm256_shuffle_epi8(tb.q[3], idx), b16);
+    return _mm256_blendv_epi8(lo, hi, b32);
+  }
+  static B select(K m, B if_true, B if_false) { return _mm256_blendv_epi8(if_false, if_true, m); }
+  static K range(int base, int lo, int hi) {
+    const B iota = _mm256_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23,
+                                    24, 25, 26, 27, 28, 29, 30, 31);
+    const B a = _mm256_set1_epi8(static_cast<char>(std::clamp(lo - base, -1, 32)));
+    const B b = _mm256_set1_epi8(static_cast<char>(std::clamp(hi - base, -1, 32)));
+    return _mm256_andnot_si256(_mm256_cmpgt_epi8(a, iota), _mm256_cmpgt_epi8(b, iota));
+  }
+  static V sext_lo(B v) { return _mm256_cvtepi8_epi16(_mm256_castsi256_si128(v)); }
+  static V sext_hi(B v) { return _mm256_cvtepi8_epi16(_mm256_extracti128_si256(v, 1)); }
+  static V zext_lo(B v) { return _mm256_cvtepu8_epi16(_mm256_castsi256_si128(v)); }
+  static V zext_hi(B v) { return _mm256_cvtepu8_epi16(_mm256_extracti128_si256(v, 1)); }
+};
+#else
+// One lane ("hi" half empty: kBytes == L there).
+struct Bytes {
+  using B = std::uint8_t;
+  using K = bool;
+  static constexpr int kBytes = 1;
+  static B load(const std::uint8_t* p) { return *p; }
+  static void store(std::uint8_t* p, B v) { *p = v; }
+  static B set1(std::uint8_t v) { return v; }
+  static B xor_(B a, B b) { return static_cast<B>(a ^ b); }
+  static B add(B a, B b) { return static_cast<B>(a + b); }
+  static B sub(B a, B b) { return static_cast<B>(a - b); }
+  static B adds_u8(B a, B b) { return static_cast<B>(std::min(a + b, 255)); }
+  static B min_u8(B a, B b) { return std::min(a, b); }
+  static B absdiff_u8(B a, B b) { return static_cast<B>(a > b ? a - b : b - a); }
+  static B absdiff_i8_sat(B a, B b) {
+    const int d = std::clamp(static_cast<std::int8_t>(a) - static_cast<std::int8_t>(b), -128, 127);
+    return static_cast<B>(std::abs(d));
+  }
+  static B popcount(B x) { return static_cast<B>(__builtin_popcount(x)); }
+  struct Table {
+    const std::uint8_t* t;
+    explicit Table(const std::uint8_t* table64) : t(table64) {}
+  };
+  static B lookup(const Table& tb, B i) { return tb.t[i & 63]; }
+  static B select(K m, B if_true, B if_false) { return m ? if_true : if_false; }
+  static K range(int base, int lo, int hi) { return base >= lo && base < hi; }
+  static V sext_lo(B v) { return static_cast<V>(static_cast<std::int16_t>(static_cast<std::int8_t>(v))); }
+  static V zext_lo(B v) { return v; }
+  static V sext_hi(B) { return 0; }  // no upper half
+  static V zext_hi(B) { return 0; }
+};
+#endif
+
+constexpr int LB = Bytes::kBytes;
 
 // ---- remap ---------------------------------------------------------------------------------
 
@@ -410,98 +585,137 @@ inline int round_ratio_128(int num, int den) {
 
 inline std::size_t round_up(std::size_t v, std::size_t m) { return (v + m - 1) / m * m; }
 
-// Row-major 16-bit planes of one feature row (census low/high halves, intensity, Sobel x/y)
+// Byte planes of one feature row (census bytes 0..2, intensity, Sobel x and y as signed bytes)
 // with `pad` entries on each side replicating the edge.
 struct FeatureRows {
-  std::uint16_t* plane[5];
+  std::uint8_t* plane[6];
   void load(const FeatureImage& f, int y, int pad) {
     const int w = f.width;
     const std::uint32_t* cs = f.census.data() + f.index(0, y);
-    const std::uint8_t* in = f.intensity.data() + f.index(0, y);
     const std::int16_t* gx = f.gradient_x.data() + f.index(0, y);
     const std::int16_t* gy = f.gradient_y.data() + f.index(0, y);
-    // One plane per loop, through restrict pointers: each loop vectorises (one loop writing
-    // all five planes did not: it reloaded the pointers for every pixel).
-    std::uint16_t* __restrict lo = plane[0];
-    std::uint16_t* __restrict hi = plane[1];
-    std::uint16_t* __restrict i16 = plane[2];
-    for (int x = 0; x < w; ++x) lo[x] = static_cast<std::uint16_t>(cs[x] & 0xffff);
-    for (int x = 0; x < w; ++x) hi[x] = static_cast<std::uint16_t>(cs[x] >> 16);
-    for (int x = 0; x < w; ++x) i16[x] = in[x];
-    std::memcpy(plane[3], gx, static_cast<std::size_t>(w) * sizeof(std::uint16_t));
-    std::memcpy(plane[4], gy, static_cast<std::size_t>(w) * sizeof(std::uint16_t));
+    // One plane per loop, through restrict pointers: each loop vectorises.
+    std::uint8_t* __restrict c0 = plane[0];
+    std::uint8_t* __restrict c1 = plane[1];
+    std::uint8_t* __restrict c2 = plane[2];
+    std::uint8_t* __restrict px = plane[4];
+    std::uint8_t* __restrict py = plane[5];
+    for (int x = 0; x < w; ++x) c0[x] = static_cast<std::uint8_t>(cs[x]);
+    for (int x = 0; x < w; ++x) c1[x] = static_cast<std::uint8_t>(cs[x] >> 8);
+    for (int x = 0; x < w; ++x) c2[x] = static_cast<std::uint8_t>(cs[x] >> 16);
+    std::memcpy(plane[3], f.intensity.data() + f.index(0, y), static_cast<std::size_t>(w));
+    // Gradients are in [-128, 127] (features.hpp): the low byte is the signed byte.
+    for (int x = 0; x < w; ++x) px[x] = static_cast<std::uint8_t>(gx[x]);
+    for (int x = 0; x < w; ++x) py[x] = static_cast<std::uint8_t>(gy[x]);
     for (auto* p : plane) {
-      std::fill(p - pad, p, p[0]);
-      std::fill(p + w, p + w + pad, p[w - 1]);
+      std::memset(p - pad, p[0], static_cast<std::size_t>(pad));
+      std::memset(p + w, p[w - 1], static_cast<std::size_t>(pad));
+    }
+  }
+};
+
+// The weighted terms of the cost as 64-entry byte tables (index: the capped raw term).
+struct CostTables {
+  alignas(64) std::uint8_t census[64];
+  alignas(64) std::uint8_t intensity[64];
+  alignas(64) std::uint8_t gradient[64];
+  explicit CostTables(const CensusCost& c) {
+    for (int k = 0; k < 64; ++k) {
+      census[k] = static_cast<std::uint8_t>(c.census_weight * std::min(k, 24));
+      intensity[k] = static_cast<std::uint8_t>(c.intensity_weight * std::min(k, c.intensity_cap));
+      gradient[k] = static_cast<std::uint8_t>(c.gradient_weight * std::min(k, c.gradient_cap));
     }
   }
 };
 
 struct CostWeights {
-  V wc, wi, ti, wg, tg, cap;
-  bool wc_one, wi_one, wg_one;
+  Bytes::Table census, intensity, gradient;
+  Bytes::B cap, c63;
+  explicit CostWeights(const CostTables& t, std::uint8_t cost_cap)
+      : census(t.census), intensity(t.intensity), gradient(t.gradient), cap(Bytes::set1(cost_cap)), c63(Bytes::set1(63)) {}
 };
 
-// Raw costs of one row at disparity d (left pixel x, right pixel x - d) for x in [0, xend):
-// Init: vr[x] += cost, ring[x] = cost; otherwise vr[x] += cost - ring[x], ring[x] = cost.
-template <bool Init, bool UseI, bool UseG>
+// Raw costs of one row at disparity d (left pixel x, right pixel x - d) for x in [0, xend),
+// LB pixels per step, as bytes:
+//   c = T_census[hamming] + T_intensity[min(|dI|, 63)] + T_gradient[min(|dGx| + |dGy|, 63)]
+// (the tables hold weight * min(term, cap) with caps <= 63, so this is the documented cost;
+// cost_cap <= 255, so nothing wraps). Init: vr[x] += c, ring[x] = c; otherwise
+// vr[x] += c - ring[x], ring[x] = c, the difference taken in signed bytes when the cost cap
+// is at most 127 (Small) and in 16 bits otherwise.
+template <bool Init, bool Small, bool UseI, bool UseG>
 void cost_row(const FeatureRows& lf, const FeatureRows& rf, int d, int w, int xend, const CostWeights& k,
               std::uint8_t* __restrict ring, std::uint16_t* __restrict vr) {
-  const std::uint16_t* __restrict l0 = lf.plane[0];
-  const std::uint16_t* __restrict l1 = lf.plane[1];
-  const std::uint16_t* __restrict l2 = lf.plane[2];
-  const std::uint16_t* __restrict l3 = lf.plane[3];
-  const std::uint16_t* __restrict l4 = lf.plane[4];
-  const std::uint16_t* __restrict r0 = rf.plane[0] - d;
-  const std::uint16_t* __restrict r1 = rf.plane[1] - d;
-  const std::uint16_t* __restrict r2 = rf.plane[2] - d;
-  const std::uint16_t* __restrict r3 = rf.plane[3] - d;
-  const std::uint16_t* __restrict r4 = rf.plane[4] - d;
-  const V wc = k.wc, wi = k.wi, ti = k.ti, wg = k.wg, tg = k.tg, cap = k.cap;
-  const bool wc_one = k.wc_one, wi_one = k.wi_one, wg_one = k.wg_one;
+  using Bt = Bytes;
+  const std::uint8_t* __restrict l0 = lf.plane[0];
+  const std::uint8_t* __restrict l1 = lf.plane[1];
+  const std::uint8_t* __restrict l2 = lf.plane[2];
+  const std::uint8_t* __restrict l3 = lf.plane[3];
+  const std::uint8_t* __restrict l4 = lf.plane[4];
+  const std::uint8_t* __restrict l5 = lf.plane[5];
+  const std::uint8_t* __restrict r0 = rf.plane[0] - d;
+  const std::uint8_t* __restrict r1 = rf.plane[1] - d;
+  const std::uint8_t* __restrict r2 = rf.plane[2] - d;
+  const std::uint8_t* __restrict r3 = rf.plane[3] - d;
+  const std::uint8_t* __restrict r4 = rf.plane[4] - d;
+  const std::uint8_t* __restrict r5 = rf.plane[5] - d;
   auto one = [&](int x) {
-    V hc = Lanes::add(Lanes::popcount(Lanes::xor_(Lanes::load(l0 + x), Lanes::load(r0 + x))),
-                      Lanes::popcount(Lanes::xor_(Lanes::load(l1 + x), Lanes::load(r1 + x))));
-    V cost = wc_one ? hc : Lanes::mul(hc, wc);
+    const Bt::B h = Bt::add(Bt::add(Bt::popcount(Bt::xor_(Bt::load(l0 + x), Bt::load(r0 + x))),
+                                    Bt::popcount(Bt::xor_(Bt::load(l1 + x), Bt::load(r1 + x)))),
+                            Bt::popcount(Bt::xor_(Bt::load(l2 + x), Bt::load(r2 + x))));
+    Bt::B cost = Bt::lookup(k.census, h);
     if constexpr (UseI) {
-      const V di = Lanes::min(Lanes::absdiff(Lanes::load(l2 + x), Lanes::load(r2 + x)), ti);
-      cost = Lanes::add(cost, wi_one ? di : Lanes::mul(di, wi));
+      const Bt::B di = Bt::min_u8(Bt::absdiff_u8(Bt::load(l3 + x), Bt::load(r3 + x)), k.c63);
+      cost = Bt::add(cost, Bt::lookup(k.intensity, di));
     }
     if constexpr (UseG) {
-      const V dg = Lanes::min(Lanes::add(Lanes::absdiff(Lanes::load(l3 + x), Lanes::load(r3 + x)),
-                                         Lanes::absdiff(Lanes::load(l4 + x), Lanes::load(r4 + x))),
-                              tg);
-      cost = Lanes::add(cost, wg_one ? dg : Lanes::mul(dg, wg));
+      const Bt::B dg = Bt::min_u8(Bt::adds_u8(Bt::absdiff_i8_sat(Bt::load(l4 + x), Bt::load(r4 + x)),
+                                              Bt::absdiff_i8_sat(Bt::load(l5 + x), Bt::load(r5 + x))),
+                                  k.c63);
+      cost = Bt::add(cost, Bt::lookup(k.gradient, dg));
     }
     return cost;
   };
-  auto put = [&](int x, V cost) {
+  auto put = [&](int x, Bt::B cost) {
     if constexpr (Init) {
-      Lanes::store_u8(ring + x, cost);
-      Lanes::store(vr + x, Lanes::add(Lanes::load(vr + x), cost));
+      Bt::store(ring + x, cost);
+      Lanes::store(vr + x, Lanes::add(Lanes::load(vr + x), Bt::zext_lo(cost)));
+      if constexpr (LB == 2 * L) Lanes::store(vr + x + L, Lanes::add(Lanes::load(vr + x + L), Bt::zext_hi(cost)));
     } else {
-      const V old = Lanes::load_u8(ring + x);
-      Lanes::store_u8(ring + x, cost);
-      Lanes::store(vr + x, Lanes::add(Lanes::sub(Lanes::load(vr + x), old), cost));
+      const Bt::B old = Bt::load(ring + x);
+      Bt::store(ring + x, cost);
+      if constexpr (Small) {
+        const Bt::B delta = Bt::sub(cost, old);
+        Lanes::store(vr + x, Lanes::add(Lanes::load(vr + x), Bt::sext_lo(delta)));
+        if constexpr (LB == 2 * L) Lanes::store(vr + x + L, Lanes::add(Lanes::load(vr + x + L), Bt::sext_hi(delta)));
+      } else {
+        Lanes::store(vr + x, Lanes::add(Lanes::sub(Lanes::load(vr + x), Bt::zext_lo(old)), Bt::zext_lo(cost)));
+        if constexpr (LB == 2 * L)
+          Lanes::store(vr + x + L, Lanes::add(Lanes::sub(Lanes::load(vr + x + L), Bt::zext_hi(old)), Bt::zext_hi(cost)));
+      }
     }
   };
-  // Vectors with right pixels outside [0, w) take the cap there: x < d + L (left border) and
-  // x + L > w + d (right border, only where d < 0 or the padding lanes).
-  const int inner_lo = std::min(xend, std::max(0, (d + L - 1) / L * L));
+  // Vectors with right pixels outside [0, w) take the cap there: x < d + LB (left border) and
+  // x + LB > w + d (right border, only where d < 0 or the padding lanes).
+  const int inner_lo = std::min(xend, std::max(0, (d + LB - 1) / LB * LB));
   int x = 0;
-  for (; x < inner_lo; x += L) put(x, Lanes::select(Lanes::range(x - d, 0, w), one(x), cap));
-  const int inner_hi = std::max(inner_lo, (w + d) / L * L);
-  for (; x < std::min(inner_hi, xend); x += L) put(x, one(x));
-  for (; x < xend; x += L) put(x, Lanes::select(Lanes::range(x - d, 0, w), one(x), cap));
+  for (; x < inner_lo; x += LB) put(x, Bt::select(Bt::range(x - d, 0, w), one(x), k.cap));
+  const int inner_hi = std::max(inner_lo, (w + d) / LB * LB);
+  for (; x < std::min(inner_hi, xend); x += LB) put(x, one(x));
+  for (; x < xend; x += LB) put(x, Bt::select(Bt::range(x - d, 0, w), one(x), k.cap));
 }
 
 template <bool Init>
-void cost_row_any(bool use_i, bool use_g, const FeatureRows& lf, const FeatureRows& rf, int d, int w, int xend,
-                  const CostWeights& k, std::uint8_t* ring, std::uint16_t* vr) {
-  if (use_i && use_g) cost_row<Init, true, true>(lf, rf, d, w, xend, k, ring, vr);
-  else if (use_i) cost_row<Init, true, false>(lf, rf, d, w, xend, k, ring, vr);
-  else if (use_g) cost_row<Init, false, true>(lf, rf, d, w, xend, k, ring, vr);
-  else cost_row<Init, false, false>(lf, rf, d, w, xend, k, ring, vr);
+void cost_row_any(bool small, bool use_i, bool use_g, const FeatureRows& lf, const FeatureRows& rf, int d, int w,
+                  int xend, const CostWeights& k, std::uint8_t* ring, std::uint16_t* vr) {
+  auto go = [&](auto s) {
+    constexpr bool S = decltype(s)::value;
+    if (use_i && use_g) cost_row<Init, S, true, true>(lf, rf, d, w, xend, k, ring, vr);
+    else if (use_i) cost_row<Init, S, true, false>(lf, rf, d, w, xend, k, ring, vr);
+    else if (use_g) cost_row<Init, S, false, true>(lf, rf, d, w, xend, k, ring, vr);
+    else cost_row<Init, S, false, false>(lf, rf, d, w, xend, k, ring, vr);
+  };
+  if (small) go(std::true_type{});
+  else go(std::false_type{});
 }
 
 // The per-pixel results of the winner-take-alls of one row.
@@ -672,20 +886,20 @@ void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& 
   const std::uint16_t cap = static_cast<std::uint16_t>(cc.cost_cap());
   const int slots = win;  // rows y - r - 1 and y + r share a slot
 
-  const std::size_t wpad = round_up(static_cast<std::size_t>(w), static_cast<std::size_t>(L));
+  const std::size_t wpad = round_up(static_cast<std::size_t>(w), static_cast<std::size_t>(LB));  // LB >= L
   // V rows: [vl pad | wpad | vr pad], pads at least r (edge replicas) plus a vector of slack.
   const std::size_t vl = round_up(static_cast<std::size_t>(r), 32);
   const std::size_t vstride = vl + wpad + round_up(static_cast<std::size_t>(r) + 32, 32);
   // Feature rows: right pixels x - d for x in [0, wpad), d in [mind, mind + D).
-  const std::size_t fpad = round_up(static_cast<std::size_t>(mind + D) + 64, 32);
+  const std::size_t fpad = round_up(static_cast<std::size_t>(std::abs(mind) + D) + 128, 64);
   const std::size_t fstride = fpad + wpad + fpad;
   // Right WTA state, indexed by xr + roff.
   const std::size_t roff = fpad;
-  const std::size_t rstride = roff + wpad + 64;
+  const std::size_t rstride = roff + wpad + fpad;
 
   std::uint8_t* ring = ws.ring.reserve(static_cast<std::size_t>(slots) * static_cast<std::size_t>(D) * wpad + 64);
   std::uint16_t* vert = ws.vertical.reserve(static_cast<std::size_t>(D) * vstride + 64);
-  std::uint16_t* frow = ws.right_rows.reserve(fstride * 10 + 64);
+  std::uint8_t* frow = ws.right_rows.reserve(fstride * 12 + 64);
   // Left WTA state (6 rows), kGroup + 1 H rows, right WTA state (2 rows).
   // H rows of one group, padded with kNone (the right WTA reads them shifted by up to L + kGroup).
   const std::size_t hpad = 64;
@@ -694,9 +908,9 @@ void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& 
   std::int16_t* right_disp = ws.right_disparity.reserve(static_cast<std::size_t>(w) + 64);
 
   FeatureRows left_rows, right_rows;
-  for (int k = 0; k < 5; ++k) {
+  for (int k = 0; k < 6; ++k) {
     left_rows.plane[k] = frow + static_cast<std::size_t>(k) * fstride + fpad;
-    right_rows.plane[k] = frow + static_cast<std::size_t>(5 + k) * fstride + fpad;
+    right_rows.plane[k] = frow + static_cast<std::size_t>(6 + k) * fstride + fpad;
   }
   std::uint16_t* b1 = st;             // best cost so far
   std::uint16_t* i1 = st + wpad;      // its index p
@@ -711,16 +925,9 @@ void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& 
   std::uint16_t* rbest = st + 6 * wpad + hstride * kGroup + roff;
   std::uint16_t* ridx = rbest + rstride;
 
-  CostWeights kw;
-  kw.wc = Lanes::set1(static_cast<std::uint16_t>(cc.census_weight));
-  kw.wi = Lanes::set1(static_cast<std::uint16_t>(cc.intensity_weight));
-  kw.ti = Lanes::set1(static_cast<std::uint16_t>(cc.intensity_cap));
-  kw.wg = Lanes::set1(static_cast<std::uint16_t>(cc.gradient_weight));
-  kw.tg = Lanes::set1(static_cast<std::uint16_t>(cc.gradient_cap));
-  kw.cap = Lanes::set1(cap);
-  kw.wc_one = cc.census_weight == 1;
-  kw.wi_one = cc.intensity_weight == 1;
-  kw.wg_one = cc.gradient_weight == 1;
+  const CostTables tables(cc);
+  const CostWeights kw(tables, static_cast<std::uint8_t>(cap));
+  const bool small = cap <= 127;
   const bool use_i = cc.intensity_weight != 0, use_g = cc.gradient_weight != 0;
 
   auto slot_of = [&](int v) {
@@ -738,13 +945,12 @@ void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& 
     left_rows.load(fl, yy, static_cast<int>(fpad));
     right_rows.load(fr, yy, static_cast<int>(fpad));
     for (int p = 0; p < D; ++p) {
-      cost_row_any<true>(use_i, use_g, left_rows, right_rows, mind + p, w, xend, kw,
+      cost_row_any<true>(small, use_i, use_g, left_rows, right_rows, mind + p, w, xend, kw,
                          s + static_cast<std::size_t>(p) * wpad, vrow(p));
     }
   }
 
   const V v_none = Lanes::set1(kNone);
-  const M tail = Lanes::range(xend - L, 0, w);  // lanes of the last vector inside the image
   for (int y = y0; y < y1; ++y) {
     std::uint8_t* s_ring = nullptr;
     if (y > y0) {
@@ -768,7 +974,7 @@ void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& 
         const int p = p0 + j;
         std::uint16_t* vr = vrow(p);
         if (s_ring) {
-          cost_row_any<false>(use_i, use_g, left_rows, right_rows, mind + p, w, xend, kw,
+          cost_row_any<false>(small, use_i, use_g, left_rows, right_rows, mind + p, w, xend, kw,
                               s_ring + static_cast<std::size_t>(p) * wpad, vr);
         }
         // Edge replicas for the horizontal window.
@@ -785,27 +991,28 @@ void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& 
         V b = Lanes::load(b1 + x), i = Lanes::load(i1 + x), s = Lanes::load(s2 + x), q = Lanes::load(pm2 + x);
         V e0 = Lanes::load(c0 + x), e2 = Lanes::load(c2 + x);
         V hp = Lanes::load(hb + (kGroup - 1) * hstride + x);  // H[p0 - 1]
-        M next = Lanes::equal(i, vp[0]);  // p0 == i1 + 1
+        // The masks say "not a new best" (one compare, and the selects take their operands
+        // swapped): i1 <= p - 1 always, so "p >= i1 + 2" is "not p == i1 + 1", and p == i1 + 1
+        // is "the previous disparity was a new best".
+        M far = Lanes::not_equal(i, vp[0]);  // p0 != i1 + 1
 #pragma GCC unroll 8
         for (int j = 0; j < kGroup; ++j) {
           const std::uint16_t* vr = v0 + j * vstride + x;
           V hv = Lanes::load(vr - r);
 #pragma GCC unroll 32
           for (int k = 1 - r; k <= r; ++k) hv = Lanes::add(hv, Lanes::load(vr + k));
-          const M nb = Lanes::less(hv, b);
-          // i1 <= p - 1 always, so "p >= i1 + 2" is "not p == i1 + 1", and p == i1 + 1 is
-          // "the previous disparity was a new best".
-          s = Lanes::select(next, s, Lanes::min(s, hv));
-          s = Lanes::select(nb, q, s);
-          e2 = Lanes::select(next, hv, e2);
-          e0 = Lanes::select(nb, hp, e0);
+          const M kept = Lanes::not_less(hv, b);  // not a new best
+          s = Lanes::min_where(far, s, hv);
+          s = Lanes::select(kept, s, q);
+          e2 = Lanes::select(far, e2, hv);
+          e0 = Lanes::select(kept, e0, hp);
           q = b;
           b = Lanes::min(b, hv);
-          i = Lanes::select(nb, vp[j + 1], i);
+          i = Lanes::select(kept, i, vp[j + 1]);
           hp = hv;
-          next = nb;
+          far = kept;
           // Lanes beyond the image never win the right WTA.
-          Lanes::store(hb + j * hstride + x, x + L > w ? Lanes::select(tail, hv, v_none) : hv);
+          Lanes::store(hb + j * hstride + x, x + L > w ? Lanes::select(Lanes::range(x, 0, w), hv, v_none) : hv);
         }
         Lanes::store(b1 + x, b);
         Lanes::store(i1 + x, i);
@@ -825,9 +1032,9 @@ void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& 
 #pragma GCC unroll 8
           for (int j = 0; j < kGroup; ++j) {
             const V hv = Lanes::load(hb + j * hstride + xr + d0 + j);
-            const M nb = Lanes::less(hv, rb);
+            const M kept = Lanes::not_less(hv, rb);
             rb = Lanes::min(rb, hv);
-            ri = Lanes::select(nb, vp[j + 1], ri);
+            ri = Lanes::select(kept, ri, vp[j + 1]);
           }
           Lanes::store(rbest + xr, rb);
           Lanes::store(ridx + xr, ri);
