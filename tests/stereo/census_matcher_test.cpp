@@ -177,7 +177,7 @@ TEST_P(CensusMatching, SimdPathEqualsScalarPathOnOddWidthsWithRightDisparities) 
     left = left(cv::Rect(0, 0, s.width, s.height)).clone();
     cv::Mat noise = test::random_image(s, 6);
     cv::addWeighted(right, 0.85, noise, 0.15, 0, right);
-    for (const int window : {13, 9, 19}) {
+    for (const int window : {13, 9, 19, 15}) {
       MatcherParameters p;
       p.min_disparity = 7;
       p.num_disparities = 96;

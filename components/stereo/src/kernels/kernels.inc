@@ -888,8 +888,9 @@ void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& 
 
   const std::size_t wpad = round_up(static_cast<std::size_t>(w), static_cast<std::size_t>(LB));  // LB >= L
   // V rows: [vl pad | wpad | vr pad], pads at least r (edge replicas) plus a vector of slack.
-  const std::size_t vl = round_up(static_cast<std::size_t>(r), 32);
-  const std::size_t vstride = vl + wpad + round_up(static_cast<std::size_t>(r) + 32, 32);
+  // (64 more on each side: the 3-column sums read one column beyond a vector's reach.)
+  const std::size_t vl = round_up(static_cast<std::size_t>(r), 32) + 64;
+  const std::size_t vstride = vl + wpad + round_up(static_cast<std::size_t>(r) + 32, 32) + 64;
   // Feature rows: right pixels x - d for x in [0, wpad), d in [mind, mind + D).
   const std::size_t fpad = round_up(static_cast<std::size_t>(std::abs(mind) + D) + 128, 64);
   const std::size_t fstride = fpad + wpad + fpad;
@@ -899,6 +900,12 @@ void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& 
 
   std::uint8_t* ring = ws.ring.reserve(static_cast<std::size_t>(slots) * static_cast<std::size_t>(D) * wpad + 64);
   std::uint16_t* vert = ws.vertical.reserve(static_cast<std::size_t>(D) * vstride + 64);
+  // Windows of 3m columns (9, 15, ...: r = 1 mod 3, known at compile time): the horizontal sum
+  // is m sums of 3 columns, S3[x] = V[x - 1] + V[x] + V[x + 1], computed once per column into
+  // one row per disparity of the group: 2 + (m - 1) additions per vector instead of 3m - 1.
+  constexpr bool kThirds = R > 1 && R % 3 == 1;
+  const int sp = static_cast<int>(round_up(static_cast<std::size_t>(r), static_cast<std::size_t>(L)));
+  std::uint16_t* thirds = kThirds ? ws.thirds.reserve(static_cast<std::size_t>(kGroup) * vstride + 64) : nullptr;
   std::uint8_t* frow = ws.right_rows.reserve(fstride * 12 + 64);
   // Left WTA state (6 rows), kGroup + 1 H rows, right WTA state (2 rows).
   // H rows of one group, padded with kNone (the right WTA reads them shifted by up to L + kGroup).
@@ -983,6 +990,14 @@ void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& 
           vr[w - 1 + k] = vr[w - 1];
         }
       }
+      if constexpr (kThirds) {
+        for (int j = 0; j < kGroup; ++j) {
+          const std::uint16_t* __restrict vr = vrow(p0 + j);
+          std::uint16_t* __restrict t3 = thirds + static_cast<std::size_t>(j) * vstride + vl;
+          for (int x = -sp; x < xend + sp; x += L)
+            Lanes::store(t3 + x, Lanes::add(Lanes::add(Lanes::load(vr + x - 1), Lanes::load(vr + x)), Lanes::load(vr + x + 1)));
+        }
+      }
       // Horizontal sums and the left WTA, the state in registers across the group.
       V vp[kGroup + 1];  // vp[j] = p0 + j - 1
       for (int j = 0; j <= kGroup; ++j) vp[j] = Lanes::set1(static_cast<std::uint16_t>(p0 + j - 1));
@@ -997,10 +1012,18 @@ void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& 
         M far = Lanes::not_equal(i, vp[0]);  // p0 != i1 + 1
 #pragma GCC unroll 8
         for (int j = 0; j < kGroup; ++j) {
-          const std::uint16_t* vr = v0 + j * vstride + x;
-          V hv = Lanes::load(vr - r);
+          V hv;
+          if constexpr (kThirds) {
+            const std::uint16_t* t3 = thirds + static_cast<std::size_t>(j) * vstride + vl + x;
+            hv = Lanes::load(t3 - r + 1);
+#pragma GCC unroll 8
+            for (int k = 4 - r; k <= r - 1; k += 3) hv = Lanes::add(hv, Lanes::load(t3 + k));
+          } else {
+            const std::uint16_t* vr = v0 + j * vstride + x;
+            hv = Lanes::load(vr - r);
 #pragma GCC unroll 32
-          for (int k = 1 - r; k <= r; ++k) hv = Lanes::add(hv, Lanes::load(vr + k));
+            for (int k = 1 - r; k <= r; ++k) hv = Lanes::add(hv, Lanes::load(vr + k));
+          }
           const M kept = Lanes::not_less(hv, b);  // not a new best
           s = Lanes::min_where(far, s, hv);
           s = Lanes::select(kept, s, q);
