@@ -1,12 +1,14 @@
 // bench_dds: icom over DDS next to Cyclone's own ddsperf, same sizes, same configuration
 // (icom's default loopback configuration, given to ddsperf through CYCLONEDDS_URI), same run.
-//   round trip: ping process publishes a frame, pong process echoes it (one-way = rtt / 2)
+//   round trip: ping process publishes a frame, pong process echoes it (one-way = rtt / 2);
+//   ddsperf's printed latency is half its round trip (see ddsperf_rtt), doubled here
 //   throughput: a publisher as fast as it can (reliable, KEEP_ALL), the subscriber counts
 //   peers: ddsperf in its default listener mode (answers in Cyclone's receive thread) and in
 //   waitset mode (a thread of its own waits and answers, as an icom reader does); the futex
 //   hand-off between two threads, measured right before, is what each such thread hop costs
 // Usage: bench_dds [seconds=2] [sizes=64,4096,65536,1500000,9437184] [ddsperf=ddsperf]
 //                  [wait=block|spin_then_block|busy_poll] (icom's endpoints)
+//                  [throughput=on|off] (off: round trips only, the throughput columns stay 0)
 // Prints a Markdown table with the command line.
 
 #include <fcntl.h>
@@ -207,13 +209,37 @@ Rtt ddsperf_rtt(const std::string& ddsperf, const std::string& config, int id, s
   ::waitpid(ping_pid, nullptr, 0);
   ::kill(pong_pid, SIGKILL);
   ::waitpid(pong_pid, nullptr, 0);
-  // Last report: "... size S mean Xus min ... 50% Yus ..."
+  // ddsperf prints, once a second, "... size S mean Xus min ... 50% Yus ... cnt N" where X and Y
+  // are HALF the round trip: its pong handler records (now - ping's source timestamp) / 2
+  // (process_pong() in ddsperf.c). Checked here: its pings go back to back, so N round trips
+  // fill a second, yet N * X = 0.5 s. The round trip is 2 * X. The first report (discovery,
+  // warm-up) is skipped; the median is the median of the per-second medians, the mean the
+  // count-weighted mean over the reports.
   Rtt rtt;
-  std::size_t at = text.rfind(" mean ");
-  if (at == std::string::npos) return rtt;
-  std::sscanf(text.c_str() + at, " mean %lfus", &rtt.mean_us);
-  const std::size_t median = text.find(" 50% ", at);
-  if (median != std::string::npos) std::sscanf(text.c_str() + median, " 50%% %lfus", &rtt.median_us);
+  std::vector<double> medians;
+  double sum = 0, count = 0;
+  bool first = true;
+  for (std::size_t at = text.find(" mean "); at != std::string::npos; at = text.find(" mean ", at + 1)) {
+    double mean = 0, median = 0, cnt = 0;
+    const std::size_t fifty = text.find(" 50% ", at), end = text.find('\n', at);
+    const std::size_t counted = text.find(" cnt ", at);
+    if (fifty == std::string::npos || counted == std::string::npos || counted > end) break;
+    if (std::sscanf(text.c_str() + at, " mean %lfus", &mean) != 1 ||
+        std::sscanf(text.c_str() + fifty, " 50%% %lfus", &median) != 1 ||
+        std::sscanf(text.c_str() + counted, " cnt %lf", &cnt) != 1)
+      continue;
+    if (first) {
+      first = false;
+      continue;
+    }
+    medians.push_back(2 * median);
+    sum += 2 * mean * cnt;
+    count += cnt;
+  }
+  if (medians.empty() || count == 0) return rtt;
+  std::sort(medians.begin(), medians.end());
+  rtt.median_us = medians[medians.size() / 2];
+  rtt.mean_us = sum / count;
   return rtt;
 }
 
@@ -263,11 +289,14 @@ int main(int argc, char** argv) {
   std::string ddsperf = "ddsperf";
   std::vector<std::size_t> sizes = {64, 4096, 65536, 1500000, 9u << 20};
   std::string command = "bench_dds";
+  bool throughput = true;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     command += " " + arg;
     if (arg.rfind("seconds=", 0) == 0)
       seconds = std::atof(arg.c_str() + 8);
+    else if (arg == "throughput=off" || arg == "throughput=on")
+      throughput = arg == "throughput=on";
     else if (arg.rfind("ddsperf=", 0) == 0)
       ddsperf = arg.substr(8);
     else if (arg.rfind("wait=", 0) == 0) {
@@ -289,11 +318,10 @@ int main(int argc, char** argv) {
   std::printf("`%s` (domain %d; ddsperf with CYCLONEDDS_URI = icom's default configuration)\n\n",
               command.c_str(), id);
   std::printf(
-      "| size | icom rtt median / mean (us) | ddsperf rtt median / mean (us) | rtt ratio | ddsperf waitset "
-      "rtt "
-      "median (us) | icom / ddsperf waitset | futex hand-off (us) | icom one-way (us) | icom samples/s | "
-      "icom MB/s "
-      "| ddsperf samples/s | ddsperf MB/s | throughput ratio |\n");
+      "| size | icom rtt median / mean (us) | ddsperf listener rtt median / mean (us) | icom / ddsperf "
+      "listener | ddsperf waitset rtt median / mean (us) | icom / ddsperf waitset | futex hand-off (us) | "
+      "icom one-way (us) | icom samples/s | icom MB/s | ddsperf samples/s | ddsperf MB/s | throughput "
+      "ratio |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::fflush(stdout);
   for (const auto size : sizes) {
@@ -302,13 +330,13 @@ int main(int argc, char** argv) {
     const Rtt c = ddsperf_rtt(ddsperf, config, id, size, seconds, "waitset");
     // The price of one thread hand-off here and now: an icom reader adds one per hop.
     const double futex_us = bench::thread_handoff(bench::Wake::futex, 5000, false).median_ns / 1000.0;
-    const Rate ra = icom_throughput(self_path, id, size, seconds);
-    const Rate rb = ddsperf_throughput(ddsperf, config, id, size, seconds);
+    const Rate ra = throughput ? icom_throughput(self_path, id, size, seconds) : Rate{};
+    const Rate rb = throughput ? ddsperf_throughput(ddsperf, config, id, size, seconds) : Rate{};
     std::printf(
-        "| %s | %.1f / %.1f | %.1f / %.1f | %.2f | %.1f | %.2f | %.1f | %.1f | %.0f | %.0f | %.0f | %.0f | "
-        "%.2f |\n",
+        "| %s | %.1f / %.1f | %.1f / %.1f | %.2f | %.1f / %.1f | %.2f | %.1f | %.1f | %.0f | %.0f | %.0f | "
+        "%.0f | %.2f |\n",
         human(size).c_str(), a.median_us, a.mean_us, b.median_us, b.mean_us,
-        b.median_us > 0 ? a.median_us / b.median_us : 0, c.median_us,
+        b.median_us > 0 ? a.median_us / b.median_us : 0, c.median_us, c.mean_us,
         c.median_us > 0 ? a.median_us / c.median_us : 0, futex_us, a.median_us / 2, ra.samples_per_s,
         ra.mb_per_s, rb.samples_per_s, rb.mb_per_s, ra.mb_per_s > 0 ? rb.mb_per_s / ra.mb_per_s : 0);
     std::fflush(stdout);
