@@ -1,10 +1,13 @@
 #include "dds_transport.hpp"
 
 #include <dds/ddsi/ddsi_serdata.h>
+#include <linux/futex.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
+#include <climits>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -16,7 +19,6 @@
 #include "icom/frame.hpp"
 #include "icom_dds.h"
 #include "ros2_image.h"
-#include "wait.hpp"
 
 namespace icom::internal {
 
@@ -114,6 +116,27 @@ std::string reader_tag(std::string_view kind, std::uint64_t id, std::uint64_t ty
 dds_duration_t to_dds(std::chrono::nanoseconds duration) {
   if (duration.count() >= DDS_INFINITY) return DDS_INFINITY;
   return static_cast<dds_duration_t>(duration.count());
+}
+
+// The arrivals word lives in this process's heap, never in a shared segment: private futexes.
+// wait.hpp's shared ones (for shm) make the kernel look the page up on every wait and wake
+// (get_user_pages: ~1.5% of the CPU of a pinned round trip, half of it in Cyclone's receive
+// thread, which wakes us).
+void futex_wait_private(std::atomic<std::uint32_t>& word, std::uint32_t seen,
+                        Clock::duration timeout) noexcept {
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
+  timespec relative{};
+  relative.tv_sec = static_cast<time_t>(ns / 1'000'000'000);
+  relative.tv_nsec = static_cast<long>(ns % 1'000'000'000);
+  ::syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), FUTEX_WAIT_PRIVATE, seen, &relative, nullptr,
+            0);
+}
+
+void bump_and_wake_private(std::atomic<std::uint32_t>& word, std::atomic<std::uint32_t>& sleepers) noexcept {
+  word.fetch_add(1, std::memory_order_seq_cst);
+  if (sleepers.load(std::memory_order_seq_cst) != 0)
+    ::syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), FUTEX_WAKE_PRIVATE, INT_MAX, nullptr,
+              nullptr, 0);
 }
 
 constexpr std::size_t kHeader = sizeof(FrameHeader);
@@ -360,7 +383,7 @@ dds_entity_t DdsTransport::make_reader(const std::string& topic, std::uint32_t l
 
 void DdsTransport::on_data_available(dds_entity_t, void* self) noexcept {
   auto* transport = static_cast<DdsTransport*>(self);
-  bump_and_wake(transport->arrivals_, transport->sleepers_);
+  bump_and_wake_private(transport->arrivals_, transport->sleepers_);
 }
 
 void DdsTransport::create_entities(Role role) {
@@ -565,9 +588,9 @@ Result<void> DdsTransport::send(SlotView& slot) noexcept {
   slot.sequence = ++next_seq_;
   slot.publish_time_ns = monotonic_ns();
   slot.dropped = 0;
-  const auto deadline = deadline_after(options_.block_timeout);
   std::uint64_t target = 0;
   if (role_ == Role::requester) {
+    const auto deadline = deadline_after(options_.block_timeout);
     slot.correlation = ++next_correlation_;
     slot.origin = id_;
     if (!wait_for([&] { return (target = router_.pick()) != 0; }, deadline)) {
@@ -578,7 +601,8 @@ Result<void> DdsTransport::send(SlotView& slot) noexcept {
   } else if (role_ == Role::replier) {
     target = slot.origin;
     // The requester's reply reader must be matched, else the reply would go nowhere.
-    const auto until = std::min(deadline, deadline_after(std::chrono::seconds(1)));
+    const auto until =
+        std::min(deadline_after(options_.block_timeout), deadline_after(std::chrono::seconds(1)));
     if (!wait_for([&] { return router_.has(target); }, until)) {
       if (closed()) return Result<void>(Errc::stopped, options_.name);
       count(counters_.dropped);
@@ -587,7 +611,7 @@ Result<void> DdsTransport::send(SlotView& slot) noexcept {
   } else if (routed_) {
     const bool block = options_.policy == Policy::block;
     if (!wait_for([&] { return (target = router_.pick()) != 0; },
-                  block ? deadline : Clock::time_point::min())) {
+                  block ? deadline_after(options_.block_timeout) : Clock::time_point::min())) {
       if (closed()) return Result<void>(Errc::stopped, options_.name);
       if (block) {
         count(counters_.timeouts);
@@ -717,8 +741,8 @@ Result<SlotView> DdsTransport::receive(Lane lane, std::uint64_t correlation,
       ddsi_serdata_unref(data);
       if (error != dds::DecodeError::ok) {
         count(counters_.dropped);
-        participant_->log("topic '" + options_.name + "' (DDS '" + dds_topic_[index] + "'): rejected a sample: " +
-                          std::string(dds::to_string(error)));
+        participant_->log("topic '" + options_.name + "' (DDS '" + dds_topic_[index] +
+                          "'): rejected a sample: " + std::string(dds::to_string(error)));
         continue;
       }
       if (out) {
@@ -759,18 +783,23 @@ Result<SlotView> DdsTransport::receive(Lane lane, std::uint64_t correlation,
       }
       if (changed) continue;
     }
-    if (wait_for_change(arrivals_, sleepers_, seen, deadline, Clock::time_point::max(), WaitStrategy::block,
-                        closed_) == WaitOutcome::stopped) {
-      return Result<SlotView>(Errc::stopped, options_.name);
-    }
+    // Sleep until the listener bumps the word (or close() does, or the deadline); a bump
+    // between the take above and this point leaves the word != seen and the wait returns at
+    // once. The loop re-checks closed, takes again and re-reads the clock.
+    sleepers_.fetch_add(1, std::memory_order_seq_cst);
+    if (arrivals_.load(std::memory_order_seq_cst) == seen && !closed())
+      futex_wait_private(arrivals_, seen, deadline - now);
+    sleepers_.fetch_sub(1, std::memory_order_seq_cst);
   }
 }
 
 void DdsTransport::close() noexcept {
   closed_.store(true, std::memory_order_release);
-  bump_and_wake(arrivals_, sleepers_);
+  bump_and_wake_private(arrivals_, sleepers_);
 }
 
-EndpointStatistics DdsTransport::statistics() const noexcept { return counters_.snapshot(); }
+EndpointStatistics DdsTransport::statistics() const noexcept {
+  return counters_.snapshot();
+}
 
 }  // namespace icom::internal
