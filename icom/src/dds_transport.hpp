@@ -142,8 +142,10 @@ class DdsTransport final : public TopicTransport {
   // Decodes one received sample into a slot; an error says why it was refused.
   dds::DecodeError decode_into(std::span<const std::byte> cdr, std::uint32_t lane, std::uint64_t correlation,
                                dds_instance_handle_t writer, Result<SlotView>& out) noexcept;
+  // Only the endpoint's one thread counts (endpoints are not thread-safe): a load and a store,
+  // not a locked read-modify-write, five of which sat on every message's path.
   void count(std::atomic<std::uint64_t>& counter, std::uint64_t amount = 1) noexcept {
-    counter.fetch_add(amount, std::memory_order_relaxed);
+    EndpointCounters::add(counter, amount);
   }
 
   std::shared_ptr<DdsParticipant> participant_;
