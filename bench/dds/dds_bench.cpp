@@ -9,6 +9,10 @@
 // Usage: bench_dds [seconds=2] [sizes=64,4096,65536,1500000,9437184] [ddsperf=ddsperf]
 //                  [wait=block|spin_then_block|busy_poll] (icom's endpoints)
 //                  [throughput=on|off] (off: round trips only, the throughput columns stay 0)
+//                  [policy=block|keep_latest] (the round-trip endpoints; default block)
+//                  [receive=receive|handler] (handler: icom's ping and pong answer in
+//                  Subscriber::on_message(), in Cyclone's receive thread; the throughput sink
+//                  keeps receive())
 // Prints a Markdown table with the command line.
 
 #include <fcntl.h>
@@ -17,6 +21,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -37,6 +42,12 @@ using Clock = std::chrono::steady_clock;
 
 // The reader's wait strategy (wait=block|spin_then_block|busy_poll), for icom's endpoints.
 icom::WaitStrategy g_wait = icom::WaitStrategy::block;
+// receive=handler: icom's ping and pong answer in Subscriber::on_message() (in Cyclone's
+// receive thread, as ddsperf's listener mode does) instead of in receive().
+bool g_handler = false;
+// policy=keep_latest: the round-trip endpoints KEEP_LAST (as ddsperf's ping and pong, keep-last-1)
+// instead of block (KEEP_ALL, the writer bounded to `depth` unacknowledged samples).
+bool g_rtt_block = true;
 
 icom::TopicOptions frames(const std::string& name, bool block) {
   icom::TopicOptions options;
@@ -59,8 +70,13 @@ icom::Domain domain(int id) {
 // Child: echoes every frame of "ping" on "pong", until killed.
 int pong(int id) {
   auto d = domain(id);
-  auto sub = d.subscriber<icom::Frame>(frames("ping", true));
-  auto pub = d.publisher<icom::Frame>(frames("pong", true));
+  auto sub = d.subscriber<icom::Frame>(frames("ping", g_rtt_block));
+  auto pub = d.publisher<icom::Frame>(frames("pong", g_rtt_block));
+  if (g_handler) {
+    sub.on_message(
+        [&](const icom::FrameSample& frame) { (void)pub.publish(frame.header(), frame.payload()); });
+    for (;;) std::this_thread::sleep_for(1s);
+  }
   for (;;) {
     auto frame = sub.receive(1s);
     if (frame) (void)pub.publish(frame->header(), frame->payload());
@@ -129,8 +145,8 @@ struct Rtt {
 Rtt icom_rtt(const std::string& self, int id, std::size_t size, double seconds) {
   const pid_t child = spawn({self, "pong", std::to_string(id)});
   auto d = domain(id);
-  auto pub = d.publisher<icom::Frame>(frames("ping", true));
-  auto sub = d.subscriber<icom::Frame>(frames("pong", true));
+  auto pub = d.publisher<icom::Frame>(frames("ping", g_rtt_block));
+  auto sub = d.subscriber<icom::Frame>(frames("pong", g_rtt_block));
   std::vector<std::byte> payload(size, std::byte{1});
   icom::FrameHeader header{};
   // Wait for the echo path to work. Every ping carries its number and only its own echo ends
@@ -144,7 +160,39 @@ Rtt icom_rtt(const std::string& self, int id, std::size_t size, double seconds) 
   }
   std::vector<double> samples;
   const auto until = Clock::now() + std::chrono::duration<double>(seconds);
-  while (Clock::now() < until) {
+  if (g_handler) {
+    // The next ping goes out from the echo's handler, in Cyclone's receive thread; this
+    // thread only starts it (and restarts it should an echo be lost) and waits.
+    samples.reserve(static_cast<std::size_t>(seconds * 200000));
+    std::atomic<std::uint64_t> expected{0};
+    std::atomic<std::int64_t> sent_ns{0};
+    std::atomic<bool> done{false};
+    auto ping = [&] {
+      header.sequence = ++number;
+      expected.store(number, std::memory_order_release);
+      sent_ns.store(Clock::now().time_since_epoch().count(), std::memory_order_release);
+      (void)pub.publish(header, payload);
+    };
+    sub.on_message([&](const icom::FrameSample& echo) {
+      if (done.load(std::memory_order_acquire) ||
+          echo.header().sequence != expected.load(std::memory_order_acquire))
+        return;
+      const auto now = Clock::now();
+      samples.push_back(static_cast<double>(now.time_since_epoch().count() - sent_ns.load()) / 1000.0);
+      if (now >= until) {
+        done.store(true, std::memory_order_release);
+        return;
+      }
+      ping();
+    });
+    std::uint64_t last = 0;
+    while (!done.load(std::memory_order_acquire)) {
+      if (expected.load() == last) ping();  // a lost echo (or the first ping)
+      last = expected.load();
+      std::this_thread::sleep_for(500ms);
+    }
+  }
+  while (!g_handler && Clock::now() < until) {
     const auto start = Clock::now();
     header.sequence = ++number;
     if (!pub.publish(header, payload)) continue;
@@ -280,6 +328,9 @@ std::string human(std::size_t size) {
 int main(int argc, char** argv) {
   const std::string self = "/proc/self/exe";
   if (const char* wait = std::getenv("BENCH_DDS_WAIT")) g_wait = icom::parse_wait_strategy(wait);
+  if (const char* policy = std::getenv("BENCH_DDS_POLICY"))
+    g_rtt_block = std::string(policy) != "keep_latest";
+  if (const char* receive = std::getenv("BENCH_DDS_RECEIVE")) g_handler = std::string(receive) == "handler";
   if (argc >= 3 && std::string(argv[1]) == "pong") return pong(std::atoi(argv[2]));
   if (argc >= 4 && std::string(argv[1]) == "sink") return sink(std::atoi(argv[2]), std::atof(argv[3]));
   std::string self_path(4096, '\0');
@@ -295,7 +346,13 @@ int main(int argc, char** argv) {
     command += " " + arg;
     if (arg.rfind("seconds=", 0) == 0)
       seconds = std::atof(arg.c_str() + 8);
-    else if (arg == "throughput=off" || arg == "throughput=on")
+    else if (arg == "policy=keep_latest" || arg == "policy=block") {
+      g_rtt_block = arg == "policy=block";
+      ::setenv("BENCH_DDS_POLICY", arg.c_str() + 7, 1);
+    } else if (arg == "receive=handler" || arg == "receive=receive") {
+      g_handler = arg == "receive=handler";
+      ::setenv("BENCH_DDS_RECEIVE", arg.c_str() + 8, 1);  // the pong child too
+    } else if (arg == "throughput=off" || arg == "throughput=on")
       throughput = arg == "throughput=on";
     else if (arg.rfind("ddsperf=", 0) == 0)
       ddsperf = arg.substr(8);

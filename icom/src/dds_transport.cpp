@@ -383,7 +383,45 @@ dds_entity_t DdsTransport::make_reader(const std::string& topic, std::uint32_t l
 
 void DdsTransport::on_data_available(dds_entity_t, void* self) noexcept {
   auto* transport = static_cast<DdsTransport*>(self);
+  if (transport->handled_.load(std::memory_order_acquire)) {
+    std::lock_guard lock(transport->handler_mutex_);
+    transport->deliver_all();
+    return;
+  }
   bump_and_wake_private(transport->arrivals_, transport->sleepers_);
+}
+
+bool DdsTransport::set_handler(std::function<void(const SlotView&)> handler) {
+  if (reader_ == 0) throw Error("topic '" + options_.name + "': on_message() is for readers");
+  std::lock_guard lock(handler_mutex_);
+  if (handled_.load(std::memory_order_relaxed))
+    throw Error("topic '" + options_.name + "': on_message() was called already (one handler per endpoint)");
+  handler_ = std::move(handler);
+  // A listener call that saw handled_ false has left its sample in the reader's cache and
+  // one that sees it true waits for this lock: the drain below loses nothing.
+  handled_.store(true, std::memory_order_release);
+  deliver_all();
+  bump_and_wake_private(arrivals_, sleepers_);  // a receive() blocked meanwhile returns closed
+  return true;
+}
+
+void DdsTransport::deliver_all() noexcept {
+  for (;;) {
+    if (closed()) return;
+    Result<SlotView> out(Errc::closed);
+    const Take taken = take_one(read_lane_, 0, out);
+    if (taken == Take::none || taken == Take::failed) return;
+    if (taken == Take::skipped || !out) continue;
+    try {
+      handler_(*out);  // the handler owns the slot (ReaderEndpoint's Sample releases it)
+    } catch (const std::exception& error) {
+      count(counters_.dropped);
+      participant_->log("topic '" + options_.name + "': on_message() handler threw: " + error.what());
+    } catch (...) {
+      count(counters_.dropped);
+      participant_->log("topic '" + options_.name + "': on_message() handler threw");
+    }
+  }
 }
 
 void DdsTransport::create_entities(Role role) {
@@ -701,62 +739,71 @@ dds::DecodeError DdsTransport::decode_into(std::span<const std::byte> cdr, std::
   return dds::DecodeError::ok;
 }
 
+DdsTransport::Take DdsTransport::take_one(std::uint32_t index, std::uint64_t correlation,
+                                          Result<SlotView>& out) noexcept {
+  ddsi_serdata* data = nullptr;
+  dds_sample_info_t info{};
+  const dds_return_t taken = dds_takecdr(reader_, &data, 1, &info, DDS_ANY_STATE);
+  if (taken < 0) return Take::failed;
+  if (taken == 0) return Take::none;
+  out = Result<SlotView>(Errc::closed);
+  dds::DecodeError error = dds::DecodeError::ok;
+  if (info.valid_data) {
+    const std::size_t size = ddsi_serdata_size(data);
+    ddsrt_iovec_t iov{};
+    ddsi_serdata* ref = ddsi_serdata_to_ser_ref(data, 0, size, &iov);
+    if (iov.iov_len >= size) {
+      error = decode_into({static_cast<const std::byte*>(iov.iov_base), size}, index, correlation,
+                          info.publication_handle, out);
+    } else {  // not contiguous (not so for Cyclone's default serdata): gather it
+      ddsi_serdata_to_ser_unref(ref, &iov);
+      ref = nullptr;
+      try {
+        std::vector<std::byte> scratch(size);
+        ddsi_serdata_to_ser(data, 0, size, scratch.data());
+        error = decode_into(scratch, index, correlation, info.publication_handle, out);
+      } catch (...) {
+        error = dds::DecodeError::truncated;
+      }
+    }
+    if (ref != nullptr) ddsi_serdata_to_ser_unref(ref, &iov);
+  }
+  ddsi_serdata_unref(data);
+  if (error != dds::DecodeError::ok) {
+    count(counters_.dropped);
+    participant_->log("topic '" + options_.name + "' (DDS '" + dds_topic_[index] +
+                      "'): rejected a sample: " + std::string(dds::to_string(error)));
+    return Take::skipped;
+  }
+  if (out) {
+    count(counters_.messages);
+    count(counters_.bytes, out->size);
+    count(counters_.skipped, out->skipped);
+    return Take::done;
+  }
+  if (out.error() == Errc::would_block) {
+    count(counters_.would_block);
+    out = Result<SlotView>(Errc::would_block, options_.name);
+    return Take::done;
+  }
+  return Take::skipped;  // another reader's or a stale reply
+}
+
 Result<SlotView> DdsTransport::receive(Lane lane, std::uint64_t correlation,
                                        Clock::time_point deadline) noexcept {
   const auto index = static_cast<std::uint32_t>(lane);
   if (closed()) return Result<SlotView>(Errc::stopped, options_.name);
   if (reader_ == 0 || index != read_lane_) return Result<SlotView>(Errc::closed, options_.name);
-  std::vector<std::byte> scratch;
   for (;;) {
     if (closed()) return Result<SlotView>(Errc::stopped, options_.name);
+    if (handled_.load(std::memory_order_acquire)) return Result<SlotView>(Errc::closed, options_.name);
     // Read before taking: a sample stored after the take bumps it, so the wait below returns.
     const std::uint32_t seen = arrivals_.load(std::memory_order_acquire);
-    ddsi_serdata* data = nullptr;
-    dds_sample_info_t info{};
-    const dds_return_t taken = dds_takecdr(reader_, &data, 1, &info, DDS_ANY_STATE);
-    if (taken < 0) return Result<SlotView>(Errc::closed, options_.name);
-    if (taken > 0) {
-      Result<SlotView> out(Errc::closed);
-      dds::DecodeError error = dds::DecodeError::ok;
-      if (info.valid_data) {
-        const std::size_t size = ddsi_serdata_size(data);
-        ddsrt_iovec_t iov{};
-        ddsi_serdata* ref = ddsi_serdata_to_ser_ref(data, 0, size, &iov);
-        if (iov.iov_len >= size) {
-          error = decode_into({static_cast<const std::byte*>(iov.iov_base), size}, index, correlation,
-                              info.publication_handle, out);
-        } else {  // not contiguous (not so for Cyclone's default serdata): gather it
-          ddsi_serdata_to_ser_unref(ref, &iov);
-          try {
-            scratch.resize(size);
-            ddsi_serdata_to_ser(data, 0, size, scratch.data());
-            ref = nullptr;
-            error = decode_into(scratch, index, correlation, info.publication_handle, out);
-          } catch (...) {
-            error = dds::DecodeError::truncated;
-          }
-        }
-        if (ref != nullptr) ddsi_serdata_to_ser_unref(ref, &iov);
-      }
-      ddsi_serdata_unref(data);
-      if (error != dds::DecodeError::ok) {
-        count(counters_.dropped);
-        participant_->log("topic '" + options_.name + "' (DDS '" + dds_topic_[index] +
-                          "'): rejected a sample: " + std::string(dds::to_string(error)));
-        continue;
-      }
-      if (out) {
-        count(counters_.messages);
-        count(counters_.bytes, out->size);
-        count(counters_.skipped, out->skipped);
-        return out;
-      }
-      if (out.error() == Errc::would_block) {
-        count(counters_.would_block);
-        return Result<SlotView>(Errc::would_block, options_.name);
-      }
-      continue;  // skipped: another reader's or a stale reply
-    }
+    Result<SlotView> out(Errc::closed);
+    const Take taken = take_one(index, correlation, out);
+    if (taken == Take::failed) return Result<SlotView>(Errc::closed, options_.name);
+    if (taken == Take::done) return out;
+    if (taken == Take::skipped) continue;
     const auto now = Clock::now();
     if (now >= deadline) {
       count(counters_.timeouts);

@@ -106,6 +106,9 @@ class DdsTransport final : public TopicTransport {
                            Clock::time_point deadline) noexcept override;
   void release(SlotView& slot) noexcept override;
   void withdraw(std::uint64_t correlation) noexcept override;
+  // on_message(): the DATA_AVAILABLE listener takes, decodes and hands over every sample
+  // itself, in Cyclone's thread; receive() then returns Errc::closed.
+  bool set_handler(std::function<void(const SlotView&)> handler) override;
   void close() noexcept override;
   bool closed() const noexcept override { return closed_.load(std::memory_order_acquire); }
   EndpointStatistics statistics() const noexcept override;
@@ -139,6 +142,13 @@ class DdsTransport final : public TopicTransport {
   Result<void> send(SlotView& slot) noexcept;
   Result<void> write_envelope(SlotView& slot, std::uint64_t target) noexcept;
   Result<void> write_ros_image(const SlotView& slot) noexcept;
+  // What take_one() did: nothing there, Cyclone refused, or one sample taken that was
+  // skipped (not ours, a stale reply, refused by the decoder: counted, logged) or is in `out`
+  // (a slot, or Errc::would_block when every slot is held: counted, the sample is lost).
+  enum class Take { none, failed, skipped, done };
+  Take take_one(std::uint32_t lane, std::uint64_t correlation, Result<SlotView>& out) noexcept;
+  // Hands every sample there is to handler_ (under handler_mutex_).
+  void deliver_all() noexcept;
   // Decodes one received sample into a slot; an error says why it was refused.
   dds::DecodeError decode_into(std::span<const std::byte> cdr, std::uint32_t lane, std::uint64_t correlation,
                                dds_instance_handle_t writer, Result<SlotView>& out) noexcept;
@@ -166,6 +176,9 @@ class DdsTransport final : public TopicTransport {
   std::atomic<std::uint32_t> arrivals_{0};
   std::atomic<std::uint32_t> sleepers_{0};
   static void on_data_available(dds_entity_t reader, void* self) noexcept;
+  std::mutex handler_mutex_;  // one delivery at a time: the listener's, or set_handler()'s first
+  std::function<void(const SlotView&)> handler_;
+  std::atomic<bool> handled_{false};
   DdsRouter router_;
   bool routed_ = false;  // the writer addresses one reader per message
   std::uint64_t next_seq_ = 0;

@@ -217,6 +217,115 @@ TEST(DdsPubSub, ShutdownWakesReceive) {
   EXPECT_LT(std::chrono::steady_clock::now() - start, 5s);
 }
 
+// ---- on_message(): the handler in Cyclone's receive thread -------------------------------
+
+TEST(DdsHandler, EveryMessageInOrderAlsoThoseReceivedBefore) {
+  const auto system = unique("handler");
+  auto a = make_domain(system);
+  auto b = make_domain(system);
+  auto options = topic("robot/pose");
+  options.depth = 8;
+  options.policy = icom::Policy::block;
+  auto sub = b.subscriber<Pose>(options);
+  auto pub = a.publisher<Pose>(options);
+  std::uint64_t n = 0;
+  ASSERT_TRUE(eventually([&] {  // matched: the subscriber sees one
+    EXPECT_TRUE(pub.publish(Pose{1, 2, 3, ++n}));
+    return sub.receive(20ms).ok();
+  }));
+  // Sent before the handler exists: handed over by on_message() itself.
+  for (std::uint64_t i = 0; i < 5; ++i) ASSERT_TRUE(pub.publish(Pose{0.5, 0, 0, 1000 + i}));
+  std::this_thread::sleep_for(200ms);
+  std::mutex mutex;
+  std::vector<std::uint64_t> seen;
+  sub.on_message([&](const icom::Sample<Pose>& sample) {
+    std::lock_guard lock(mutex);
+    if (sample->n >= 1000) seen.push_back(sample->n);
+    EXPECT_EQ(sample->x, 0.5);
+  });
+  {
+    std::lock_guard lock(mutex);
+    EXPECT_EQ(seen.size(), 5u);
+  }
+  for (std::uint64_t i = 5; i < 25; ++i) ASSERT_TRUE(pub.publish(Pose{0.5, 0, 0, 1000 + i}));
+  ASSERT_TRUE(eventually([&] {
+    std::lock_guard lock(mutex);
+    return seen.size() >= 25;
+  }));
+  std::lock_guard lock(mutex);
+  std::vector<std::uint64_t> expected(25);
+  std::iota(expected.begin(), expected.end(), 1000u);
+  EXPECT_EQ(seen, expected);
+  // receive() is the handler's now; one handler per endpoint.
+  auto taken = sub.try_receive();
+  ASSERT_FALSE(taken);
+  EXPECT_EQ(taken.error().code(), icom::Errc::closed);
+  EXPECT_THROW(sub.on_message([](const icom::Sample<Pose>&) {}), icom::Error);
+  EXPECT_GE(sub.statistics().messages, 26u);
+}
+
+TEST(DdsHandler, EchoFromTheHandler) {
+  const auto system = unique("echo");
+  auto a = make_domain(system);
+  auto b = make_domain(system);
+  auto options = topic("ping");
+  options.policy = icom::Policy::block;
+  options.max_payload = 1 << 20;
+  auto echo_options = options;
+  echo_options.name = "pong";
+  auto ping_sub = b.subscriber<icom::Frame>(options);
+  auto pong_pub = b.publisher<icom::Frame>(echo_options);
+  ping_sub.on_message([&](const icom::FrameSample& frame) {
+    EXPECT_TRUE(pong_pub.publish(frame.header(), frame.payload()));  // dds_write from the listener
+  });
+  auto ping_pub = a.publisher<icom::Frame>(options);
+  auto pong_sub = a.subscriber<icom::Frame>(echo_options);
+  icom::FrameHeader header{};
+  header.user_tag = 7;
+  ASSERT_TRUE(eventually([&] {
+    EXPECT_TRUE(ping_pub.publish(header, pattern_bytes(16, 1)));
+    return pong_sub.receive(20ms).ok();
+  }));
+  for (std::uint64_t i = 1; i <= 10; ++i) {
+    const auto payload = pattern_bytes(1000 * i + 300000 * (i % 2), static_cast<std::uint8_t>(i));
+    header.sequence = 5000 + i;
+    ASSERT_TRUE(ping_pub.publish(header, payload));
+    for (;;) {
+      auto echo = pong_sub.receive(5s);
+      ASSERT_TRUE(echo) << echo.error().message();
+      if (echo->header().sequence != header.sequence) continue;  // a late warm-up echo
+      EXPECT_EQ(echo->header().user_tag, 7u);
+      ASSERT_EQ(echo->payload().size(), payload.size());
+      EXPECT_TRUE(std::equal(payload.begin(), payload.end(), echo->payload().begin()));
+      break;
+    }
+  }
+}
+
+TEST(DdsHandler, ThrowingHandlerIsCountedAndInprocRefuses) {
+  const auto system = unique("throwing");
+  auto a = make_domain(system);
+  auto b = make_domain(system);
+  auto options = topic("robot/pose");
+  options.policy = icom::Policy::block;
+  auto sub = b.subscriber<Pose>(options);
+  auto pub = a.publisher<Pose>(options);
+  std::atomic<std::uint64_t> calls{0};
+  sub.on_message([&](const icom::Sample<Pose>& sample) {
+    calls.fetch_add(1);
+    if (sample->n % 2 == 0) throw std::runtime_error("even");
+  });
+  std::uint64_t n = 0;
+  ASSERT_TRUE(eventually([&] {
+    EXPECT_TRUE(pub.publish(Pose{0, 0, 0, ++n}));
+    return calls.load() >= 4;
+  }));
+  EXPECT_TRUE(eventually([&] { return sub.statistics().dropped >= 2; }));
+  auto local = icom::Domain(unique("local"), icom::Transport::inproc);
+  auto inproc = local.subscriber<Pose>({.name = "robot/pose", .transport = icom::Transport::inproc});
+  EXPECT_THROW(inproc.on_message([](const icom::Sample<Pose>&) {}), icom::Error);
+}
+
 // ---- bridge_dds ---------------------------------------------------------------------------
 
 TEST(DdsBridge, OptionKeyAndRefusedPatterns) {

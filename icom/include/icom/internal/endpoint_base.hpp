@@ -4,12 +4,14 @@
 
 #include <chrono>
 #include <cstring>
+#include <functional>
 #include <memory>
 #include <span>
 #include <type_traits>
 #include <utility>
 
 #include "icom/endpoint_monitor.hpp"
+#include "icom/error.hpp"
 #include "icom/frame.hpp"
 #include "icom/internal/topic_transport.hpp"
 #include "icom/loan.hpp"
@@ -42,7 +44,8 @@ class EndpointBase {
 
  protected:
   EndpointBase() noexcept = default;
-  explicit EndpointBase(std::shared_ptr<TopicTransport> transport) noexcept : transport_(std::move(transport)) {}
+  explicit EndpointBase(std::shared_ptr<TopicTransport> transport) noexcept
+      : transport_(std::move(transport)) {}
   std::shared_ptr<TopicTransport> transport_;
 };
 
@@ -54,15 +57,9 @@ class WriterEndpoint : public EndpointBase {
 
  public:
   /// @brief Loans a slot to fill in place (waits up to block_timeout under Policy::block).
-  Result<Loan<T>> loan() noexcept
-    requires(!is_frame)
-  {
-    return wrap(loan_slot(sizeof(T)));
-  }
+  Result<Loan<T>> loan() noexcept requires(!is_frame) { return wrap(loan_slot(sizeof(T))); }
   /// @brief Loans a frame with room for `payload_bytes` (Errc::too_large above max_payload).
-  Result<Loan<Frame>> loan(std::size_t payload_bytes) noexcept
-    requires(is_frame)
-  {
+  Result<Loan<Frame>> loan(std::size_t payload_bytes) noexcept requires(is_frame) {
     if (payload_bytes > max_frame_payload()) return Result<Loan<Frame>>(Errc::too_large, topic());
     return wrap(loan_slot(sizeof(FrameHeader) + payload_bytes));
   }
@@ -72,9 +69,7 @@ class WriterEndpoint : public EndpointBase {
     return handle.publish();
   }
   /// @brief Copies `value` into a slot and publishes it.
-  Result<void> publish(const T& value) noexcept
-    requires(!is_frame)
-  {
+  Result<void> publish(const T& value) noexcept requires(!is_frame) {
     auto slot = loan();
     if (!slot) return Result<void>(slot.error());
     std::memcpy(static_cast<void*>(slot->get()), &value, sizeof(T));
@@ -82,8 +77,7 @@ class WriterEndpoint : public EndpointBase {
   }
   /// @brief Copies a header and payload into a slot and publishes it.
   Result<void> publish(const FrameHeader& header, std::span<const std::byte> payload) noexcept
-    requires(is_frame)
-  {
+      requires(is_frame) {
     auto slot = loan(payload.size());
     if (!slot) return Result<void>(slot.error());
     slot->header() = header;
@@ -120,6 +114,42 @@ class ReaderEndpoint : public EndpointBase {
   }
   /// @brief Takes a message if one is there, without waiting (Errc::timeout if none).
   Result<Sample<T>> try_receive() noexcept { return receive_until(Clock::time_point::min()); }
+
+  /// @brief DDS only: hands every message to `handler` as a DDS listener, in the thread that
+  /// stores it, instead of waking receive() in another thread (one thread hand-off less per
+  /// message; docs/icom.md, "DDS transport").
+  ///
+  /// That thread is Cyclone's receive thread for a writer in another process, and the
+  /// writer's own thread, inside its publish(), for a writer in this process. Messages
+  /// already received are handed over during this call, in the calling thread. Afterwards
+  /// receive() and try_receive() return Errc::closed. The sample is valid during the call
+  /// only (it is released when the handler returns). Cyclone's receive thread delivers every
+  /// reader of the process: the handler should be short. Publishing from it on a
+  /// `policy = block` topic can stall that thread: the write may wait for acknowledgements
+  /// (the writer keeps at most `depth` unacknowledged) that this very thread receives
+  /// (bench_dds: 64 B round trips of 29 us median, 26 ms mean); use `keep_latest` topics
+  /// for what a handler publishes. It may publish
+  /// (a DDS write from a listener is allowed), but must not publish to a topic this endpoint
+  /// reads in this process, close or destroy this endpoint, or call on_message() again. An
+  /// exception from it is caught and logged, and the message counted in `dropped`.
+  /// @param handler called once per message, never concurrently with itself.
+  /// @throws Error on inproc and shm (no receive thread of their own), on an empty endpoint,
+  ///   or when a handler is set already.
+  void on_message(std::function<void(const Sample<T>&)> handler) {
+    if (!transport_) throw Error("on_message(): the endpoint is empty");
+    // The sample never outlives the call, and the transport outlives every call (it waits for
+    // a call in progress before it goes): a non-owning pointer to it, no reference cycle.
+    TopicTransport* transport = transport_.get();
+    auto deliver = [transport, handler = std::move(handler)](const SlotView& slot) {
+      const Sample<T> sample(
+          SampleHandle(std::shared_ptr<TopicTransport>(std::shared_ptr<TopicTransport>(), transport), slot));
+      handler(sample);
+    };
+    if (!transport_->set_handler(std::move(deliver))) {
+      throw Error("topic '" + topic() +
+                  "': on_message() needs transport = dds (inproc and shm readers call receive())");
+    }
+  }
 
  protected:
   using EndpointBase::EndpointBase;

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "icom/result.hpp"
@@ -84,6 +85,16 @@ class TopicTransport {
   virtual void close() noexcept = 0;
   virtual bool closed() const noexcept = 0;
   virtual EndpointStatistics statistics() const noexcept = 0;
+
+  // Last in the table: the slots before it keep their places of earlier builds.
+  /// Hands every message received from now on (and those already received) to `handler`,
+  /// run in a thread of the transport's own, instead of receive(); the handler owns the slot
+  /// (release() it). False where the transport has no thread of its own (inproc, shm). See
+  /// ReaderEndpoint::on_message. @throws Error when a handler is set already.
+  virtual bool set_handler(std::function<void(const SlotView&)> handler) {
+    (void)handler;
+    return false;
+  }
 };
 
 /// @brief Publish-to-receive latencies of one endpoint: a log-linear histogram in fixed
