@@ -5,7 +5,8 @@
 // `icom/<name>/reply`) of type icom_dds::Envelope in partition `icom.<system>`; a topic
 // marked ros2 is `rt/<name>` of type sensor_msgs::msg::dds_::Image_ in the default partition.
 // Waiting: a DATA_AVAILABLE listener bumps a word the reader thread spins or sleeps on (one
-// futex wake, no lock shared with Cyclone's receive thread); see DdsTransport::receive.
+// futex wake, no lock shared with Cyclone's receive thread); see DdsTransport::receive. With
+// a handler (on_message) the listener itself takes, decodes and hands over every sample.
 // Copies: the writer's dds_write serialises the slot once (Cyclone's copy into its CDR
 // buffer, no other); the reader takes the received CDR bytes (dds_takecdr: no Cyclone
 // deserialisation) and decodes them, validated, straight into the endpoint's slot: one copy.
