@@ -44,8 +44,7 @@ class EndpointBase {
 
  protected:
   EndpointBase() noexcept = default;
-  explicit EndpointBase(std::shared_ptr<TopicTransport> transport) noexcept
-      : transport_(std::move(transport)) {}
+  explicit EndpointBase(std::shared_ptr<TopicTransport> transport) noexcept : transport_(std::move(transport)) {}
   std::shared_ptr<TopicTransport> transport_;
 };
 
@@ -57,9 +56,15 @@ class WriterEndpoint : public EndpointBase {
 
  public:
   /// @brief Loans a slot to fill in place (waits up to block_timeout under Policy::block).
-  Result<Loan<T>> loan() noexcept requires(!is_frame) { return wrap(loan_slot(sizeof(T))); }
+  Result<Loan<T>> loan() noexcept
+    requires(!is_frame)
+  {
+    return wrap(loan_slot(sizeof(T)));
+  }
   /// @brief Loans a frame with room for `payload_bytes` (Errc::too_large above max_payload).
-  Result<Loan<Frame>> loan(std::size_t payload_bytes) noexcept requires(is_frame) {
+  Result<Loan<Frame>> loan(std::size_t payload_bytes) noexcept
+    requires(is_frame)
+  {
     if (payload_bytes > max_frame_payload()) return Result<Loan<Frame>>(Errc::too_large, topic());
     return wrap(loan_slot(sizeof(FrameHeader) + payload_bytes));
   }
@@ -69,7 +74,9 @@ class WriterEndpoint : public EndpointBase {
     return handle.publish();
   }
   /// @brief Copies `value` into a slot and publishes it.
-  Result<void> publish(const T& value) noexcept requires(!is_frame) {
+  Result<void> publish(const T& value) noexcept
+    requires(!is_frame)
+  {
     auto slot = loan();
     if (!slot) return Result<void>(slot.error());
     std::memcpy(static_cast<void*>(slot->get()), &value, sizeof(T));
@@ -77,7 +84,8 @@ class WriterEndpoint : public EndpointBase {
   }
   /// @brief Copies a header and payload into a slot and publishes it.
   Result<void> publish(const FrameHeader& header, std::span<const std::byte> payload) noexcept
-      requires(is_frame) {
+    requires(is_frame)
+  {
     auto slot = loan(payload.size());
     if (!slot) return Result<void>(slot.error());
     slot->header() = header;
@@ -150,7 +158,6 @@ class ReaderEndpoint : public EndpointBase {
                   "': on_message() needs transport = dds (inproc and shm readers call receive())");
     }
   }
-
  protected:
   using EndpointBase::EndpointBase;
   ReaderEndpoint() noexcept = default;
