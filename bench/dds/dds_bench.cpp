@@ -1,12 +1,18 @@
 // bench_dds: icom over DDS next to Cyclone's own ddsperf, same sizes, same configuration
 // (icom's default loopback configuration, given to ddsperf through CYCLONEDDS_URI), same run.
-//   round trip: ping process publishes a frame, pong process echoes it (one-way = rtt / 2)
+//   round trip: ping process publishes a frame, pong process echoes it (one-way = rtt / 2);
+//   ddsperf's printed latency is half its round trip (see ddsperf_rtt), doubled here
 //   throughput: a publisher as fast as it can (reliable, KEEP_ALL), the subscriber counts
 //   peers: ddsperf in its default listener mode (answers in Cyclone's receive thread) and in
 //   waitset mode (a thread of its own waits and answers, as an icom reader does); the futex
 //   hand-off between two threads, measured right before, is what each such thread hop costs
 // Usage: bench_dds [seconds=2] [sizes=64,4096,65536,1500000,9437184] [ddsperf=ddsperf]
 //                  [wait=block|spin_then_block|busy_poll] (icom's endpoints)
+//                  [throughput=on|off] (off: round trips only, the throughput columns stay 0)
+//                  [policy=block|keep_latest] (the round-trip endpoints; default block)
+//                  [receive=receive|handler] (handler: icom's ping and pong answer in
+//                  Subscriber::on_message(), in Cyclone's receive thread; the throughput sink
+//                  keeps receive())
 // Prints a Markdown table with the command line.
 
 #include <fcntl.h>
@@ -15,6 +21,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -35,6 +42,12 @@ using Clock = std::chrono::steady_clock;
 
 // The reader's wait strategy (wait=block|spin_then_block|busy_poll), for icom's endpoints.
 icom::WaitStrategy g_wait = icom::WaitStrategy::block;
+// receive=handler: icom's ping and pong answer in Subscriber::on_message() (in Cyclone's
+// receive thread, as ddsperf's listener mode does) instead of in receive().
+bool g_handler = false;
+// policy=keep_latest: the round-trip endpoints KEEP_LAST (as ddsperf's ping and pong, keep-last-1)
+// instead of block (KEEP_ALL, the writer bounded to `depth` unacknowledged samples).
+bool g_rtt_block = true;
 
 icom::TopicOptions frames(const std::string& name, bool block) {
   icom::TopicOptions options;
@@ -57,8 +70,13 @@ icom::Domain domain(int id) {
 // Child: echoes every frame of "ping" on "pong", until killed.
 int pong(int id) {
   auto d = domain(id);
-  auto sub = d.subscriber<icom::Frame>(frames("ping", true));
-  auto pub = d.publisher<icom::Frame>(frames("pong", true));
+  auto sub = d.subscriber<icom::Frame>(frames("ping", g_rtt_block));
+  auto pub = d.publisher<icom::Frame>(frames("pong", g_rtt_block));
+  if (g_handler) {
+    sub.on_message(
+        [&](const icom::FrameSample& frame) { (void)pub.publish(frame.header(), frame.payload()); });
+    for (;;) std::this_thread::sleep_for(1s);
+  }
   for (;;) {
     auto frame = sub.receive(1s);
     if (frame) (void)pub.publish(frame->header(), frame->payload());
@@ -127,8 +145,8 @@ struct Rtt {
 Rtt icom_rtt(const std::string& self, int id, std::size_t size, double seconds) {
   const pid_t child = spawn({self, "pong", std::to_string(id)});
   auto d = domain(id);
-  auto pub = d.publisher<icom::Frame>(frames("ping", true));
-  auto sub = d.subscriber<icom::Frame>(frames("pong", true));
+  auto pub = d.publisher<icom::Frame>(frames("ping", g_rtt_block));
+  auto sub = d.subscriber<icom::Frame>(frames("pong", g_rtt_block));
   std::vector<std::byte> payload(size, std::byte{1});
   icom::FrameHeader header{};
   // Wait for the echo path to work. Every ping carries its number and only its own echo ends
@@ -142,7 +160,39 @@ Rtt icom_rtt(const std::string& self, int id, std::size_t size, double seconds) 
   }
   std::vector<double> samples;
   const auto until = Clock::now() + std::chrono::duration<double>(seconds);
-  while (Clock::now() < until) {
+  if (g_handler) {
+    // The next ping goes out from the echo's handler, in Cyclone's receive thread; this
+    // thread only starts it (and restarts it should an echo be lost) and waits.
+    samples.reserve(static_cast<std::size_t>(seconds * 200000));
+    std::atomic<std::uint64_t> expected{0};
+    std::atomic<std::int64_t> sent_ns{0};
+    std::atomic<bool> done{false};
+    auto ping = [&] {
+      header.sequence = ++number;
+      expected.store(number, std::memory_order_release);
+      sent_ns.store(Clock::now().time_since_epoch().count(), std::memory_order_release);
+      (void)pub.publish(header, payload);
+    };
+    sub.on_message([&](const icom::FrameSample& echo) {
+      if (done.load(std::memory_order_acquire) ||
+          echo.header().sequence != expected.load(std::memory_order_acquire))
+        return;
+      const auto now = Clock::now();
+      samples.push_back(static_cast<double>(now.time_since_epoch().count() - sent_ns.load()) / 1000.0);
+      if (now >= until) {
+        done.store(true, std::memory_order_release);
+        return;
+      }
+      ping();
+    });
+    std::uint64_t last = 0;
+    while (!done.load(std::memory_order_acquire)) {
+      if (expected.load() == last) ping();  // a lost echo (or the first ping)
+      last = expected.load();
+      std::this_thread::sleep_for(500ms);
+    }
+  }
+  while (!g_handler && Clock::now() < until) {
     const auto start = Clock::now();
     header.sequence = ++number;
     if (!pub.publish(header, payload)) continue;
@@ -207,13 +257,37 @@ Rtt ddsperf_rtt(const std::string& ddsperf, const std::string& config, int id, s
   ::waitpid(ping_pid, nullptr, 0);
   ::kill(pong_pid, SIGKILL);
   ::waitpid(pong_pid, nullptr, 0);
-  // Last report: "... size S mean Xus min ... 50% Yus ..."
+  // ddsperf prints, once a second, "... size S mean Xus min ... 50% Yus ... cnt N" where X and Y
+  // are HALF the round trip: its pong handler records (now - ping's source timestamp) / 2
+  // (process_pong() in ddsperf.c). Checked here: its pings go back to back, so N round trips
+  // fill a second, yet N * X = 0.5 s. The round trip is 2 * X. The first report (discovery,
+  // warm-up) is skipped; the median is the median of the per-second medians, the mean the
+  // count-weighted mean over the reports.
   Rtt rtt;
-  std::size_t at = text.rfind(" mean ");
-  if (at == std::string::npos) return rtt;
-  std::sscanf(text.c_str() + at, " mean %lfus", &rtt.mean_us);
-  const std::size_t median = text.find(" 50% ", at);
-  if (median != std::string::npos) std::sscanf(text.c_str() + median, " 50%% %lfus", &rtt.median_us);
+  std::vector<double> medians;
+  double sum = 0, count = 0;
+  bool first = true;
+  for (std::size_t at = text.find(" mean "); at != std::string::npos; at = text.find(" mean ", at + 1)) {
+    double mean = 0, median = 0, cnt = 0;
+    const std::size_t fifty = text.find(" 50% ", at), end = text.find('\n', at);
+    const std::size_t counted = text.find(" cnt ", at);
+    if (fifty == std::string::npos || counted == std::string::npos || counted > end) break;
+    if (std::sscanf(text.c_str() + at, " mean %lfus", &mean) != 1 ||
+        std::sscanf(text.c_str() + fifty, " 50%% %lfus", &median) != 1 ||
+        std::sscanf(text.c_str() + counted, " cnt %lf", &cnt) != 1)
+      continue;
+    if (first) {
+      first = false;
+      continue;
+    }
+    medians.push_back(2 * median);
+    sum += 2 * mean * cnt;
+    count += cnt;
+  }
+  if (medians.empty() || count == 0) return rtt;
+  std::sort(medians.begin(), medians.end());
+  rtt.median_us = medians[medians.size() / 2];
+  rtt.mean_us = sum / count;
   return rtt;
 }
 
@@ -254,6 +328,9 @@ std::string human(std::size_t size) {
 int main(int argc, char** argv) {
   const std::string self = "/proc/self/exe";
   if (const char* wait = std::getenv("BENCH_DDS_WAIT")) g_wait = icom::parse_wait_strategy(wait);
+  if (const char* policy = std::getenv("BENCH_DDS_POLICY"))
+    g_rtt_block = std::string(policy) != "keep_latest";
+  if (const char* receive = std::getenv("BENCH_DDS_RECEIVE")) g_handler = std::string(receive) == "handler";
   if (argc >= 3 && std::string(argv[1]) == "pong") return pong(std::atoi(argv[2]));
   if (argc >= 4 && std::string(argv[1]) == "sink") return sink(std::atoi(argv[2]), std::atof(argv[3]));
   std::string self_path(4096, '\0');
@@ -263,11 +340,20 @@ int main(int argc, char** argv) {
   std::string ddsperf = "ddsperf";
   std::vector<std::size_t> sizes = {64, 4096, 65536, 1500000, 9u << 20};
   std::string command = "bench_dds";
+  bool throughput = true;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     command += " " + arg;
     if (arg.rfind("seconds=", 0) == 0)
       seconds = std::atof(arg.c_str() + 8);
+    else if (arg == "policy=keep_latest" || arg == "policy=block") {
+      g_rtt_block = arg == "policy=block";
+      ::setenv("BENCH_DDS_POLICY", arg.c_str() + 7, 1);
+    } else if (arg == "receive=handler" || arg == "receive=receive") {
+      g_handler = arg == "receive=handler";
+      ::setenv("BENCH_DDS_RECEIVE", arg.c_str() + 8, 1);  // the pong child too
+    } else if (arg == "throughput=off" || arg == "throughput=on")
+      throughput = arg == "throughput=on";
     else if (arg.rfind("ddsperf=", 0) == 0)
       ddsperf = arg.substr(8);
     else if (arg.rfind("wait=", 0) == 0) {
@@ -289,11 +375,10 @@ int main(int argc, char** argv) {
   std::printf("`%s` (domain %d; ddsperf with CYCLONEDDS_URI = icom's default configuration)\n\n",
               command.c_str(), id);
   std::printf(
-      "| size | icom rtt median / mean (us) | ddsperf rtt median / mean (us) | rtt ratio | ddsperf waitset "
-      "rtt "
-      "median (us) | icom / ddsperf waitset | futex hand-off (us) | icom one-way (us) | icom samples/s | "
-      "icom MB/s "
-      "| ddsperf samples/s | ddsperf MB/s | throughput ratio |\n");
+      "| size | icom rtt median / mean (us) | ddsperf listener rtt median / mean (us) | icom / ddsperf "
+      "listener | ddsperf waitset rtt median / mean (us) | icom / ddsperf waitset | futex hand-off (us) | "
+      "icom one-way (us) | icom samples/s | icom MB/s | ddsperf samples/s | ddsperf MB/s | throughput "
+      "ratio |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::fflush(stdout);
   for (const auto size : sizes) {
@@ -302,13 +387,13 @@ int main(int argc, char** argv) {
     const Rtt c = ddsperf_rtt(ddsperf, config, id, size, seconds, "waitset");
     // The price of one thread hand-off here and now: an icom reader adds one per hop.
     const double futex_us = bench::thread_handoff(bench::Wake::futex, 5000, false).median_ns / 1000.0;
-    const Rate ra = icom_throughput(self_path, id, size, seconds);
-    const Rate rb = ddsperf_throughput(ddsperf, config, id, size, seconds);
+    const Rate ra = throughput ? icom_throughput(self_path, id, size, seconds) : Rate{};
+    const Rate rb = throughput ? ddsperf_throughput(ddsperf, config, id, size, seconds) : Rate{};
     std::printf(
-        "| %s | %.1f / %.1f | %.1f / %.1f | %.2f | %.1f | %.2f | %.1f | %.1f | %.0f | %.0f | %.0f | %.0f | "
-        "%.2f |\n",
+        "| %s | %.1f / %.1f | %.1f / %.1f | %.2f | %.1f / %.1f | %.2f | %.1f | %.1f | %.0f | %.0f | %.0f | "
+        "%.0f | %.2f |\n",
         human(size).c_str(), a.median_us, a.mean_us, b.median_us, b.mean_us,
-        b.median_us > 0 ? a.median_us / b.median_us : 0, c.median_us,
+        b.median_us > 0 ? a.median_us / b.median_us : 0, c.median_us, c.mean_us,
         c.median_us > 0 ? a.median_us / c.median_us : 0, futex_us, a.median_us / 2, ra.samples_per_s,
         ra.mb_per_s, rb.samples_per_s, rb.mb_per_s, ra.mb_per_s > 0 ? rb.mb_per_s / ra.mb_per_s : 0);
     std::fflush(stdout);

@@ -1,10 +1,13 @@
 #include "dds_transport.hpp"
 
 #include <dds/ddsi/ddsi_serdata.h>
+#include <linux/futex.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
+#include <climits>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -16,7 +19,6 @@
 #include "icom/frame.hpp"
 #include "icom_dds.h"
 #include "ros2_image.h"
-#include "wait.hpp"
 
 namespace icom::internal {
 
@@ -114,6 +116,27 @@ std::string reader_tag(std::string_view kind, std::uint64_t id, std::uint64_t ty
 dds_duration_t to_dds(std::chrono::nanoseconds duration) {
   if (duration.count() >= DDS_INFINITY) return DDS_INFINITY;
   return static_cast<dds_duration_t>(duration.count());
+}
+
+// The arrivals word lives in this process's heap, never in a shared segment: private futexes.
+// wait.hpp's shared ones (for shm) make the kernel look the page up on every wait and wake
+// (get_user_pages: ~1.5% of the CPU of a pinned round trip, half of it in Cyclone's receive
+// thread, which wakes us).
+void futex_wait_private(std::atomic<std::uint32_t>& word, std::uint32_t seen,
+                        Clock::duration timeout) noexcept {
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
+  timespec relative{};
+  relative.tv_sec = static_cast<time_t>(ns / 1'000'000'000);
+  relative.tv_nsec = static_cast<long>(ns % 1'000'000'000);
+  ::syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), FUTEX_WAIT_PRIVATE, seen, &relative, nullptr,
+            0);
+}
+
+void bump_and_wake_private(std::atomic<std::uint32_t>& word, std::atomic<std::uint32_t>& sleepers) noexcept {
+  word.fetch_add(1, std::memory_order_seq_cst);
+  if (sleepers.load(std::memory_order_seq_cst) != 0)
+    ::syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), FUTEX_WAKE_PRIVATE, INT_MAX, nullptr,
+              nullptr, 0);
 }
 
 constexpr std::size_t kHeader = sizeof(FrameHeader);
@@ -360,7 +383,45 @@ dds_entity_t DdsTransport::make_reader(const std::string& topic, std::uint32_t l
 
 void DdsTransport::on_data_available(dds_entity_t, void* self) noexcept {
   auto* transport = static_cast<DdsTransport*>(self);
-  bump_and_wake(transport->arrivals_, transport->sleepers_);
+  if (transport->handled_.load(std::memory_order_acquire)) {
+    std::lock_guard lock(transport->handler_mutex_);
+    transport->deliver_all();
+    return;
+  }
+  bump_and_wake_private(transport->arrivals_, transport->sleepers_);
+}
+
+bool DdsTransport::set_handler(std::function<void(const SlotView&)> handler) {
+  if (reader_ == 0) throw Error("topic '" + options_.name + "': on_message() is for readers");
+  std::lock_guard lock(handler_mutex_);
+  if (handled_.load(std::memory_order_relaxed))
+    throw Error("topic '" + options_.name + "': on_message() was called already (one handler per endpoint)");
+  handler_ = std::move(handler);
+  // A listener call that saw handled_ false has left its sample in the reader's cache and
+  // one that sees it true waits for this lock: the drain below loses nothing.
+  handled_.store(true, std::memory_order_release);
+  deliver_all();
+  bump_and_wake_private(arrivals_, sleepers_);  // a receive() blocked meanwhile returns closed
+  return true;
+}
+
+void DdsTransport::deliver_all() noexcept {
+  for (;;) {
+    if (closed()) return;
+    Result<SlotView> out(Errc::closed);
+    const Take taken = take_one(read_lane_, 0, out);
+    if (taken == Take::none || taken == Take::failed) return;
+    if (taken == Take::skipped || !out) continue;
+    try {
+      handler_(*out);  // the handler owns the slot (ReaderEndpoint's Sample releases it)
+    } catch (const std::exception& error) {
+      count(counters_.dropped);
+      participant_->log("topic '" + options_.name + "': on_message() handler threw: " + error.what());
+    } catch (...) {
+      count(counters_.dropped);
+      participant_->log("topic '" + options_.name + "': on_message() handler threw");
+    }
+  }
 }
 
 void DdsTransport::create_entities(Role role) {
@@ -565,9 +626,9 @@ Result<void> DdsTransport::send(SlotView& slot) noexcept {
   slot.sequence = ++next_seq_;
   slot.publish_time_ns = monotonic_ns();
   slot.dropped = 0;
-  const auto deadline = deadline_after(options_.block_timeout);
   std::uint64_t target = 0;
   if (role_ == Role::requester) {
+    const auto deadline = deadline_after(options_.block_timeout);
     slot.correlation = ++next_correlation_;
     slot.origin = id_;
     if (!wait_for([&] { return (target = router_.pick()) != 0; }, deadline)) {
@@ -578,7 +639,8 @@ Result<void> DdsTransport::send(SlotView& slot) noexcept {
   } else if (role_ == Role::replier) {
     target = slot.origin;
     // The requester's reply reader must be matched, else the reply would go nowhere.
-    const auto until = std::min(deadline, deadline_after(std::chrono::seconds(1)));
+    const auto until =
+        std::min(deadline_after(options_.block_timeout), deadline_after(std::chrono::seconds(1)));
     if (!wait_for([&] { return router_.has(target); }, until)) {
       if (closed()) return Result<void>(Errc::stopped, options_.name);
       count(counters_.dropped);
@@ -587,7 +649,7 @@ Result<void> DdsTransport::send(SlotView& slot) noexcept {
   } else if (routed_) {
     const bool block = options_.policy == Policy::block;
     if (!wait_for([&] { return (target = router_.pick()) != 0; },
-                  block ? deadline : Clock::time_point::min())) {
+                  block ? deadline_after(options_.block_timeout) : Clock::time_point::min())) {
       if (closed()) return Result<void>(Errc::stopped, options_.name);
       if (block) {
         count(counters_.timeouts);
@@ -677,62 +739,71 @@ dds::DecodeError DdsTransport::decode_into(std::span<const std::byte> cdr, std::
   return dds::DecodeError::ok;
 }
 
+DdsTransport::Take DdsTransport::take_one(std::uint32_t index, std::uint64_t correlation,
+                                          Result<SlotView>& out) noexcept {
+  ddsi_serdata* data = nullptr;
+  dds_sample_info_t info{};
+  const dds_return_t taken = dds_takecdr(reader_, &data, 1, &info, DDS_ANY_STATE);
+  if (taken < 0) return Take::failed;
+  if (taken == 0) return Take::none;
+  out = Result<SlotView>(Errc::closed);
+  dds::DecodeError error = dds::DecodeError::ok;
+  if (info.valid_data) {
+    const std::size_t size = ddsi_serdata_size(data);
+    ddsrt_iovec_t iov{};
+    ddsi_serdata* ref = ddsi_serdata_to_ser_ref(data, 0, size, &iov);
+    if (iov.iov_len >= size) {
+      error = decode_into({static_cast<const std::byte*>(iov.iov_base), size}, index, correlation,
+                          info.publication_handle, out);
+    } else {  // not contiguous (not so for Cyclone's default serdata): gather it
+      ddsi_serdata_to_ser_unref(ref, &iov);
+      ref = nullptr;
+      try {
+        std::vector<std::byte> scratch(size);
+        ddsi_serdata_to_ser(data, 0, size, scratch.data());
+        error = decode_into(scratch, index, correlation, info.publication_handle, out);
+      } catch (...) {
+        error = dds::DecodeError::truncated;
+      }
+    }
+    if (ref != nullptr) ddsi_serdata_to_ser_unref(ref, &iov);
+  }
+  ddsi_serdata_unref(data);
+  if (error != dds::DecodeError::ok) {
+    count(counters_.dropped);
+    participant_->log("topic '" + options_.name + "' (DDS '" + dds_topic_[index] +
+                      "'): rejected a sample: " + std::string(dds::to_string(error)));
+    return Take::skipped;
+  }
+  if (out) {
+    count(counters_.messages);
+    count(counters_.bytes, out->size);
+    count(counters_.skipped, out->skipped);
+    return Take::done;
+  }
+  if (out.error() == Errc::would_block) {
+    count(counters_.would_block);
+    out = Result<SlotView>(Errc::would_block, options_.name);
+    return Take::done;
+  }
+  return Take::skipped;  // another reader's or a stale reply
+}
+
 Result<SlotView> DdsTransport::receive(Lane lane, std::uint64_t correlation,
                                        Clock::time_point deadline) noexcept {
   const auto index = static_cast<std::uint32_t>(lane);
   if (closed()) return Result<SlotView>(Errc::stopped, options_.name);
   if (reader_ == 0 || index != read_lane_) return Result<SlotView>(Errc::closed, options_.name);
-  std::vector<std::byte> scratch;
   for (;;) {
     if (closed()) return Result<SlotView>(Errc::stopped, options_.name);
+    if (handled_.load(std::memory_order_acquire)) return Result<SlotView>(Errc::closed, options_.name);
     // Read before taking: a sample stored after the take bumps it, so the wait below returns.
     const std::uint32_t seen = arrivals_.load(std::memory_order_acquire);
-    ddsi_serdata* data = nullptr;
-    dds_sample_info_t info{};
-    const dds_return_t taken = dds_takecdr(reader_, &data, 1, &info, DDS_ANY_STATE);
-    if (taken < 0) return Result<SlotView>(Errc::closed, options_.name);
-    if (taken > 0) {
-      Result<SlotView> out(Errc::closed);
-      dds::DecodeError error = dds::DecodeError::ok;
-      if (info.valid_data) {
-        const std::size_t size = ddsi_serdata_size(data);
-        ddsrt_iovec_t iov{};
-        ddsi_serdata* ref = ddsi_serdata_to_ser_ref(data, 0, size, &iov);
-        if (iov.iov_len >= size) {
-          error = decode_into({static_cast<const std::byte*>(iov.iov_base), size}, index, correlation,
-                              info.publication_handle, out);
-        } else {  // not contiguous (not so for Cyclone's default serdata): gather it
-          ddsi_serdata_to_ser_unref(ref, &iov);
-          try {
-            scratch.resize(size);
-            ddsi_serdata_to_ser(data, 0, size, scratch.data());
-            ref = nullptr;
-            error = decode_into(scratch, index, correlation, info.publication_handle, out);
-          } catch (...) {
-            error = dds::DecodeError::truncated;
-          }
-        }
-        if (ref != nullptr) ddsi_serdata_to_ser_unref(ref, &iov);
-      }
-      ddsi_serdata_unref(data);
-      if (error != dds::DecodeError::ok) {
-        count(counters_.dropped);
-        participant_->log("topic '" + options_.name + "' (DDS '" + dds_topic_[index] + "'): rejected a sample: " +
-                          std::string(dds::to_string(error)));
-        continue;
-      }
-      if (out) {
-        count(counters_.messages);
-        count(counters_.bytes, out->size);
-        count(counters_.skipped, out->skipped);
-        return out;
-      }
-      if (out.error() == Errc::would_block) {
-        count(counters_.would_block);
-        return Result<SlotView>(Errc::would_block, options_.name);
-      }
-      continue;  // skipped: another reader's or a stale reply
-    }
+    Result<SlotView> out(Errc::closed);
+    const Take taken = take_one(index, correlation, out);
+    if (taken == Take::failed) return Result<SlotView>(Errc::closed, options_.name);
+    if (taken == Take::done) return out;
+    if (taken == Take::skipped) continue;
     const auto now = Clock::now();
     if (now >= deadline) {
       count(counters_.timeouts);
@@ -759,18 +830,23 @@ Result<SlotView> DdsTransport::receive(Lane lane, std::uint64_t correlation,
       }
       if (changed) continue;
     }
-    if (wait_for_change(arrivals_, sleepers_, seen, deadline, Clock::time_point::max(), WaitStrategy::block,
-                        closed_) == WaitOutcome::stopped) {
-      return Result<SlotView>(Errc::stopped, options_.name);
-    }
+    // Sleep until the listener bumps the word (or close() does, or the deadline); a bump
+    // between the take above and this point leaves the word != seen and the wait returns at
+    // once. The loop re-checks closed, takes again and re-reads the clock.
+    sleepers_.fetch_add(1, std::memory_order_seq_cst);
+    if (arrivals_.load(std::memory_order_seq_cst) == seen && !closed())
+      futex_wait_private(arrivals_, seen, deadline - now);
+    sleepers_.fetch_sub(1, std::memory_order_seq_cst);
   }
 }
 
 void DdsTransport::close() noexcept {
   closed_.store(true, std::memory_order_release);
-  bump_and_wake(arrivals_, sleepers_);
+  bump_and_wake_private(arrivals_, sleepers_);
 }
 
-EndpointStatistics DdsTransport::statistics() const noexcept { return counters_.snapshot(); }
+EndpointStatistics DdsTransport::statistics() const noexcept {
+  return counters_.snapshot();
+}
 
 }  // namespace icom::internal
