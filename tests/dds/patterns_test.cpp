@@ -302,7 +302,7 @@ TEST(DdsHandler, EchoFromTheHandler) {
   }
 }
 
-TEST(DdsHandler, ThrowingHandlerIsCountedAndInprocRefuses) {
+TEST(DdsHandler, ThrowingHandlerIsCounted) {
   const auto system = unique("throwing");
   auto a = make_domain(system);
   auto b = make_domain(system);
@@ -321,9 +321,6 @@ TEST(DdsHandler, ThrowingHandlerIsCountedAndInprocRefuses) {
     return calls.load() >= 4;
   }));
   EXPECT_TRUE(eventually([&] { return sub.statistics().dropped >= 2; }));
-  auto local = icom::Domain(unique("local"), icom::Transport::inproc);
-  auto inproc = local.subscriber<Pose>({.name = "robot/pose", .transport = icom::Transport::inproc});
-  EXPECT_THROW(inproc.on_message([](const icom::Sample<Pose>&) {}), icom::Error);
 }
 
 // ---- bridge_dds ---------------------------------------------------------------------------

@@ -4,9 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstring>
+#include <mutex>
 #include <set>
+#include <stdexcept>
 #include <thread>
 #include <vector>
 
@@ -27,6 +31,61 @@ class Patterns : public ::testing::TestWithParam<icom::Transport> {
   }
   icom::Domain domain{icom_test::unique_system("patterns")};
 };
+
+// on_message() on inproc and shm: the endpoint's own thread receives and calls the handler,
+// so component code may use it whatever transport the configuration picks.
+TEST_P(Patterns, HandlerGetsEveryMessageInOrderIncludingThoseBeforeTheCall) {
+  auto options = topic("handled");
+  options.policy = icom::Policy::block;
+  options.depth = 4;
+  auto pub = domain.publisher<Pose>(options);
+  auto sub = domain.subscriber<Pose>(options);
+  constexpr std::uint64_t count = 200;
+  ASSERT_TRUE(pub.publish(Pose{0, 0, 0, 1}).ok());  // before the handler: handed over too
+  std::mutex mutex;
+  std::condition_variable done;
+  std::vector<std::uint64_t> got;
+  std::thread::id handler_thread;
+  sub.on_message([&](const icom::Sample<Pose>& sample) {
+    const std::scoped_lock lock(mutex);
+    handler_thread = std::this_thread::get_id();
+    got.push_back(sample->id);
+    if (got.size() == count) done.notify_all();
+  });
+  // receive() is refused from now on, and so is a second handler.
+  EXPECT_EQ(sub.try_receive().error(), Errc::closed);
+  EXPECT_THROW(sub.on_message([](const icom::Sample<Pose>&) {}), icom::Error);
+  for (std::uint64_t i = 2; i <= count; ++i) ASSERT_TRUE(pub.publish(Pose{0, 0, 0, i}).ok());
+  std::unique_lock lock(mutex);
+  ASSERT_TRUE(done.wait_for(lock, 10s, [&] { return got.size() == count; })) << got.size() << " of " << count;
+  std::vector<std::uint64_t> expected(count);
+  for (std::uint64_t i = 0; i < count; ++i) expected[i] = i + 1;
+  EXPECT_EQ(got, expected);
+  EXPECT_NE(handler_thread, std::this_thread::get_id());
+}
+
+TEST_P(Patterns, HandlerStopsWithTheEndpointAndAThrowLosesOneMessage) {
+  auto options = topic("handled-stop");
+  options.policy = icom::Policy::block;
+  auto pub = domain.publisher<Pose>(options);
+  std::atomic<int> calls{0};
+  {
+    auto sub = domain.subscriber<Pose>(options);
+    sub.on_message([&](const icom::Sample<Pose>& sample) {
+      calls.fetch_add(1);
+      if (sample->id == 1) throw std::runtime_error("first");
+    });
+    ASSERT_TRUE(pub.publish(Pose{0, 0, 0, 1}).ok());
+    ASSERT_TRUE(pub.publish(Pose{0, 0, 0, 2}).ok());
+    const auto deadline = std::chrono::steady_clock::now() + 10s;
+    while (calls.load() < 2 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(1ms);
+    EXPECT_EQ(calls.load(), 2);  // the throw did not stop the handler thread
+  }                              // the subscriber goes: its handler thread is stopped and joined here
+  const int seen = calls.load();
+  (void)pub.publish(Pose{0, 0, 0, 3});
+  std::this_thread::sleep_for(50ms);
+  EXPECT_EQ(calls.load(), seen);
+}
 
 TEST_P(Patterns, PubSubEverySubscriberGetsEveryMessageInOrder) {
   auto options = topic("pose");

@@ -83,6 +83,11 @@ TEST(Pipeline, ReplicasShareTheFramesAndTheOrderIsRestored) {
   constexpr int kFrames = 40;
   auto text = synthetic_system(dir, kFrames, 2);
   text.replace(text.find("rate_hz = 50"), 12, "rate_hz = 100");
+  // The reorder buffer gives a frame up when it is full: with the default 4 (40 ms at 100 Hz) a
+  // replica preempted that long under a loaded CI run lost one, and expect = 40 never came. Room
+  // for 24 results (the disparity topic holds 32), so only the 3 s timeout can give one up.
+  text.replace(text.find("[transfer:out]\n"), 15, "[transfer:out]\nreorder_depth = 24\n");
+  text.replace(text.find("max_held = 8"), 12, "max_held = 32");
   stereo_test::LoggedSystem s(stereo_test::config(text));
   run_to_end(s);
   const auto seq = sequences(dir / "frames.csv");

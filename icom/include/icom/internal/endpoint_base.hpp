@@ -2,11 +2,13 @@
 /// @file endpoint_base.hpp
 /// @brief Internal: what writers (Publisher, Pusher) and readers (Subscriber, Puller) share.
 
+#include <atomic>
 #include <chrono>
 #include <cstring>
 #include <functional>
 #include <memory>
 #include <span>
+#include <thread>
 #include <type_traits>
 #include <utility>
 
@@ -110,6 +112,44 @@ class WriterEndpoint : public EndpointBase {
   }
 };
 
+/// The thread behind on_message() where the transport has none of its own (inproc, shm): it
+/// receives and hands each message to the handler. Stopped (the transport closed, the thread
+/// joined) with the last endpoint copy that holds it.
+class HandlerThread {
+ public:
+  HandlerThread(std::shared_ptr<TopicTransport> transport, std::function<void(const SlotView&)> deliver)
+      : transport_(std::move(transport)), deliver_(std::move(deliver)), thread_([this] { run(); }) {}
+  HandlerThread(const HandlerThread&) = delete;
+  HandlerThread& operator=(const HandlerThread&) = delete;
+  ~HandlerThread() {
+    stop_.store(true, std::memory_order_release);
+    transport_->close();  // wakes its receive()
+    thread_.join();
+  }
+
+ private:
+  void run() noexcept {
+    while (!stop_.load(std::memory_order_acquire)) {
+      // A bounded wait as well, so that a stop is seen even if a wake-up were missed.
+      auto slot = transport_->receive(Lane::primary, 0,
+                                      std::chrono::steady_clock::now() + std::chrono::milliseconds(200));
+      if (!slot) {
+        if (slot.error() == Errc::stopped || slot.error() == Errc::closed) return;
+        continue;  // timeout; other errors are counted by the transport
+      }
+      try {
+        deliver_(*slot);
+      } catch (...) {
+        // As documented: a handler that throws loses that message (the sample was released).
+      }
+    }
+  }
+  std::shared_ptr<TopicTransport> transport_;
+  std::function<void(const SlotView&)> deliver_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;  // last: started once the members it uses exist
+};
+
 /// Receives on lane 0 (Subscriber, Puller).
 template <class T>
 class ReaderEndpoint : public EndpointBase {
@@ -123,52 +163,60 @@ class ReaderEndpoint : public EndpointBase {
   /// @brief Takes a message if one is there, without waiting (Errc::timeout if none).
   Result<Sample<T>> try_receive() noexcept { return receive_until(Clock::time_point::min()); }
 
-  /// @brief DDS only: hands every message to `handler` as a DDS listener, in the thread that
-  /// stores it, instead of waking receive() in another thread (one thread hand-off less per
-  /// message; docs/icom.md, "DDS transport").
+  /// @brief Hands every message to `handler` instead of returning it from receive(), on
+  /// every transport (docs/icom.md, "Handlers").
   ///
-  /// That thread is Cyclone's receive thread for a writer in another process, and the
-  /// writer's own thread, inside its publish(), for a writer in this process. Messages
-  /// already received are handed over during this call, in the calling thread. Afterwards
-  /// receive() and try_receive() return Errc::closed. The sample is valid during the call
-  /// only (it is released when the handler returns). Cyclone's receive thread delivers every
-  /// reader of the process: the handler should be short. Publishing from it on a
-  /// `policy = block` topic can stall that thread: the write may wait for acknowledgements
-  /// (the writer keeps at most `depth` unacknowledged) that this very thread receives
-  /// (bench_dds: 64 B round trips of 29 us median, 26 ms mean); use `keep_latest` topics
-  /// for what a handler publishes. It may publish
-  /// (a DDS write from a listener is allowed), but must not publish to a topic this endpoint
-  /// reads in this process, close or destroy this endpoint, or call on_message() again. An
-  /// exception from it is caught and logged, and the message counted in `dropped`.
+  /// DDS: as a DDS listener, in the thread that stores the message (one thread hand-off less
+  /// per message): Cyclone's receive thread for a writer in another process, the writer's own
+  /// thread, inside its publish(), for a writer in this process; an exception from the
+  /// handler is caught, logged and the message counted in `dropped`. inproc and shm (no
+  /// receive thread of their own): a thread of this endpoint's receives and calls the handler;
+  /// an exception loses that message. On every transport: messages already received are handed
+  /// over too; afterwards receive() and try_receive() return Errc::closed; the sample is valid
+  /// during the call only (it is released when the handler returns); the handler is never run
+  /// concurrently with itself. Cyclone's receive thread delivers every reader of the process:
+  /// the handler should be short. Publishing from it on a `policy = block` DDS topic can stall
+  /// that thread: the write may wait for acknowledgements (the writer keeps at most `depth`
+  /// unacknowledged) that this very thread receives (bench_dds: 64 B round trips of 29 us
+  /// median, 26 ms mean); use `keep_latest` topics for what a handler publishes. It may
+  /// publish, but must not publish to a topic this endpoint reads in this process, close or
+  /// destroy this endpoint, or call on_message() again. The handler thread of inproc and shm
+  /// stops with the last copy of this endpoint.
   /// @param handler called once per message, never concurrently with itself.
-  /// @throws Error on inproc and shm (no receive thread of their own), on an empty endpoint,
-  ///   or when a handler is set already.
+  /// @throws Error on an empty endpoint, or when a handler is set already.
   void on_message(std::function<void(const Sample<T>&)> handler) {
     if (!transport_) throw Error("on_message(): the endpoint is empty");
+    if (handler_thread_)
+      throw Error("topic '" + topic() + "': on_message() was called already (one handler per endpoint)");
     // The sample never outlives the call, and the transport outlives every call (it waits for
     // a call in progress before it goes): a non-owning pointer to it, no reference cycle.
     TopicTransport* transport = transport_.get();
-    auto deliver = [transport, handler = std::move(handler)](const SlotView& slot) {
+    auto deliver = [transport, handler](const SlotView& slot) {
       const Sample<T> sample(
           SampleHandle(std::shared_ptr<TopicTransport>(std::shared_ptr<TopicTransport>(), transport), slot));
       handler(sample);
     };
-    if (!transport_->set_handler(std::move(deliver))) {
-      throw Error("topic '" + topic() +
-                  "': on_message() needs transport = dds (inproc and shm readers call receive())");
-    }
+    if (transport_->set_handler(std::move(deliver))) return;
+    // inproc, shm: a thread of our own. It holds the transport: samples share its ownership.
+    handler_thread_ =
+        std::make_shared<HandlerThread>(transport_, [transport = transport_, handler](const SlotView& slot) {
+          const Sample<T> sample(SampleHandle(transport, slot));
+          handler(sample);
+        });
   }
+
  protected:
   using EndpointBase::EndpointBase;
   ReaderEndpoint() noexcept = default;
 
  private:
   Result<Sample<T>> receive_until(Clock::time_point deadline) noexcept {
-    if (!transport_) return Result<Sample<T>>(Errc::closed);
+    if (!transport_ || handler_thread_) return Result<Sample<T>>(Errc::closed);
     auto slot = transport_->receive(Lane::primary, 0, deadline);
     if (!slot) return Result<Sample<T>>(slot.error());
     return Sample<T>(SampleHandle(transport_, *slot));
   }
+  std::shared_ptr<HandlerThread> handler_thread_;  // on_message() on inproc and shm
 };
 
 }  // namespace icom::internal
