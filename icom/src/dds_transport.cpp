@@ -393,6 +393,10 @@ void DdsTransport::on_data_available(dds_entity_t, void* self) noexcept {
 
 bool DdsTransport::set_handler(std::function<void(const SlotView&)> handler) {
   if (reader_ == 0) throw Error("topic '" + options_.name + "': on_message() is for readers");
+  // A second call is refused before the lock: a listener delivering under it may be waiting for
+  // a lock of the caller's (the handler's own), which the caller may hold right now.
+  if (handled_.load(std::memory_order_acquire))
+    throw Error("topic '" + options_.name + "': on_message() was called already (one handler per endpoint)");
   std::lock_guard lock(handler_mutex_);
   if (handled_.load(std::memory_order_relaxed))
     throw Error("topic '" + options_.name + "': on_message() was called already (one handler per endpoint)");
