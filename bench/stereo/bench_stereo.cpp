@@ -4,6 +4,8 @@
 //
 //   bench_stereo [--frames N] [--threads T] [--isa automatic|scalar|avx2|avx512|avx512_bitalg]
 //                [--data DIR] [--aloe-disparities 224] [--window 9]
+//                [--cost CW,IW,IC,GW,GC]   (stereo::CensusCost: census weight, intensity weight and
+//                                          cap, gradient weight and cap; default 2,0,32,1,32)
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -66,6 +68,7 @@ double time_median(int runs, F&& f, double* cpu = nullptr) {
 int main(int argc, char** argv) {
   int frames = 15, threads = 2, aloe_disparities = 224, window = 9;
   stereo::Isa isa = stereo::Isa::automatic;
+  stereo::CensusCost cost;
   std::string data = STEREO_BENCH_DATA;
   std::string command = argv[0];
   for (int i = 1; i < argc; ++i) {
@@ -91,10 +94,18 @@ int main(int argc, char** argv) {
       aloe_disparities = std::stoi(next());
     else if (a == "--window")
       window = std::stoi(next());
-    else {
+    else if (a == "--cost") {
+      const std::string v = next();
+      char end = 0;
+      if (std::sscanf(v.c_str(), "%d,%d,%d,%d,%d%c", &cost.census_weight, &cost.intensity_weight, &cost.intensity_cap,
+                      &cost.gradient_weight, &cost.gradient_cap, &end) != 5) {
+        std::fprintf(stderr, "--cost: expected five integers CW,IW,IC,GW,GC, got '%s'\n", v.c_str());
+        return 2;
+      }
+    } else {
       std::fprintf(stderr,
                    "usage: %s [--frames N] [--threads T] [--isa NAME] [--data DIR] [--aloe-disparities D] "
-                   "[--window W]\n",
+                   "[--window W] [--cost CW,IW,IC,GW,GC]\n",
                    argv[0]);
       return 2;
     }
@@ -102,9 +113,11 @@ int main(int argc, char** argv) {
   try {
     cv::setNumThreads(threads);
     const stereo::Isa resolved = stereo::resolve_isa(isa);
-    std::printf("`%s`\n\nISA %s, %d threads, OpenCV %s with %d threads, median of %d frames.\n\n",
-                command.c_str(), stereo::to_string(resolved).c_str(), threads, CV_VERSION,
-                cv::getNumThreads(), frames);
+    std::printf(
+        "`%s`\n\nISA %s, %d threads, OpenCV %s with %d threads, median of %d frames; census cost %d x hamming + "
+        "%d x min(|dI|, %d) + %d x min(|dGx| + |dGy|, %d).\n\n",
+        command.c_str(), stereo::to_string(resolved).c_str(), threads, CV_VERSION, cv::getNumThreads(), frames,
+        cost.census_weight, cost.intensity_weight, cost.intensity_cap, cost.gradient_weight, cost.gradient_cap);
 
     // ---- (a) 1440 x 1080 Bayer, 128 disparities, the whole chain -------------------------
     const cv::Size size(1440, 1080);
@@ -129,7 +142,7 @@ int main(int argc, char** argv) {
     mp.window_size = window;
     mp.threads = threads;
     mp.speckle_window = 0;  // the FPGA chain has no speckle filter
-    stereo::CensusMatcher census(mp, {}, resolved);
+    stereo::CensusMatcher census(mp, cost, resolved);
     cv::Mat gray_l(size, CV_8UC1), gray_r(size, CV_8UC1), rect_l(size, CV_8UC1), rect_r(size, CV_8UC1),
         disp(size, CV_16UC1);
     std::vector<double> t_demosaic, t_rectify, t_features, t_matching, t_total, c_total;
@@ -204,7 +217,7 @@ int main(int argc, char** argv) {
     ap.speckle_window = 100;
     ap.speckle_range = 2;
     stereo::MatcherParameters bp = ap;
-    stereo::CensusMatcher c_aloe(ap, {}, resolved);
+    stereo::CensusMatcher c_aloe(ap, cost, resolved);
     stereo::OpenCvBmMatcher bm_aloe(bp);
     stereo::OpenCvSgbmMatcher sgbm_aloe(bp);
     std::printf("### (b) Aloe %dx%d, %d disparities, window %d, uniqueness %d, LR %d, speckle %d/%d\n\n",

@@ -1,13 +1,10 @@
 #include "dds_transport.hpp"
 
 #include <dds/ddsi/ddsi_serdata.h>
-#include <linux/futex.h>
-#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
-#include <climits>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -19,6 +16,7 @@
 #include "icom/frame.hpp"
 #include "icom_dds.h"
 #include "ros2_image.h"
+#include "wait.hpp"
 
 namespace icom::internal {
 
@@ -116,27 +114,6 @@ std::string reader_tag(std::string_view kind, std::uint64_t id, std::uint64_t ty
 dds_duration_t to_dds(std::chrono::nanoseconds duration) {
   if (duration.count() >= DDS_INFINITY) return DDS_INFINITY;
   return static_cast<dds_duration_t>(duration.count());
-}
-
-// The arrivals word lives in this process's heap, never in a shared segment: private futexes.
-// wait.hpp's shared ones (for shm) make the kernel look the page up on every wait and wake
-// (get_user_pages: ~1.5% of the CPU of a pinned round trip, half of it in Cyclone's receive
-// thread, which wakes us).
-void futex_wait_private(std::atomic<std::uint32_t>& word, std::uint32_t seen,
-                        Clock::duration timeout) noexcept {
-  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
-  timespec relative{};
-  relative.tv_sec = static_cast<time_t>(ns / 1'000'000'000);
-  relative.tv_nsec = static_cast<long>(ns % 1'000'000'000);
-  ::syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), FUTEX_WAIT_PRIVATE, seen, &relative, nullptr,
-            0);
-}
-
-void bump_and_wake_private(std::atomic<std::uint32_t>& word, std::atomic<std::uint32_t>& sleepers) noexcept {
-  word.fetch_add(1, std::memory_order_seq_cst);
-  if (sleepers.load(std::memory_order_seq_cst) != 0)
-    ::syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), FUTEX_WAKE_PRIVATE, INT_MAX, nullptr,
-              nullptr, 0);
 }
 
 constexpr std::size_t kHeader = sizeof(FrameHeader);
@@ -388,7 +365,7 @@ void DdsTransport::on_data_available(dds_entity_t, void* self) noexcept {
     transport->deliver_all();
     return;
   }
-  bump_and_wake_private(transport->arrivals_, transport->sleepers_);
+  bump_and_wake(transport->arrivals_, transport->sleepers_, FutexScope::process);
 }
 
 bool DdsTransport::set_handler(std::function<void(const SlotView&)> handler) {
@@ -405,7 +382,7 @@ bool DdsTransport::set_handler(std::function<void(const SlotView&)> handler) {
   // one that sees it true waits for this lock: the drain below loses nothing.
   handled_.store(true, std::memory_order_release);
   deliver_all();
-  bump_and_wake_private(arrivals_, sleepers_);  // a receive() blocked meanwhile returns closed
+  bump_and_wake(arrivals_, sleepers_, FutexScope::process);  // a receive() blocked meanwhile returns closed
   return true;
 }
 
@@ -834,19 +811,20 @@ Result<SlotView> DdsTransport::receive(Lane lane, std::uint64_t correlation,
       }
       if (changed) continue;
     }
-    // Sleep until the listener bumps the word (or close() does, or the deadline); a bump
-    // between the take above and this point leaves the word != seen and the wait returns at
-    // once. The loop re-checks closed, takes again and re-reads the clock.
-    sleepers_.fetch_add(1, std::memory_order_seq_cst);
-    if (arrivals_.load(std::memory_order_seq_cst) == seen && !closed())
-      futex_wait_private(arrivals_, seen, deadline - now);
-    sleepers_.fetch_sub(1, std::memory_order_seq_cst);
+    // Sleep until the listener bumps the word (or close() does, or the deadline). The word is
+    // in this process's heap: private futexes (shared ones cost a page lookup per wait and
+    // wake, half of it in Cyclone's receive thread, which wakes us). The loop re-checks closed,
+    // takes again and re-reads the clock.
+    if (wait_for_change(arrivals_, sleepers_, seen, deadline, Clock::time_point::max(), WaitStrategy::block,
+                        closed_, FutexScope::process) == WaitOutcome::stopped) {
+      return Result<SlotView>(Errc::stopped, options_.name);
+    }
   }
 }
 
 void DdsTransport::close() noexcept {
   closed_.store(true, std::memory_order_release);
-  bump_and_wake_private(arrivals_, sleepers_);
+  bump_and_wake(arrivals_, sleepers_, FutexScope::process);
 }
 
 EndpointStatistics DdsTransport::statistics() const noexcept {

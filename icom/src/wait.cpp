@@ -13,17 +13,21 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Shared (not FUTEX_PRIVATE) operations: the word may live in a segment mapped by other
-// processes. The kernel keys shared futexes on the page, so different mappings meet.
-void futex_wait(std::atomic<std::uint32_t>& word, std::uint32_t seen, std::chrono::nanoseconds timeout) noexcept {
+// FutexScope::shared: the word may live in a segment mapped by other processes; the kernel
+// keys shared futexes on the page, so different mappings meet. FutexScope::process: private
+// futexes, keyed on the address (no page lookup).
+void futex_wait(std::atomic<std::uint32_t>& word, std::uint32_t seen, std::chrono::nanoseconds timeout,
+                FutexScope scope) noexcept {
   timespec relative{};
   relative.tv_sec = static_cast<time_t>(timeout.count() / 1'000'000'000);
   relative.tv_nsec = static_cast<long>(timeout.count() % 1'000'000'000);
-  syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), FUTEX_WAIT, seen, &relative, nullptr, 0);
+  const int op = scope == FutexScope::shared ? FUTEX_WAIT : FUTEX_WAIT_PRIVATE;
+  syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), op, seen, &relative, nullptr, 0);
 }
 
-void futex_wake(std::atomic<std::uint32_t>& word) noexcept {
-  syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), FUTEX_WAKE, INT_MAX, nullptr, nullptr, 0);
+void futex_wake(std::atomic<std::uint32_t>& word, FutexScope scope) noexcept {
+  const int op = scope == FutexScope::shared ? FUTEX_WAKE : FUTEX_WAKE_PRIVATE;
+  syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), op, INT_MAX, nullptr, nullptr, 0);
 }
 
 inline void cpu_relax() noexcept {
@@ -42,7 +46,7 @@ constexpr auto spin_budget = std::chrono::microseconds(50);
 
 WaitOutcome wait_for_change(std::atomic<std::uint32_t>& word, std::atomic<std::uint32_t>& waiters,
                             std::uint32_t seen, Clock::time_point deadline, Clock::time_point slice_end,
-                            WaitStrategy strategy, const std::atomic<bool>& stop) noexcept {
+                            WaitStrategy strategy, const std::atomic<bool>& stop, FutexScope scope) noexcept {
   auto now = Clock::now();
   if (strategy != WaitStrategy::block) {
     const auto spin_end = strategy == WaitStrategy::busy_poll ? Clock::time_point::max() : now + spin_budget;
@@ -63,7 +67,7 @@ WaitOutcome wait_for_change(std::atomic<std::uint32_t>& word, std::atomic<std::u
   if (stop.load(std::memory_order_relaxed)) return WaitOutcome::stopped;
   const auto until = deadline < slice_end ? deadline : slice_end;
   waiters.fetch_add(1, std::memory_order_seq_cst);
-  if (word.load(std::memory_order_seq_cst) == seen) futex_wait(word, seen, until - now);
+  if (word.load(std::memory_order_seq_cst) == seen) futex_wait(word, seen, until - now, scope);
   waiters.fetch_sub(1, std::memory_order_seq_cst);
   if (word.load(std::memory_order_acquire) != seen) return WaitOutcome::changed;
   if (stop.load(std::memory_order_relaxed)) return WaitOutcome::stopped;
@@ -72,13 +76,13 @@ WaitOutcome wait_for_change(std::atomic<std::uint32_t>& word, std::atomic<std::u
   return now >= slice_end ? WaitOutcome::slice : WaitOutcome::changed;
 }
 
-void wake_waiters(std::atomic<std::uint32_t>& word, std::atomic<std::uint32_t>& waiters) noexcept {
-  if (waiters.load(std::memory_order_seq_cst) != 0) futex_wake(word);
+void wake_waiters(std::atomic<std::uint32_t>& word, std::atomic<std::uint32_t>& waiters, FutexScope scope) noexcept {
+  if (waiters.load(std::memory_order_seq_cst) != 0) futex_wake(word, scope);
 }
 
-void bump_and_wake(std::atomic<std::uint32_t>& word, std::atomic<std::uint32_t>& waiters) noexcept {
+void bump_and_wake(std::atomic<std::uint32_t>& word, std::atomic<std::uint32_t>& waiters, FutexScope scope) noexcept {
   word.fetch_add(1, std::memory_order_seq_cst);
-  wake_waiters(word, waiters);
+  wake_waiters(word, waiters, scope);
 }
 
 }  // namespace icom::internal

@@ -36,6 +36,16 @@ std::string synthetic_system(const TempDir& dir, int frames, int replicas, const
       dir.path());
 }
 
+// The raw-stream systems' stereo and transfer: byte map 2, 0, 1 (the left camera is byte 1),
+// two frames written as KITTI PNGs.
+std::string raw_chain() {
+  return "[stereo:match]\nbyte_map = 2, 0, 1\nthreads = 1\nnum_disparities = 32\nin.frames = t/frames\n"
+         "out.disparity = t/disparity\n"
+         "[transfer:out]\noutput_dir = @DIR@/out\nwrite = kitti\nexpect = 2\nin.disparity = t/disparity\n"
+         "out.results = t/results\n" +
+         stereo_test::topics("1MiB", "1MiB");
+}
+
 void run_to_end(stereo_test::LoggedSystem& s) {
   s.system->start();
   ASSERT_TRUE(s.system->wait_for(120s)) << s.log();
@@ -105,11 +115,8 @@ TEST(Pipeline, RawBayerStreamThroughTheWholeChain) {
       "[system]\nname = raw-" + std::to_string(::getpid()) +
           "\n[acquisition:cam]\nsource = raw\nwidth = 320\nheight = 240\nmin_disparity = 4\nmax_disparity = 28\n"
           "cameras = 3\nbyte_map = 2, 0, 1\nbayer_pattern = grbg\nground_truth = @DIR@/gt.png\nrate_hz = 50\ncount = 2\n"
-          "out.frames = t/frames\n"
-          "[stereo:match]\nbyte_map = 2, 0, 1\nthreads = 1\nnum_disparities = 32\nin.frames = t/frames\n"
-          "out.disparity = t/disparity\n"
-          "[transfer:out]\noutput_dir = @DIR@/out\nwrite = kitti\nexpect = 2\nin.disparity = t/disparity\n"
-          "out.results = t/results\n" + stereo_test::topics("1MiB", "1MiB"),
+          "out.frames = t/frames\n" +
+          raw_chain(),
       dir.path());
   stereo_test::LoggedSystem s(stereo_test::config(text));
   run_to_end(s);
@@ -147,11 +154,8 @@ TEST(Pipeline, RecordedRawFramesThroughTheWholeChain) {
   const std::string text = stereo_test::with_dir(
       "[system]\nname = recorded-" + std::to_string(::getpid()) +
           "\n[acquisition:cam]\nsource = raw\nraw_from = recorded\nraw_files = @DIR@/raw_*.png\ncameras = 3\n"
-          "bayer_pattern = none\nrate_hz = 50\nout.frames = t/frames\n"
-          "[stereo:match]\nbyte_map = 2, 0, 1\nthreads = 1\nnum_disparities = 32\nin.frames = t/frames\n"
-          "out.disparity = t/disparity\n"
-          "[transfer:out]\noutput_dir = @DIR@/out\nwrite = kitti\nexpect = 2\nin.disparity = t/disparity\n"
-          "out.results = t/results\n" + stereo_test::topics("1MiB", "1MiB"),
+          "bayer_pattern = none\nrate_hz = 50\nout.frames = t/frames\n" +
+          raw_chain(),
       dir.path());
   stereo_test::LoggedSystem s(stereo_test::config(text));
   run_to_end(s);

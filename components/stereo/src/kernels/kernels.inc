@@ -200,32 +200,13 @@ struct Lanes {
   static V set1(std::uint16_t v) { return _mm512_set1_epi16(static_cast<short>(v)); }
   static V load(const std::uint16_t* p) { return _mm512_loadu_si512(p); }
   static void store(std::uint16_t* p, V v) { _mm512_storeu_si512(p, v); }
-  static V load_u8(const std::uint8_t* p) { return _mm512_cvtepu8_epi16(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p))); }
-  static void store_u8(std::uint8_t* p, V v) { _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), _mm512_cvtepi16_epi8(v)); }
   static V add(V a, V b) { return _mm512_add_epi16(a, b); }
   static V sub(V a, V b) { return _mm512_sub_epi16(a, b); }
   static V min(V a, V b) { return _mm512_min_epu16(a, b); }
-  static V mul(V a, V b) { return _mm512_mullo_epi16(a, b); }
-  static V absdiff(V a, V b) { return _mm512_abs_epi16(_mm512_sub_epi16(a, b)); }
-  static V xor_(V a, V b) { return _mm512_xor_si512(a, b); }
-  static V popcount(V x) {
-#if defined(__AVX512BITALG__)
-    return _mm512_popcnt_epi16(x);
-#else
-    const V lut = _mm512_set4_epi32(0x04030302, 0x03020201, 0x03020201, 0x02010100);  // bytes 0 1 1 2 1 2 2 3 ...
-    const V nib = _mm512_set1_epi8(0x0f);
-    const V lo = _mm512_shuffle_epi8(lut, _mm512_and_si512(x, nib));
-    const V hi = _mm512_shuffle_epi8(lut, _mm512_and_si512(_mm512_srli_epi16(x, 4), nib));
-    return _mm512_maddubs_epi16(_mm512_add_epi8(lo, hi), _mm512_set1_epi8(1));
-#endif
-  }
-  static M less(V a, V b) { return _mm512_cmplt_epu16_mask(a, b); }
   static M not_less(V a, V b) { return _mm512_cmpge_epu16_mask(a, b); }
   static M not_equal(V a, V b) { return _mm512_cmpneq_epi16_mask(a, b); }
   // m ? min(a, b) : a
   static V min_where(M m, V a, V b) { return _mm512_mask_min_epu16(a, m, a, b); }
-  static M mask_and(M a, M b) { return static_cast<M>(a & b); }
-  static M equal(V a, V b) { return _mm512_cmpeq_epi16_mask(a, b); }
   static V select(M m, V if_true, V if_false) { return _mm512_mask_mov_epi16(if_false, m, if_true); }
   // Lanes [lo, hi) of a vector whose lane 0 is number `base`.
   static M range(int base, int lo, int hi) {
@@ -243,34 +224,13 @@ struct Lanes {
   static V set1(std::uint16_t v) { return _mm256_set1_epi16(static_cast<short>(v)); }
   static V load(const std::uint16_t* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); }
   static void store(std::uint16_t* p, V v) { _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), v); }
-  static V load_u8(const std::uint8_t* p) { return _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p))); }
-  static void store_u8(std::uint8_t* p, V v) {
-    const __m128i packed = _mm_packus_epi16(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(p), packed);
-  }
   static V add(V a, V b) { return _mm256_add_epi16(a, b); }
   static V sub(V a, V b) { return _mm256_sub_epi16(a, b); }
   static V min(V a, V b) { return _mm256_min_epu16(a, b); }
-  static V mul(V a, V b) { return _mm256_mullo_epi16(a, b); }
-  static V absdiff(V a, V b) { return _mm256_abs_epi16(_mm256_sub_epi16(a, b)); }
-  static V xor_(V a, V b) { return _mm256_xor_si256(a, b); }
-  static V popcount(V x) {
-    const V lut = _mm256_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4, 0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2,
-                                   3, 3, 4);
-    const V nib = _mm256_set1_epi8(0x0f);
-    const V lo = _mm256_shuffle_epi8(lut, _mm256_and_si256(x, nib));
-    const V hi = _mm256_shuffle_epi8(lut, _mm256_and_si256(_mm256_srli_epi16(x, 4), nib));
-    return _mm256_maddubs_epi16(_mm256_add_epi8(lo, hi), _mm256_set1_epi8(1));
-  }
   // Masks are vectors of all-ones / all-zero lanes.
-  static M less(V a, V b) {  // unsigned a < b  <=>  min(a, b) != b
-    return _mm256_xor_si256(_mm256_cmpeq_epi16(_mm256_min_epu16(a, b), b), _mm256_set1_epi16(-1));
-  }
   static M not_less(V a, V b) { return _mm256_cmpeq_epi16(_mm256_min_epu16(a, b), b); }  // a >= b
   static M not_equal(V a, V b) { return _mm256_xor_si256(_mm256_cmpeq_epi16(a, b), _mm256_set1_epi16(-1)); }
   static V min_where(M m, V a, V b) { return _mm256_blendv_epi8(a, _mm256_min_epu16(a, b), m); }
-  static M mask_and(M a, M b) { return _mm256_and_si256(a, b); }
-  static M equal(V a, V b) { return _mm256_cmpeq_epi16(a, b); }
   static V select(M m, V if_true, V if_false) { return _mm256_blendv_epi8(if_false, if_true, m); }
   static M range(int base, int lo, int hi) {
     const V iota = _mm256_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
@@ -289,23 +249,12 @@ struct Lanes {
   static V set1(std::uint16_t v) { return v; }
   static V load(const std::uint16_t* p) { return *p; }
   static void store(std::uint16_t* p, V v) { *p = v; }
-  static V load_u8(const std::uint8_t* p) { return *p; }
-  static void store_u8(std::uint8_t* p, V v) { *p = static_cast<std::uint8_t>(v); }
   static V add(V a, V b) { return static_cast<V>(a + b); }
   static V sub(V a, V b) { return static_cast<V>(a - b); }
   static V min(V a, V b) { return std::min(a, b); }
-  static V mul(V a, V b) { return static_cast<V>(a * b); }
-  static V absdiff(V a, V b) {
-    return static_cast<V>(std::abs(static_cast<std::int16_t>(a) - static_cast<std::int16_t>(b)));
-  }
-  static V xor_(V a, V b) { return static_cast<V>(a ^ b); }
-  static V popcount(V x) { return static_cast<V>(__builtin_popcount(x)); }
-  static M less(V a, V b) { return a < b; }
   static M not_less(V a, V b) { return a >= b; }
   static M not_equal(V a, V b) { return a != b; }
   static V min_where(M m, V a, V b) { return m ? std::min(a, b) : a; }
-  static M mask_and(M a, M b) { return a && b; }
-  static M equal(V a, V b) { return a == b; }
   static V select(M m, V if_true, V if_false) { return m ? if_true : if_false; }
   static M range(int base, int lo, int hi) { return base >= lo && base < hi; }
 };
