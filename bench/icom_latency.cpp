@@ -5,6 +5,10 @@
 //   build/bin/bench_icom [iterations per cell, default 2000] [--no-iceoryx]
 //                        [--only latency|busy_poll|throughput]
 //
+// Wait strategies: block, spin_then_block, busy_poll, and busy_poll with `timestamps = false`
+// on both endpoints (no publish-time stamp, no latency statistics: what a busy-poll endpoint on
+// a dedicated core may configure; docs/icom.md).
+//
 // Throughput (policy block, depth 2) is measured inproc (two threads) and over shm between
 // two processes (a forked child subscribes), next to a raw index stream of the same depth
 // and the copy-bound rate of one memcpy per frame.
@@ -49,12 +53,20 @@ int last_cpu() {
   return std::max(0, static_cast<int>(std::thread::hardware_concurrency()) - 1);
 }
 
-icom::TopicOptions topic(const std::string& name, icom::Transport transport, icom::WaitStrategy wait,
+// How a cell's endpoints wait, and whether they stamp and time messages.
+struct Mode {
+  icom::WaitStrategy wait;
+  bool timestamps;
+  const char* name;
+};
+
+icom::TopicOptions topic(const std::string& name, icom::Transport transport, Mode mode,
                          std::size_t max_payload) {
   icom::TopicOptions options;
   options.name = name;
   options.transport = transport;
-  options.wait = wait;
+  options.wait = mode.wait;
+  options.timestamps = mode.timestamps;
   options.max_payload = max_payload;
   options.depth = 2;
   options.policy = icom::Policy::keep_latest;
@@ -62,7 +74,7 @@ icom::TopicOptions topic(const std::string& name, icom::Transport transport, ico
 }
 
 // The receiving side: answers every ping with a pong, records ping latencies.
-std::vector<std::int64_t> echo(icom::Domain& domain, icom::Transport transport, icom::WaitStrategy wait,
+std::vector<std::int64_t> echo(icom::Domain& domain, icom::Transport transport, Mode wait,
                                std::size_t payload, int total) {
   auto ping = domain.subscriber<icom::Frame>(topic("bench/ping", transport, wait, payload));
   auto pong = domain.publisher<Pong>(topic("bench/pong", transport, wait, 64));
@@ -90,8 +102,7 @@ std::vector<std::int64_t> echo(icom::Domain& domain, icom::Transport transport, 
 }
 
 // The sending side: one ping at a time, each after the previous one's pong.
-bool ping(icom::Domain& domain, icom::Transport transport, icom::WaitStrategy wait, std::size_t payload,
-          int total) {
+bool ping(icom::Domain& domain, icom::Transport transport, Mode wait, std::size_t payload, int total) {
   auto pong = domain.subscriber<Pong>(topic("bench/pong", transport, wait, 64));
   auto out = domain.publisher<icom::Frame>(topic("bench/ping", transport, wait, payload));
   // Wait for the receiver's readiness.
@@ -122,7 +133,7 @@ bench::Latency drop_warmup(std::vector<std::int64_t> samples, std::size_t warmup
 
 constexpr int warmup = 100;
 
-bench::Latency inproc_latency(icom::WaitStrategy wait, std::size_t payload, int iterations) {
+bench::Latency inproc_latency(Mode wait, std::size_t payload, int iterations) {
   icom::Domain domain(fmt::format("bench-{}", getpid()), icom::Transport::inproc);
   std::vector<std::int64_t> latencies;
   std::thread receiver([&] {
@@ -136,7 +147,7 @@ bench::Latency inproc_latency(icom::WaitStrategy wait, std::size_t payload, int 
   return drop_warmup(std::move(latencies), warmup);
 }
 
-bench::Latency shm_latency(icom::WaitStrategy wait, std::size_t payload, int iterations) {
+bench::Latency shm_latency(Mode wait, std::size_t payload, int iterations) {
   const std::string system = fmt::format("bench-{}-{}", getpid(), payload);
   const int total = iterations + warmup;
   int fds[2];
@@ -187,7 +198,8 @@ bench::Latency shm_latency(icom::WaitStrategy wait, std::size_t payload, int ite
 // reader takes them as they come; messages per second over `count` frames.
 double throughput(icom::Transport transport, std::size_t payload, int count) {
   icom::Domain domain(fmt::format("bench-tp-{}", getpid()), transport);
-  auto options = topic("bench/stream", transport, icom::WaitStrategy::spin_then_block, payload);
+  auto options =
+      topic("bench/stream", transport, Mode{icom::WaitStrategy::spin_then_block, true, ""}, payload);
   options.policy = icom::Policy::block;
   options.block_timeout = 5s;
   auto in = domain.subscriber<icom::Frame>(options);
@@ -219,7 +231,8 @@ double throughput(icom::Transport transport, std::size_t payload, int count) {
 // it took the last (CLOCK_MONOTONIC, comparable with ours).
 double shm_throughput(std::size_t payload, int count) {
   const std::string system = fmt::format("bench-tp-{}-{}", getpid(), payload);
-  auto options = topic("bench/stream", icom::Transport::shm, icom::WaitStrategy::spin_then_block, payload);
+  auto options = topic("bench/stream", icom::Transport::shm,
+                       Mode{icom::WaitStrategy::spin_then_block, true, ""}, payload);
   options.policy = icom::Policy::block;
   options.block_timeout = 5s;
   int ready[2], done[2];
@@ -341,9 +354,12 @@ int main(int argc, char** argv) {
   if (only == "busy_poll") iceoryx = false;
   // The shm runs fork: measure them first, while this process has no other thread.
   using W = icom::WaitStrategy;
-  std::vector<std::pair<W, const char*>> waits{
-      {{W::block, "block"}, {W::spin_then_block, "spin_then_block"}, {W::busy_poll, "busy_poll"}}};
-  if (only == "busy_poll") waits = {{W::busy_poll, "busy_poll"}};
+  std::vector<Mode> waits{{W::block, true, "block"},
+                          {W::spin_then_block, true, "spin_then_block"},
+                          {W::busy_poll, true, "busy_poll"},
+                          {W::busy_poll, false, "busy_poll, timestamps off"}};
+  if (only == "busy_poll")
+    waits = {{W::busy_poll, true, "busy_poll"}, {W::busy_poll, false, "busy_poll, timestamps off"}};
   if (!latency) waits.clear();
   std::map<std::tuple<int, int, std::size_t>, bench::Latency> results;  // (transport, wait, payload)
   // Each cell's floor is measured right before it: on a shared machine the load drifts within
@@ -356,8 +372,8 @@ int main(int argc, char** argv) {
   };
   for (std::size_t w = 0; w < waits.size(); ++w) {
     for (const auto payload : payloads) {
-      floors[{1, static_cast<int>(w), payload}] = floor_for(1, waits[w].first);
-      results[{1, static_cast<int>(w), payload}] = shm_latency(waits[w].first, payload, iterations);
+      floors[{1, static_cast<int>(w), payload}] = floor_for(1, waits[w].wait);
+      results[{1, static_cast<int>(w), payload}] = shm_latency(waits[w], payload, iterations);
     }
   }
   // Throughput over shm (forks too), each cell after its floor: a raw two-process index
@@ -386,8 +402,8 @@ int main(int argc, char** argv) {
   if (iceoryx && latency) iox = run_iceoryx(argv[0], iterations);
   for (std::size_t w = 0; w < waits.size(); ++w) {
     for (const auto payload : payloads) {
-      floors[{0, static_cast<int>(w), payload}] = floor_for(0, waits[w].first);
-      results[{0, static_cast<int>(w), payload}] = inproc_latency(waits[w].first, payload, iterations);
+      floors[{0, static_cast<int>(w), payload}] = floor_for(0, waits[w].wait);
+      results[{0, static_cast<int>(w), payload}] = inproc_latency(waits[w], payload, iterations);
     }
   }
   if (streams) {
@@ -445,9 +461,9 @@ int main(int argc, char** argv) {
           const auto& r = results[{t, static_cast<int>(w), payload}];
           const auto& floor = floors[{t, static_cast<int>(w), payload}];
           std::string peer = "-", ratio = "-";
-          const char* mode = waits[w].first == W::busy_poll ? "polling"
-                             : waits[w].first == W::block   ? "waitset"
-                                                            : "";
+          const char* mode = waits[w].wait == W::busy_poll ? "polling"
+                             : waits[w].wait == W::block   ? "waitset"
+                                                           : "";
           if (t == 1 && *mode != '\0') {
             if (const auto it = iox.find({mode, payload}); it != iox.end() && it->second.median_ns > 0) {
               peer = us(it->second.median_ns);
@@ -455,7 +471,7 @@ int main(int argc, char** argv) {
             }
           }
           fmt::print("| {} | {} | {} | {} | {} | {:.2f} | {} | {:.2f} | {} | {} |\n",
-                     t == 0 ? "inproc" : "shm", waits[w].second, size_name(payload), us(r.median_ns),
+                     t == 0 ? "inproc" : "shm", waits[w].name, size_name(payload), us(r.median_ns),
                      us(r.p99_ns), base.median_ns > 0 ? r.median_ns / base.median_ns : 0, us(floor.median_ns),
                      floor.median_ns > 0 ? r.median_ns / floor.median_ns : 0, peer, ratio);
         }

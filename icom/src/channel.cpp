@@ -583,7 +583,7 @@ std::uint64_t Channel::advance_head(LaneHeader& lh, std::uint32_t index) noexcep
 // keep_latest, lane 0 of PUB-SUB and PUSH-PULL (see channel.hpp): the writer never waits and
 // nothing but its own loaned slot changes, so no lock until the push-out (PUSH-PULL: after
 // readers were woken; PUB-SUB: in the next loan).
-Result<void> Channel::publish_lock_free(std::uint32_t p, SlotView& view) noexcept {
+Result<void> Channel::publish_lock_free(std::uint32_t p, SlotView& view, bool stamp) noexcept {
   constexpr std::uint32_t lane = 0;
   const SegmentHeader& h = header();
   if (h.magic.load(std::memory_order_relaxed) != segment_magic || h.version != layout_version) {
@@ -597,7 +597,7 @@ Result<void> Channel::publish_lock_free(std::uint32_t p, SlotView& view) noexcep
   }
   LaneHeader& lh = lane_header(lane);
   size_of(lane, view.index).store(view.size, std::memory_order_relaxed);
-  sh.publish_time_ns = clock_.now();
+  sh.publish_time_ns = stamp ? clock_.now() : 0;
   // From here to the bump of `published`, the line readers poll is ours: keep it short.
   const std::uint64_t sequence = advance_head(lh, view.index);
   sequence_of(lane, view.index).store(sequence, std::memory_order_relaxed);
@@ -625,7 +625,7 @@ Result<void> Channel::publish(std::uint32_t p, SlotView& view, const WaitContext
   LaneHeader& lh = lane_header(lane);
   const bool requests = geometry_.pattern == static_cast<std::uint32_t>(Pattern::req_rep);
   const bool block = geometry_.policy == static_cast<std::uint32_t>(Policy::block);
-  if (!block && !requests && lane == 0) return publish_lock_free(p, view);
+  if (!block && !requests && lane == 0) return publish_lock_free(p, view, wait.timestamps);
   Clock::time_point deadline;  // fixed when we first have to wait
   bool deadline_set = false;
   for (;;) {
@@ -670,7 +670,7 @@ Result<void> Channel::publish(std::uint32_t p, SlotView& view, const WaitContext
         }
       }
       if (room == Room::ready) {
-        sh.publish_time_ns = clock_.now();
+        sh.publish_time_ns = wait.timestamps ? clock_.now() : 0;
         const std::uint64_t sequence = advance_head(lh, view.index);
         sequence_of(lane, view.index).store(sequence, std::memory_order_relaxed);
         // Release: a reader that sees `queued` sees everything written into the slot.
@@ -861,7 +861,8 @@ Result<SlotView> Channel::take(std::uint32_t p, Lane lane_id, std::uint64_t corr
   LaneHeader& lh = lane_header(lane);
   const bool pub_sub = geometry_.pattern == static_cast<std::uint32_t>(Pattern::pub_sub);
   const bool lock_free = geometry_.pattern != static_cast<std::uint32_t>(Pattern::req_rep);
-  const bool timed = wait.strategy != WaitStrategy::busy_poll || (busy_poll_takes_++ & 7u) == 0;
+  const bool timed =
+      wait.timestamps && (wait.strategy != WaitStrategy::busy_poll || (busy_poll_takes_++ & 7u) == 0);
   for (;;) {
     if (wait.stop->load(std::memory_order_relaxed)) return Result<SlotView>(error(Errc::stopped));
     // Read before looking: a publish we miss below bumps it after this load, so the wait
@@ -894,7 +895,7 @@ Result<SlotView> Channel::take(std::uint32_t p, Lane lane_id, std::uint64_t corr
       if (s != none) {
         hold(p, lane, s).fetch_add(1);
         view = view_of(lane, s);
-        view.receive_time_ns = clock_.now();
+        view.receive_time_ns = wait.timestamps ? clock_.now() : 0;
         state_of(lane, s).store(state(SlotState::retired));  // claimed: exactly one taker
         lh.released.fetch_add(1, std::memory_order_seq_cst);
         wake_writers = took = true;

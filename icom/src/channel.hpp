@@ -61,6 +61,8 @@ struct WaitContext {
   // When >= 0, `deadline` is unset and is `timeout` after the first wait begins: a writer
   // that never waits never reads the clock (~80 ns per read on this VM).
   std::chrono::nanoseconds timeout{-1};
+  // TopicOptions::timestamps: publish stamps publish_time_ns, take reads receive_time_ns.
+  bool timestamps = true;
   Clock::time_point deadline_now() const noexcept {
     return timeout.count() >= 0 ? deadline_after(timeout) : deadline;
   }
@@ -170,7 +172,7 @@ class __attribute__((visibility("hidden"))) Channel {
   Take take_lock_free(std::uint32_t participant, std::uint32_t lane, SlotView& view, bool& freed,
                       bool locked, bool timed) noexcept;
   bool unhold(std::uint32_t participant, std::uint32_t lane, std::uint32_t slot) noexcept;
-  Result<void> publish_lock_free(std::uint32_t participant, SlotView& view) noexcept;
+  Result<void> publish_lock_free(std::uint32_t participant, SlotView& view, bool stamp) noexcept;
   std::uint64_t advance_head(LaneHeader& lane, std::uint32_t index) noexcept;
   bool free_if_unheld_locked(std::uint32_t lane, std::uint32_t index) noexcept;
   void free_slot_locked(std::uint32_t lane, std::uint32_t index) noexcept;
@@ -187,7 +189,8 @@ class __attribute__((visibility("hidden"))) Channel {
   std::string topic_;
   bool cross_process_;
   pid_t own_pid_;
-  // publish_time_ns and receive_time_ns; publish and take run on the endpoint's thread only.
+  // publish_time_ns and receive_time_ns (WaitContext::timestamps); publish and take run on the
+  // endpoint's thread only.
   PublishClock clock_;
   // busy_poll readers time one take in 8 (receive_time_ns 0 otherwise): the clock read costs
   // as much as the rest of a busy-poll take on this VM; the latency histogram stays a fair

@@ -69,8 +69,9 @@ Result<SlotView> ChannelTransport::receive(Lane lane, std::uint64_t correlation,
     return slot;
   }
   // receive_time_ns was read inside the take (see Channel::take_lock_free); recording is a
-  // load and a store.
-  if (slot->receive_time_ns != 0) counters_.latency.record(slot->receive_time_ns - slot->publish_time_ns);
+  // load and a store. 0 on either side: not timed (TopicOptions::timestamps, busy-poll sampling).
+  if (slot->receive_time_ns != 0 && slot->publish_time_ns != 0)
+    counters_.latency.record(slot->receive_time_ns - slot->publish_time_ns);
   count(counters_.messages);
   count(counters_.bytes, slot->size);
   count(counters_.skipped, slot->skipped);

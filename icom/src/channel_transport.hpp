@@ -36,12 +36,12 @@ class __attribute__((visibility("hidden"))) ChannelTransport : public TopicTrans
 
  private:
   WaitContext wait_until(Clock::time_point deadline) const noexcept {
-    return {deadline, options_.wait, &closed_};
+    return {deadline, options_.wait, &closed_, std::chrono::nanoseconds{-1}, options_.timestamps};
   }
   // loan/publish: the deadline is computed only if they have to wait (see WaitContext).
   WaitContext wait_for(std::chrono::nanoseconds timeout) const noexcept {
-    return {Clock::time_point{}, options_.wait, &closed_,
-            std::max(timeout, std::chrono::nanoseconds::zero())};
+    return {Clock::time_point{}, options_.wait, &closed_, std::max(timeout, std::chrono::nanoseconds::zero()),
+            options_.timestamps};
   }
   // Only the endpoint's thread counts (loan, publish, receive), statistics() only reads.
   static void count(std::atomic<std::uint64_t>& counter, std::uint64_t amount = 1) noexcept {

@@ -172,8 +172,8 @@ std::chrono::nanoseconds parse_duration(std::string_view text) {
 }
 
 std::string_view option_keys() noexcept {
-  return "transport, depth, policy, max_payload, wait, block_timeout, max_held, max_endpoints, reliability, "
-         "durability, deadline, ros2, ros2_frame_id, dds_type, bridge_dds";
+  return "transport, depth, policy, max_payload, wait, block_timeout, max_held, max_endpoints, timestamps, "
+         "reliability, durability, deadline, ros2, ros2_frame_id, dds_type, bridge_dds";
 }
 
 void set_option(TopicOptions& options, std::string_view key, std::string_view value) {
@@ -204,6 +204,8 @@ void set_option(TopicOptions& options, std::string_view key, std::string_view va
       options.ros2 = parse_bool(value);
     else if (key == "bridge_dds")
       options.bridge_dds = parse_bool(value);
+    else if (key == "timestamps")
+      options.timestamps = parse_bool(value);
     else if (key == "ros2_frame_id")
       options.ros2_frame_id = std::string(trim(value));
     else if (key == "dds_type") {

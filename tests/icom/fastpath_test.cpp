@@ -151,8 +151,61 @@ TEST_P(FastPath, PublishTimeIsMonotonicClockAtPublish) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Transports, FastPath, ::testing::Values(icom::Transport::inproc, icom::Transport::shm),
-                         [](const auto& param_info) { return std::string(icom::to_string(param_info.param)); });
+// TopicOptions::timestamps = false: the writer does not stamp (publish_time_ns() is 0), the
+// reader records no latency; every other combination of writer and reader still flows, and a
+// timing reader never records a latency for an unstamped message. Both publish paths
+// (keep_latest: lock-free; block: under the lock) and the busy-poll reader's sampling.
+TEST_P(FastPath, TimestampsOffNeitherStampsNorTimes) {
+  int round = 0;
+  for (const auto policy : {icom::Policy::keep_latest, icom::Policy::block}) {
+    for (const bool writer_stamps : {true, false}) {
+      for (const bool reader_times : {true, false}) {
+        const std::string name = "stamps-" + std::to_string(round++);
+        auto writer_options = topic(name);
+        writer_options.policy = policy;
+        writer_options.timestamps = writer_stamps;
+        auto reader_options = writer_options;
+        reader_options.timestamps = reader_times;
+        reader_options.wait = icom::WaitStrategy::busy_poll;
+        auto sub = domain.subscriber<Pose>(reader_options);
+        auto pub = domain.publisher<Pose>(writer_options);
+        constexpr int count = 64;
+        for (int i = 0; i < count; ++i) {
+          ASSERT_TRUE(pub.publish(Pose{0, 0, 0, std::uint64_t(i)}).ok());
+          auto sample = sub.receive(1s);
+          ASSERT_TRUE(sample) << name;
+          EXPECT_EQ((*sample)->id, std::uint64_t(i));
+          if (writer_stamps) {
+            EXPECT_GT(sample->publish_time_ns(), 0) << name;
+          } else {
+            EXPECT_EQ(sample->publish_time_ns(), 0) << name;
+          }
+        }
+        const auto stats = sub.statistics();
+        EXPECT_EQ(stats.messages, std::uint64_t(count)) << name;
+        if (writer_stamps && reader_times) {
+          EXPECT_EQ(stats.latency_count, std::uint64_t(count / 8))
+              << name << ": busy-poll times one take in 8";
+          EXPECT_LT(stats.latency_max_ns, std::uint64_t(10'000'000'000)) << name;
+        } else {
+          EXPECT_EQ(stats.latency_count, 0u) << name;
+        }
+      }
+    }
+  }
+  icom::TopicOptions parsed;
+  icom::set_option(parsed, "timestamps", "off");
+  EXPECT_FALSE(parsed.timestamps);
+  icom::set_option(parsed, "timestamps", "true");
+  EXPECT_TRUE(parsed.timestamps);
+  EXPECT_THROW(icom::set_option(parsed, "timestamps", "sometimes"), icom::Error);
+}
+
+INSTANTIATE_TEST_SUITE_P(Transports, FastPath,
+                         ::testing::Values(icom::Transport::inproc, icom::Transport::shm),
+                         [](const auto& param_info) {
+                           return std::string(icom::to_string(param_info.param));
+                         });
 
 TEST(PublishClock, TracksTheMonotonicClock) {
   for (const bool tsc : {false, layout::PublishClock::tsc_is_clocksource()}) {

@@ -52,7 +52,8 @@ class SampleBase {
  public:
   /// Publish order on the topic, from 1; lets a stage after PUSH-PULL restore the order.
   std::uint64_t sequence() const noexcept { return handle_.slot().sequence; }
-  /// CLOCK_MONOTONIC nanoseconds when it was published.
+  /// CLOCK_MONOTONIC nanoseconds when it was published; 0 from a writer whose topic options
+  /// say `timestamps = false`.
   std::int64_t publish_time_ns() const noexcept { return handle_.slot().publish_time_ns; }
   /// Messages this subscriber skipped just before this one (keep_latest).
   std::uint64_t skipped() const noexcept { return handle_.slot().skipped; }

@@ -15,7 +15,8 @@ namespace icom {
 ///   never saw because a newer one was there, `timeouts` = receives that timed out.
 /// - readers (subscriber, puller, replier for requests, requester for replies) over inproc
 ///   and shm: the latency from publish to receive (CLOCK_MONOTONIC, comparable across the
-///   processes of one host) of every message received, as `latency_count` samples with
+///   processes of one host) of every message received (busy-poll readers: one in 8; none
+///   where the writer or the reader has TopicOptions::timestamps off), as `latency_count` samples with
 ///   percentiles from a log-linear histogram (32 sub-buckets per power of two: within 1.6%
 ///   of the true value, exact below 32 ns; values from 2^36 ns, about 69 s, up count in the
 ///   top bucket) and the exact maximum. Zero for writers and over DDS (no latency recorded).

@@ -73,6 +73,13 @@ struct TopicOptions {
   WaitStrategy wait = WaitStrategy::block;
   std::uint32_t max_held = 4;        ///< slots beyond depth for loans and samples being held
   std::uint32_t max_endpoints = 32;  ///< endpoints that may attach to the topic at once
+  /// Per endpoint (inproc and shm): a writer stamps each message's publish time
+  /// (Sample::publish_time_ns(), CLOCK_MONOTONIC) and a reader times what it takes for its
+  /// latency statistics. `false` does neither: publish_time_ns() is 0 for what this writer
+  /// publishes and this reader records no latency. It saves a clock read per message on the
+  /// writer's critical path (a TSC read, ~25 ns on a VM): for busy-poll endpoints on dedicated
+  /// cores (docs/benchmarks.md). DDS endpoints always stamp.
+  bool timestamps = true;
 
   /// @name DDS quality of service (Transport::dds only; ignored by inproc and shm)
   /// History is `depth` (KEEP_LAST) under keep_latest and KEEP_ALL under block.
@@ -98,7 +105,8 @@ struct TopicOptions {
 /// @brief Sets one option from its configuration key and text value.
 ///
 /// Keys: `transport`, `depth`, `policy`, `max_payload` (bytes, or with KiB/MiB/GiB/kB/MB/GB),
-/// `wait`, `block_timeout` (ns/us/ms/s), `max_held`, `max_endpoints`; DDS: `reliability`
+/// `wait`, `block_timeout` (ns/us/ms/s), `max_held`, `max_endpoints`, `timestamps` (true/false);
+/// DDS: `reliability`
 /// (reliable, best_effort), `durability` (volatile, transient_local), `deadline` (a
 /// duration), `ros2` (true/false), `ros2_frame_id`, `bridge_dds` (true/false);
 /// `dds_type = sensor_msgs/Image` is the same as `ros2 = true`.
