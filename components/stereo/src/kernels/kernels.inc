@@ -208,6 +208,10 @@ struct Lanes {
   // m ? min(a, b) : a
   static V min_where(M m, V a, V b) { return _mm512_mask_min_epu16(a, m, a, b); }
   static V select(M m, V if_true, V if_false) { return _mm512_mask_mov_epi16(if_false, m, if_true); }
+  // The lanes of `cur` moved up one, lane 0 from the last of `prev`: the row's element x - 1.
+  static V shift_in_prev(V prev, V cur) { return _mm512_alignr_epi8(cur, _mm512_alignr_epi32(cur, prev, 12), 14); }
+  // The lanes of `cur` moved down one, the last from lane 0 of `next`: the row's element x + 1.
+  static V shift_in_next(V cur, V next) { return _mm512_alignr_epi8(_mm512_alignr_epi32(next, cur, 4), cur, 2); }
   // Lanes [lo, hi) of a vector whose lane 0 is number `base`.
   static M range(int base, int lo, int hi) {
     const int a = std::clamp(lo - base, 0, 32), b = std::clamp(hi - base, 0, 32);
@@ -232,6 +236,8 @@ struct Lanes {
   static M not_equal(V a, V b) { return _mm256_xor_si256(_mm256_cmpeq_epi16(a, b), _mm256_set1_epi16(-1)); }
   static V min_where(M m, V a, V b) { return _mm256_blendv_epi8(a, _mm256_min_epu16(a, b), m); }
   static V select(M m, V if_true, V if_false) { return _mm256_blendv_epi8(if_false, if_true, m); }
+  static V shift_in_prev(V prev, V cur) { return _mm256_alignr_epi8(cur, _mm256_permute2x128_si256(prev, cur, 0x21), 14); }
+  static V shift_in_next(V cur, V next) { return _mm256_alignr_epi8(_mm256_permute2x128_si256(cur, next, 0x21), cur, 2); }
   static M range(int base, int lo, int hi) {
     const V iota = _mm256_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
     const V a = _mm256_set1_epi16(static_cast<short>(std::clamp(lo - base, -1, 16)));
@@ -256,6 +262,8 @@ struct Lanes {
   static M not_equal(V a, V b) { return a != b; }
   static V min_where(M m, V a, V b) { return m ? std::min(a, b) : a; }
   static V select(M m, V if_true, V if_false) { return m ? if_true : if_false; }
+  static V shift_in_prev(V prev, V) { return prev; }
+  static V shift_in_next(V, V next) { return next; }
   static M range(int base, int lo, int hi) { return base >= lo && base < hi; }
 };
 #endif
@@ -943,8 +951,16 @@ void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& 
         for (int j = 0; j < kGroup; ++j) {
           const std::uint16_t* __restrict vr = vrow(p0 + j);
           std::uint16_t* __restrict t3 = thirds + static_cast<std::size_t>(j) * vstride + vl;
-          for (int x = -sp; x < xend + sp; x += L)
-            Lanes::store(t3 + x, Lanes::add(Lanes::add(Lanes::load(vr + x - 1), Lanes::load(vr + x)), Lanes::load(vr + x + 1)));
+          // S3[x] = V[x - 1] + V[x] + V[x + 1] from aligned loads, the neighbours shifted in
+          // from the vectors before and after (unaligned loads split cache lines: measured, the
+          // loop took a fifth of the matcher that way).
+          V prev = Lanes::load(vr - sp - L), cur = Lanes::load(vr - sp);
+          for (int x = -sp; x < xend + sp; x += L) {
+            const V next = Lanes::load(vr + x + L);
+            Lanes::store(t3 + x, Lanes::add(Lanes::add(Lanes::shift_in_prev(prev, cur), cur), Lanes::shift_in_next(cur, next)));
+            prev = cur;
+            cur = next;
+          }
         }
       }
       // Horizontal sums and the left WTA, the state in registers across the group.
