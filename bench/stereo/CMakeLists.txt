@@ -4,3 +4,13 @@ add_executable(bench_stereo bench_stereo.cpp)
 target_link_libraries(bench_stereo PRIVATE stereo::core)
 target_compile_definitions(bench_stereo PRIVATE STEREO_BENCH_DATA="/usr/share/doc/opencv-doc/examples/data")
 compage_target_warnings(bench_stereo)
+
+# bench_pipeline.sh: the stereo system through compage (throughput and latency with the stages
+# overlapping). Not a timed test: the smoke test only checks that the benchmark runs end to end
+# (3 frames per variant) and reports a rate, so the command in docs/benchmarks.md keeps working.
+if(COMPAGE_BUILD_TESTS AND TARGET compage_cli)
+  add_test(NAME bench_pipeline_smoke COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_pipeline.sh ${CMAKE_BINARY_DIR} 3)
+  set_tests_properties(bench_pipeline_smoke PROPERTIES
+    TIMEOUT 300 LABELS bench
+    PASS_REGULAR_EXPRESSION "\\| B: two replicas, 1 thread each \\| 100 \\| 3 \\| [0-9.]+ \\|.*\\| C: one instance")
+endif()

@@ -6,6 +6,9 @@
 //                [--data DIR] [--aloe-disparities 224] [--window 9]
 //                [--cost CW,IW,IC,GW,GC]   (stereo::CensusCost: census weight, intensity weight and
 //                                          cap, gradient weight and cap; default 2,0,32,1,32)
+//   bench_stereo --write-calibration FILE    writes the calibration of (a) (1440x1080, focal 1200 px,
+//                                            baseline 0.1, radial distortion) and exits: the pipeline
+//                                            benchmark (bench_pipeline.sh) rectifies with it
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -65,6 +68,15 @@ double time_median(int runs, F&& f, double* cpu = nullptr) {
 
 }  // namespace
 
+// The calibration of (a): what a 1.5 MP camera pair with mild radial distortion would have.
+stereo::StereoCalibration bench_calibration(cv::Size size) {
+  stereo::StereoCalibration calib = stereo::StereoCalibration::ideal(size, 1200.0, 0.1);
+  calib.D1 = (cv::Mat_<double>(1, 5) << -0.05, 0.01, 0, 0, 0);
+  calib.D2 = (cv::Mat_<double>(1, 5) << -0.05, 0.01, 0, 0, 0);
+  calib.rectify();
+  return calib;
+}
+
 int main(int argc, char** argv) {
   int frames = 15, threads = 2, aloe_disparities = 224, window = 9;
   stereo::Isa isa = stereo::Isa::automatic;
@@ -94,6 +106,17 @@ int main(int argc, char** argv) {
       aloe_disparities = std::stoi(next());
     else if (a == "--window")
       window = std::stoi(next());
+    else if (a == "--write-calibration") {
+      const std::string file = next();
+      try {
+        bench_calibration({1440, 1080}).save(file);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s\n", e.what());
+        return 1;
+      }
+      std::printf("wrote %s\n", file.c_str());
+      return 0;
+    }
     else if (a == "--cost") {
       const std::string v = next();
       char end = 0;
@@ -105,7 +128,7 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: %s [--frames N] [--threads T] [--isa NAME] [--data DIR] [--aloe-disparities D] "
-                   "[--window W] [--cost CW,IW,IC,GW,GC]\n",
+                   "[--window W] [--cost CW,IW,IC,GW,GC] | --write-calibration FILE\n",
                    argv[0]);
       return 2;
     }
@@ -131,10 +154,7 @@ int main(int argc, char** argv) {
     cv::cvtColor(scene.right, bgr_r, cv::COLOR_GRAY2BGR);
     const cv::Mat bayer_l = stereo::mosaic_bayer(bgr_l, stereo::BayerPattern::rggb);
     const cv::Mat bayer_r = stereo::mosaic_bayer(bgr_r, stereo::BayerPattern::rggb);
-    stereo::StereoCalibration calib = stereo::StereoCalibration::ideal(size, 1200.0, 0.1);
-    calib.D1 = (cv::Mat_<double>(1, 5) << -0.05, 0.01, 0, 0, 0);
-    calib.D2 = (cv::Mat_<double>(1, 5) << -0.05, 0.01, 0, 0, 0);
-    calib.rectify();
+    const stereo::StereoCalibration calib = bench_calibration(size);
     const stereo::Rectifier rectifier(calib, threads, resolved);
     stereo::ThreadPool pool(threads);
     stereo::MatcherParameters mp;

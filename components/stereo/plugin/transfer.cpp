@@ -137,8 +137,11 @@ class Transfer : public compage::Component {
       return;
     }
     const ResultInfo& info = *layout->info();
-    const std::int64_t latency = monotonic_ns() - h.timestamp_ns;
+    const std::int64_t now = monotonic_ns();
+    const std::int64_t latency = now - h.timestamp_ns;
     latency_.add(latency);
+    if (delivered_ == 0) first_delivery_ns_ = now;
+    last_delivery_ns_ = now;
     ++delivered_;
     add_times(info.times);
     if (csv_) {
@@ -219,6 +222,13 @@ class Transfer : public compage::Component {
                "delivery: mean {:.1f} ms, p50 {:.1f} ms, max {:.1f} ms",
                delivered_, buffer_.reordered(), buffer_.gaps(), buffer_.late(), written_, l.mean_ns / 1e6, l.p50_ns / 1e6,
                l.max_ns / 1e6);
+    if (delivered_ > 1 && last_delivery_ns_ > first_delivery_ns_) {
+      // Frames per second between the first delivery and the last: the pipeline's rate once it
+      // is full (acquisition, processing and transfer overlapping), set-up time left out.
+      log().info("throughput {:.2f} frames/s ({} frames delivered in {:.1f} ms after the first)",
+                 static_cast<double>(delivered_ - 1) * 1e9 / static_cast<double>(last_delivery_ns_ - first_delivery_ns_),
+                 delivered_ - 1, static_cast<double>(last_delivery_ns_ - first_delivery_ns_) / 1e6);
+    }
     log().info("stereo stage, mean ms: deinterleave {:.2f}, demosaic {:.2f}, gray {:.2f}, rectify {:.2f}, features {:.2f}, "
                "matching {:.2f}, speckle {:.2f}, total {:.2f}",
                sum_[0] / n, sum_[1] / n, sum_[2] / n, sum_[3] / n, sum_[4] / n, sum_[5] / n, sum_[6] / n, sum_[7] / n);
@@ -239,6 +249,7 @@ class Transfer : public compage::Component {
   std::uint64_t delivered_ = 0;
   std::uint64_t written_ = 0;
   compage::DurationHistogram latency_;
+  std::int64_t first_delivery_ns_ = 0, last_delivery_ns_ = 0;  // CLOCK_MONOTONIC
   std::array<double, 8> sum_{};
   cv::Mat last_disparity_, last_left_;
   std::uint64_t last_sequence_ = 0;
