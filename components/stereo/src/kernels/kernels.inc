@@ -587,9 +587,14 @@ struct CostTables {
 
 struct CostWeights {
   Bytes::Table census, intensity, gradient;
-  Bytes::B cap, c63;
-  explicit CostWeights(const CostTables& t, std::uint8_t cost_cap)
-      : census(t.census), intensity(t.intensity), gradient(t.gradient), cap(Bytes::set1(cost_cap)), c63(Bytes::set1(63)) {}
+  Bytes::B cap, c63, gradient_cap;
+  explicit CostWeights(const CostTables& t, std::uint8_t cost_cap, std::uint8_t g_cap)
+      : census(t.census),
+        intensity(t.intensity),
+        gradient(t.gradient),
+        cap(Bytes::set1(cost_cap)),
+        c63(Bytes::set1(63)),
+        gradient_cap(Bytes::set1(g_cap)) {}
 };
 
 // Raw costs of one row at disparity d (left pixel x, right pixel x - d) for x in [0, xend),
@@ -599,7 +604,10 @@ struct CostWeights {
 // cost_cap <= 255, so nothing wraps). Init: vr[x] += c, ring[x] = c; otherwise
 // vr[x] += c - ring[x], ring[x] = c, the difference taken in signed bytes when the cost cap
 // is at most 127 (Small) and in 16 bits otherwise.
-template <bool Init, bool Small, bool UseI, bool UseG>
+// Direct: the default weights (census 2, gradient 1, no intensity term): 2 x hamming (<= 24, so
+// the table's min is void) as an addition and min(|dGx| + |dGy|, cap) without the tables, two
+// table lookups (shuffles) fewer per vector; the same values as the tables give.
+template <bool Init, bool Small, bool UseI, bool UseG, bool Direct = false>
 void cost_row(const FeatureRows& lf, const FeatureRows& rf, int d, int w, int xend, const CostWeights& k,
               std::uint8_t* __restrict ring, std::uint16_t* __restrict vr) {
   using Bt = Bytes;
@@ -619,6 +627,12 @@ void cost_row(const FeatureRows& lf, const FeatureRows& rf, int d, int w, int xe
     const Bt::B h = Bt::add(Bt::add(Bt::popcount(Bt::xor_(Bt::load(l0 + x), Bt::load(r0 + x))),
                                     Bt::popcount(Bt::xor_(Bt::load(l1 + x), Bt::load(r1 + x)))),
                             Bt::popcount(Bt::xor_(Bt::load(l2 + x), Bt::load(r2 + x))));
+    if constexpr (Direct) {
+      const Bt::B dg = Bt::min_u8(Bt::adds_u8(Bt::absdiff_i8_sat(Bt::load(l4 + x), Bt::load(r4 + x)),
+                                              Bt::absdiff_i8_sat(Bt::load(l5 + x), Bt::load(r5 + x))),
+                                  k.gradient_cap);
+      return Bt::add(Bt::add(h, h), dg);
+    }
     Bt::B cost = Bt::lookup(k.census, h);
     if constexpr (UseI) {
       const Bt::B di = Bt::min_u8(Bt::absdiff_u8(Bt::load(l3 + x), Bt::load(r3 + x)), k.c63);
@@ -662,11 +676,12 @@ void cost_row(const FeatureRows& lf, const FeatureRows& rf, int d, int w, int xe
 }
 
 template <bool Init>
-void cost_row_any(bool small, bool use_i, bool use_g, const FeatureRows& lf, const FeatureRows& rf, int d, int w,
+void cost_row_any(bool small, bool use_i, bool use_g, bool direct, const FeatureRows& lf, const FeatureRows& rf, int d, int w,
                   int xend, const CostWeights& k, std::uint8_t* ring, std::uint16_t* vr) {
   auto go = [&](auto s) {
     constexpr bool S = decltype(s)::value;
-    if (use_i && use_g) cost_row<Init, S, true, true>(lf, rf, d, w, xend, k, ring, vr);
+    if (direct) cost_row<Init, S, false, true, true>(lf, rf, d, w, xend, k, ring, vr);
+    else if (use_i && use_g) cost_row<Init, S, true, true>(lf, rf, d, w, xend, k, ring, vr);
     else if (use_i) cost_row<Init, S, true, false>(lf, rf, d, w, xend, k, ring, vr);
     else if (use_g) cost_row<Init, S, false, true>(lf, rf, d, w, xend, k, ring, vr);
     else cost_row<Init, S, false, false>(lf, rf, d, w, xend, k, ring, vr);
@@ -890,9 +905,10 @@ void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& 
   std::uint16_t* ridx = rbest + rstride;
 
   const CostTables tables(cc);
-  const CostWeights kw(tables, static_cast<std::uint8_t>(cap));
+  const CostWeights kw(tables, static_cast<std::uint8_t>(cap), static_cast<std::uint8_t>(cc.gradient_cap));
   const bool small = cap <= 127;
   const bool use_i = cc.intensity_weight != 0, use_g = cc.gradient_weight != 0;
+  const bool direct = cc.census_weight == 2 && !use_i && cc.gradient_weight == 1;  // the default weights
 
   auto slot_of = [&](int v) {
     return ring + static_cast<std::size_t>((v - (y0 - r)) % slots) * static_cast<std::size_t>(D) * wpad;
@@ -909,7 +925,7 @@ void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& 
     left_rows.load(fl, yy, static_cast<int>(fpad));
     right_rows.load(fr, yy, static_cast<int>(fpad));
     for (int p = 0; p < D; ++p) {
-      cost_row_any<true>(small, use_i, use_g, left_rows, right_rows, mind + p, w, xend, kw,
+      cost_row_any<true>(small, use_i, use_g, direct, left_rows, right_rows, mind + p, w, xend, kw,
                          s + static_cast<std::size_t>(p) * wpad, vrow(p));
     }
   }
@@ -938,7 +954,7 @@ void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& 
         const int p = p0 + j;
         std::uint16_t* vr = vrow(p);
         if (s_ring) {
-          cost_row_any<false>(small, use_i, use_g, left_rows, right_rows, mind + p, w, xend, kw,
+          cost_row_any<false>(small, use_i, use_g, direct, left_rows, right_rows, mind + p, w, xend, kw,
                               s_ring + static_cast<std::size_t>(p) * wpad, vr);
         }
         // Edge replicas for the horizontal window.
