@@ -501,7 +501,8 @@ bool DdsTransport::wait_for(Ready&& ready, Clock::time_point deadline) noexcept 
   }
 }
 
-Result<void> DdsTransport::write_envelope(SlotView& slot, std::uint64_t target) noexcept {
+Result<void> DdsTransport::write_envelope(const SlotView& slot, const Outgoing& message,
+                                          std::uint64_t target) noexcept {
   icom_dds_Envelope envelope{};
   envelope.type_id = type_id_[write_lane_];
   envelope.seq = slot.sequence;
@@ -509,8 +510,8 @@ Result<void> DdsTransport::write_envelope(SlotView& slot, std::uint64_t target) 
   envelope.correlation = slot.correlation;
   envelope.origin = slot.origin;
   envelope.target = target;
-  if (expect_[write_lane_].frame) {
-    const auto& header = *reinterpret_cast<const FrameHeader*>(slot.data);
+  if (message.header != nullptr) {
+    const auto& header = *message.header;
     envelope.frame_sequence = header.sequence;
     envelope.timestamp_ns = header.timestamp_ns;
     envelope.user_tag = header.user_tag;
@@ -520,12 +521,10 @@ Result<void> DdsTransport::write_envelope(SlotView& slot, std::uint64_t target) 
     envelope.stride = header.stride;
     envelope.pixel_format = static_cast<std::uint32_t>(header.pixel_format);
     envelope.flags = dds::kFlagFrame;
-    envelope.data._buffer = reinterpret_cast<std::uint8_t*>(slot.data + kHeader);
-    envelope.data._length = static_cast<std::uint32_t>(header.payload_size);
-  } else {
-    envelope.data._buffer = reinterpret_cast<std::uint8_t*>(slot.data);
-    envelope.data._length = static_cast<std::uint32_t>(slot.size);
   }
+  // Cyclone only reads the sequence (serialises it): the caller's bytes stay const.
+  envelope.data._buffer = reinterpret_cast<std::uint8_t*>(const_cast<std::byte*>(message.data));
+  envelope.data._length = static_cast<std::uint32_t>(message.size);
   envelope.data._maximum = envelope.data._length;
   envelope.data._release = false;
   const dds_return_t written = dds_write(writer_, &envelope);
@@ -534,8 +533,8 @@ Result<void> DdsTransport::write_envelope(SlotView& slot, std::uint64_t target) 
   return {};
 }
 
-Result<void> DdsTransport::write_ros_image(const SlotView& slot) noexcept {
-  const auto& header = *reinterpret_cast<const FrameHeader*>(slot.data);
+Result<void> DdsTransport::write_ros_image(const Outgoing& message) noexcept {
+  const auto& header = *message.header;
   sensor_msgs_msg_dds__Image_ image{};
   const std::int64_t stamp = header.timestamp_ns;
   image.header.stamp.sec = static_cast<std::int32_t>(stamp / 1000000000);
@@ -553,8 +552,8 @@ Result<void> DdsTransport::write_ros_image(const SlotView& slot) noexcept {
   image.encoding = encoding_text;
   image.is_bigendian = 0;
   image.step = header.stride != 0 ? header.stride : header.width * dds::bytes_per_pixel(header.pixel_format);
-  image.data._buffer = reinterpret_cast<std::uint8_t*>(slot.data + kHeader);
-  image.data._length = static_cast<std::uint32_t>(header.payload_size);
+  image.data._buffer = reinterpret_cast<std::uint8_t*>(const_cast<std::byte*>(message.data));
+  image.data._length = static_cast<std::uint32_t>(message.size);
   image.data._maximum = image.data._length;
   image.data._release = false;
   const dds_return_t written = dds_write(writer_, &image);
@@ -576,6 +575,29 @@ Result<void> DdsTransport::publish(SlotView& slot) noexcept {
   return send(slot);
 }
 
+Result<void> DdsTransport::publish_copy(Lane lane, const FrameHeader* header, const void* data,
+                                        std::size_t size) noexcept {
+  // The checks loan() and publish() make, in their order; no slot is taken (so no
+  // would_block: nothing here holds a buffer).
+  if (closed()) return Result<void>(Errc::stopped, options_.name);
+  const auto index = static_cast<std::uint32_t>(lane);
+  if (writer_ == 0 || index != write_lane_) return Result<void>(Errc::closed, options_.name);
+  const bool frame = expect_[index].frame;
+  if (frame != (header != nullptr)) return Result<void>(Errc::type_mismatch, options_.name);
+  if (size > (frame ? options_.max_payload : spec_.message_size[index]))
+    return Result<void>(Errc::too_large, options_.name);
+  SlotView slot;  // the stamps only: the bytes stay the caller's
+  slot.lane = index;
+  slot.size = size;
+  // An empty payload may come without memory (an empty span); Cyclone gets a valid pointer.
+  static constexpr std::byte kNothing{};
+  const auto* bytes = data != nullptr ? static_cast<const std::byte*>(data) : &kNothing;
+  if (!frame) return send(slot, Outgoing{nullptr, bytes, size});
+  FrameHeader stamped = *header;
+  stamped.payload_size = size;
+  return send(slot, Outgoing{&stamped, bytes, size});
+}
+
 Result<void> DdsTransport::write_from(const SlotView& slot) noexcept {
   if (closed()) return Result<void>(Errc::stopped, options_.name);
   if (role_ != Role::writer || pattern_ != Pattern::pub_sub) return Result<void>(Errc::closed, options_.name);
@@ -591,9 +613,22 @@ Result<void> DdsTransport::write_from(const SlotView& slot) noexcept {
 
 Result<void> DdsTransport::send(SlotView& slot) noexcept {
   if (slot.data == nullptr || writer_ == 0) return Result<void>(Errc::closed, options_.name);
+  Outgoing message;
   if (expect_[write_lane_].frame) {
-    const auto& header = *reinterpret_cast<const FrameHeader*>(slot.data);
-    if (header.payload_size > slot.capacity - kHeader || header.payload_size > options_.max_payload ||
+    const auto* header = reinterpret_cast<const FrameHeader*>(slot.data);
+    if (header->payload_size > slot.capacity - kHeader) return Result<void>(Errc::too_large, options_.name);
+    message = {header, slot.data + kHeader, static_cast<std::size_t>(header->payload_size)};
+  } else {
+    message = {nullptr, slot.data, slot.size};
+  }
+  return send(slot, message);
+}
+
+Result<void> DdsTransport::send(SlotView& slot, const Outgoing& message) noexcept {
+  if (writer_ == 0) return Result<void>(Errc::closed, options_.name);
+  if (message.header != nullptr) {
+    const auto& header = *message.header;
+    if (header.payload_size != message.size || header.payload_size > options_.max_payload ||
         header.payload_size > UINT32_MAX) {
       return Result<void>(Errc::too_large, options_.name);
     }
@@ -602,7 +637,7 @@ Result<void> DdsTransport::send(SlotView& slot) noexcept {
         dds::DecodeError::ok) {
       return Result<void>(Errc::type_mismatch, options_.name);
     }
-    slot.size = kHeader + static_cast<std::size_t>(header.payload_size);
+    slot.size = kHeader + message.size;
   }
   slot.sequence = ++next_seq_;
   slot.publish_time_ns = monotonic_ns();
@@ -641,7 +676,7 @@ Result<void> DdsTransport::send(SlotView& slot) noexcept {
       return {};
     }
   }
-  auto written = options_.ros2 ? write_ros_image(slot) : write_envelope(slot, target);
+  auto written = options_.ros2 ? write_ros_image(message) : write_envelope(slot, message, target);
   if (!written) {
     if (written.error() == Errc::timeout) count(counters_.timeouts);
     return written;

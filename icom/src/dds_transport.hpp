@@ -110,6 +110,11 @@ class DdsTransport final : public TopicTransport {
   // on_message(): the DATA_AVAILABLE listener takes, decodes and hands over every sample
   // itself, in Cyclone's thread; receive() then returns Errc::closed.
   bool set_handler(std::function<void(const SlotView&)> handler) override;
+  // The copying publish() of writers: the envelope points at the caller's header and bytes
+  // and dds_write serialises them from there, as from a slot: no slot, no copy into one
+  // (that copy was one full pass over the payload per message more than a loaned publish).
+  Result<void> publish_copy(Lane lane, const FrameHeader* header, const void* data,
+                            std::size_t size) noexcept override;
   void close() noexcept override;
   bool closed() const noexcept override { return closed_.load(std::memory_order_acquire); }
   EndpointStatistics statistics() const noexcept override;
@@ -139,10 +144,19 @@ class DdsTransport final : public TopicTransport {
   // Waits until `ready()` or the deadline (polling every ms); false on timeout or close.
   template <class Ready>
   bool wait_for(Ready&& ready, Clock::time_point deadline) noexcept;
-  // publish() after the slot checks: stamps, routes and writes `slot` (ours or a bridged one).
+  // What goes on the wire: for frames a header and its payload, for structs the bytes;
+  // wherever they are (a slot of ours, a bridged slot, the caller's memory).
+  struct Outgoing {
+    const FrameHeader* header = nullptr;  // frames only
+    const std::byte* data = nullptr;      // the payload (frames), the message (structs)
+    std::size_t size = 0;                 // bytes at data
+  };
+  // publish() after the slot checks: the frame checks of `message`, then stamps `slot`
+  // (sequence, time, REQ-REP correlation), routes and writes.
   Result<void> send(SlotView& slot) noexcept;
-  Result<void> write_envelope(SlotView& slot, std::uint64_t target) noexcept;
-  Result<void> write_ros_image(const SlotView& slot) noexcept;
+  Result<void> send(SlotView& slot, const Outgoing& message) noexcept;
+  Result<void> write_envelope(const SlotView& slot, const Outgoing& message, std::uint64_t target) noexcept;
+  Result<void> write_ros_image(const Outgoing& message) noexcept;
   // What take_one() did: nothing there, Cyclone refused, or one sample taken that was
   // skipped (not ours, a stale reply, refused by the decoder: counted, logged) or is in `out`
   // (a slot, or Errc::would_block when every slot is held: counted, the sample is lost).

@@ -14,7 +14,7 @@ set(DDS_TEST_INCLUDES ${PROJECT_SOURCE_DIR}/icom/src)
 
 # Unit tests: the decoder (and the fuzz target's entry over its corpus), options, and every
 # pattern between Cyclone participants of one process.
-add_executable(dds_unit_tests patterns_test.cpp decode_test.cpp fuzz/fuzz_decode.cpp)
+add_executable(dds_unit_tests patterns_test.cpp publish_copy_test.cpp decode_test.cpp fuzz/fuzz_decode.cpp)
 target_include_directories(dds_unit_tests PRIVATE ${DDS_TEST_INCLUDES})
 # The generated wire types come from libicom (linking their sources again would define them twice).
 target_include_directories(dds_unit_tests PRIVATE $<TARGET_PROPERTY:icom_dds_types,INTERFACE_INCLUDE_DIRECTORIES>)

@@ -75,25 +75,21 @@ class WriterEndpoint : public EndpointBase {
     auto handle = std::move(loan.handle_);
     return handle.publish();
   }
-  /// @brief Copies `value` into a slot and publishes it.
+  /// @brief Copies `value` and publishes it (DDS: serialised straight from `value`).
   Result<void> publish(const T& value) noexcept
     requires(!is_frame)
   {
-    auto slot = loan();
-    if (!slot) return Result<void>(slot.error());
-    std::memcpy(static_cast<void*>(slot->get()), &value, sizeof(T));
-    return publish(std::move(*slot));
+    if (!transport_) return Result<void>(Errc::closed);
+    return transport_->publish_copy(Lane::primary, nullptr, &value, sizeof(T));
   }
-  /// @brief Copies a header and payload into a slot and publishes it.
+  /// @brief Copies a header and payload and publishes them (DDS: serialised straight from
+  /// the caller's bytes); the header's payload_size is payload.size().
   Result<void> publish(const FrameHeader& header, std::span<const std::byte> payload) noexcept
     requires(is_frame)
   {
-    auto slot = loan(payload.size());
-    if (!slot) return Result<void>(slot.error());
-    slot->header() = header;
-    slot->header().payload_size = payload.size();
-    if (!payload.empty()) std::memcpy(slot->payload().data(), payload.data(), payload.size());
-    return publish(std::move(*slot));
+    if (!transport_) return Result<void>(Errc::closed);
+    if (payload.size() > max_frame_payload()) return Result<void>(Errc::too_large, topic());
+    return transport_->publish_copy(Lane::primary, &header, payload.data(), payload.size());
   }
 
  protected:

@@ -11,9 +11,11 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <string>
 
+#include "icom/frame.hpp"
 #include "icom/result.hpp"
 #include "icom/statistics.hpp"
 #include "icom/topic_options.hpp"
@@ -94,6 +96,24 @@ class TopicTransport {
   virtual bool set_handler(std::function<void(const SlotView&)> handler) {
     (void)handler;
     return false;
+  }
+  /// Copies a message from the caller's memory and publishes it (the writer endpoint's
+  /// copying publish()): frames `*header` (its payload_size replaced by `size`) followed by
+  /// the `size` payload bytes at `data`; structs (`header` null) the `size` bytes at `data`.
+  /// The default loans a slot, copies into it and publishes it; a transport that serialises
+  /// anyway (DDS) writes straight from the caller's bytes instead, with the same checks.
+  virtual Result<void> publish_copy(Lane lane, const FrameHeader* header, const void* data,
+                                    std::size_t size) noexcept {
+    const std::size_t header_size = header != nullptr ? sizeof(FrameHeader) : 0;
+    auto slot = loan(lane, header_size + size);
+    if (!slot) return Result<void>(slot.error());
+    if (header != nullptr) {
+      FrameHeader copy = *header;
+      copy.payload_size = size;
+      std::memcpy(slot->data, &copy, sizeof copy);
+    }
+    if (size != 0) std::memcpy(slot->data + header_size, data, size);
+    return publish(*slot);
   }
 };
 
