@@ -63,6 +63,16 @@ class CdrReader {
   }
   // Only padding to a 4-byte boundary may follow the last field.
   bool at_end() const noexcept { return size_ - pos_ < 4; }
+  // Native byte order and at least `bytes` left: fixed offsets may be read with at().
+  bool native(std::size_t bytes) const noexcept { return !swap_ && size_ - pos_ >= bytes; }
+  // The value at `offset` from the start, unchecked: only after native(offset + sizeof(T)).
+  template <class T>
+  T at(std::size_t offset) const noexcept {
+    T value;
+    std::memcpy(&value, data_ + offset, sizeof(T));
+    return value;
+  }
+  void skip_to(std::size_t offset) noexcept { pos_ = offset; }
 
  private:
   bool align(std::size_t alignment) noexcept {
@@ -86,6 +96,9 @@ class CdrReader {
   std::size_t max_align_ = 8;
   bool swap_ = false;
 };
+
+// Bytes of the envelope before its data: 10 * 8 + 5 * 4 + the data's 4-byte length.
+constexpr std::size_t kEnvelopeFixed = 104;
 
 constexpr std::uint32_t kLastPixelFormat = static_cast<std::uint32_t>(PixelFormat::interleaved_stereo8);
 
@@ -182,11 +195,36 @@ DecodeError decode_envelope(std::span<const std::byte> cdr, const Expectation& e
   if (const auto opened = CdrReader::open(cdr, in); opened != DecodeError::ok) return opened;
   Envelope e;
   std::uint32_t pixel_format = 0;
-  const bool fixed = in.read(e.type_id) && in.read(e.seq) && in.read(e.publish_time_ns) && in.read(e.correlation) &&
-                     in.read(e.origin) && in.read(e.target) && in.read(e.header.sequence) &&
-                     in.read(e.header.timestamp_ns) && in.read(e.header.user_tag) && in.read(e.header.payload_size) &&
-                     in.read(e.header.width) && in.read(e.header.height) && in.read(e.header.stride) &&
-                     in.read(pixel_format) && in.read(e.flags) && in.bytes(e.data, e.data_size);
+  bool fixed = false;
+  if (in.native(kEnvelopeFixed)) {
+    // The envelope's fixed part (ten 8-byte fields, five 4-byte ones, the data's length) lies
+    // at the same offsets in XCDR1 and XCDR2 with no padding: in the sender's byte order,
+    // when it is ours (every icom peer on x86 and ARM), plain loads at fixed offsets, not
+    // sixteen aligned and bounds-checked reads (the bounds are checked once, above).
+    e.type_id = in.at<std::uint64_t>(0);
+    e.seq = in.at<std::uint64_t>(8);
+    e.publish_time_ns = in.at<std::int64_t>(16);
+    e.correlation = in.at<std::uint64_t>(24);
+    e.origin = in.at<std::uint64_t>(32);
+    e.target = in.at<std::uint64_t>(40);
+    e.header.sequence = in.at<std::uint64_t>(48);
+    e.header.timestamp_ns = in.at<std::int64_t>(56);
+    e.header.user_tag = in.at<std::uint64_t>(64);
+    e.header.payload_size = in.at<std::uint64_t>(72);
+    e.header.width = in.at<std::uint32_t>(80);
+    e.header.height = in.at<std::uint32_t>(84);
+    e.header.stride = in.at<std::uint32_t>(88);
+    pixel_format = in.at<std::uint32_t>(92);
+    e.flags = in.at<std::uint32_t>(96);
+    in.skip_to(kEnvelopeFixed - 4);
+    fixed = in.bytes(e.data, e.data_size);
+  } else {  // the other byte order, or too short (the reads say where it ends)
+    fixed = in.read(e.type_id) && in.read(e.seq) && in.read(e.publish_time_ns) && in.read(e.correlation) &&
+            in.read(e.origin) && in.read(e.target) && in.read(e.header.sequence) && in.read(e.header.timestamp_ns) &&
+            in.read(e.header.user_tag) && in.read(e.header.payload_size) && in.read(e.header.width) &&
+            in.read(e.header.height) && in.read(e.header.stride) && in.read(pixel_format) && in.read(e.flags) &&
+            in.bytes(e.data, e.data_size);
+  }
   if (!fixed) return DecodeError::truncated;
   if (!in.at_end()) return DecodeError::trailing;
   if (e.type_id != expect.type_id) return DecodeError::type_mismatch;

@@ -387,21 +387,37 @@ bool DdsTransport::set_handler(std::function<void(const SlotView&)> handler) {
 }
 
 void DdsTransport::deliver_all() noexcept {
+  // Up to kBatch samples per take, and no take that finds nothing after a short one: a
+  // sample stored after the take gets a listener call of its own (Cyclone calls it after
+  // storing, once the call in progress has returned), so a take that returned fewer than it
+  // asked for has emptied the cache. (Taking one at a time until a take came back empty cost
+  // an empty dds_takecdr, a reader lock and unlock, per message.)
+  constexpr std::uint32_t kBatch = 16;
+  ddsi_serdata* batch[kBatch];
+  dds_sample_info_t infos[kBatch];
   for (;;) {
     if (closed()) return;
-    Result<SlotView> out(Errc::closed);
-    const Take taken = take_one(read_lane_, 0, out);
-    if (taken == Take::none || taken == Take::failed) return;
-    if (taken == Take::skipped || !out) continue;
-    try {
-      handler_(*out);  // the handler owns the slot (ReaderEndpoint's Sample releases it)
-    } catch (const std::exception& error) {
-      count(counters_.dropped);
-      participant_->log("topic '" + options_.name + "': on_message() handler threw: " + error.what());
-    } catch (...) {
-      count(counters_.dropped);
-      participant_->log("topic '" + options_.name + "': on_message() handler threw");
+    const dds_return_t taken = dds_takecdr(reader_, batch, kBatch, infos, DDS_ANY_STATE);
+    if (taken <= 0) return;
+    const auto count_taken = static_cast<std::uint32_t>(taken);
+    for (std::uint32_t i = 0; i < count_taken; ++i) {
+      if (closed()) {  // what is left is dropped with the endpoint
+        for (; i < count_taken; ++i) ddsi_serdata_unref(batch[i]);
+        return;
+      }
+      Result<SlotView> out(Errc::closed);
+      if (consume(batch[i], infos[i], read_lane_, 0, out) != Take::done || !out) continue;
+      try {
+        handler_(*out);  // the handler owns the slot (ReaderEndpoint's Sample releases it)
+      } catch (const std::exception& error) {
+        count(counters_.dropped);
+        participant_->log("topic '" + options_.name + "': on_message() handler threw: " + error.what());
+      } catch (...) {
+        count(counters_.dropped);
+        participant_->log("topic '" + options_.name + "': on_message() handler threw");
+      }
     }
+    if (count_taken < kBatch) return;
   }
 }
 
@@ -762,6 +778,12 @@ DdsTransport::Take DdsTransport::take_one(std::uint32_t index, std::uint64_t cor
   const dds_return_t taken = dds_takecdr(reader_, &data, 1, &info, DDS_ANY_STATE);
   if (taken < 0) return Take::failed;
   if (taken == 0) return Take::none;
+  return consume(data, info, index, correlation, out);
+}
+
+DdsTransport::Take DdsTransport::consume(ddsi_serdata* data, const dds_sample_info_t& info,
+                                         std::uint32_t index, std::uint64_t correlation,
+                                         Result<SlotView>& out) noexcept {
   out = Result<SlotView>(Errc::closed);
   dds::DecodeError error = dds::DecodeError::ok;
   if (info.valid_data) {

@@ -162,6 +162,9 @@ class DdsTransport final : public TopicTransport {
   // (a slot, or Errc::would_block when every slot is held: counted, the sample is lost).
   enum class Take { none, failed, skipped, done };
   Take take_one(std::uint32_t lane, std::uint64_t correlation, Result<SlotView>& out) noexcept;
+  // The part of take_one() after the take: decodes (and unrefs) one taken sample.
+  Take consume(ddsi_serdata* data, const dds_sample_info_t& info, std::uint32_t lane,
+               std::uint64_t correlation, Result<SlotView>& out) noexcept;
   // Hands every sample there is to handler_ (under handler_mutex_).
   void deliver_all() noexcept;
   // Decodes one received sample into a slot; an error says why it was refused.

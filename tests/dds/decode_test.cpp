@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -110,6 +111,89 @@ TEST(DdsDecode, FuzzEntryOverMutatedCorpus) {
     }
   }
   EXPECT_GT(runs, 1000u);
+}
+
+// An envelope as a peer of either byte order writes it (XCDR1 or XCDR2: the same layout).
+std::vector<std::uint8_t> encode_envelope(bool big_endian, bool xcdr2, const d::Envelope& e,
+                                          const std::vector<std::uint8_t>& data) {
+  std::vector<std::uint8_t> out = {0, static_cast<std::uint8_t>((xcdr2 ? 6 : 0) + (big_endian ? 0 : 1)), 0, 0};
+  auto put = [&](auto value) {
+    std::uint8_t raw[sizeof value];
+    std::memcpy(raw, &value, sizeof value);
+    if (big_endian) std::reverse(raw, raw + sizeof value);
+    out.insert(out.end(), raw, raw + sizeof value);
+  };
+  put(e.type_id), put(e.seq), put(e.publish_time_ns), put(e.correlation), put(e.origin), put(e.target);
+  put(e.header.sequence), put(e.header.timestamp_ns), put(e.header.user_tag), put(e.header.payload_size);
+  put(e.header.width), put(e.header.height), put(e.header.stride);
+  put(static_cast<std::uint32_t>(e.header.pixel_format)), put(e.flags);
+  put(static_cast<std::uint32_t>(data.size()));
+  out.insert(out.end(), data.begin(), data.end());
+  while (out.size() % 4 != 0) out.push_back(0);
+  return out;
+}
+
+// Native byte order takes a fast path (fixed offsets); the other one the general reads: both
+// must give the same fields, and the same verdict on every truncation and every length.
+TEST(DdsDecode, BothByteOrdersAndEncodingsDecodeAlike) {
+  d::Envelope sent;
+  sent.type_id = kFrameType;
+  sent.seq = 0x0102030405060708;
+  sent.publish_time_ns = -77;
+  sent.correlation = 9;
+  sent.origin = 0xabcdef;
+  sent.target = 0;
+  sent.header.sequence = 42;
+  sent.header.timestamp_ns = 1234567;
+  sent.header.user_tag = 0x55aa;
+  sent.header.width = 3;
+  sent.header.height = 2;
+  sent.header.stride = 3;
+  sent.header.pixel_format = icom::PixelFormat::gray8;
+  sent.flags = d::kFlagFrame;
+  const std::vector<std::uint8_t> data = {1, 2, 3, 4, 5, 6, 7};
+  sent.header.payload_size = data.size();
+  std::vector<std::vector<std::uint8_t>> encodings;
+  for (const bool big : {false, true})
+    for (const bool xcdr2 : {false, true}) encodings.push_back(encode_envelope(big, xcdr2, sent, data));
+  for (const auto& bytes : encodings) {
+    d::Envelope got;
+    ASSERT_EQ(d::decode_envelope(as_bytes(bytes), kFrames, got), d::DecodeError::ok);
+    EXPECT_EQ(got.type_id, sent.type_id);
+    EXPECT_EQ(got.seq, sent.seq);
+    EXPECT_EQ(got.publish_time_ns, sent.publish_time_ns);
+    EXPECT_EQ(got.correlation, sent.correlation);
+    EXPECT_EQ(got.origin, sent.origin);
+    EXPECT_EQ(got.target, sent.target);
+    EXPECT_EQ(got.header.sequence, sent.header.sequence);
+    EXPECT_EQ(got.header.timestamp_ns, sent.header.timestamp_ns);
+    EXPECT_EQ(got.header.user_tag, sent.header.user_tag);
+    EXPECT_EQ(got.header.payload_size, sent.header.payload_size);
+    EXPECT_EQ(got.header.width, sent.header.width);
+    EXPECT_EQ(got.header.height, sent.header.height);
+    EXPECT_EQ(got.header.stride, sent.header.stride);
+    EXPECT_EQ(got.header.pixel_format, sent.header.pixel_format);
+    EXPECT_EQ(got.flags, sent.flags);
+    ASSERT_EQ(got.data_size, data.size());
+    EXPECT_EQ(std::memcmp(got.data, data.data(), data.size()), 0);
+  }
+  const std::size_t size = 4 + 104 + data.size();  // without the padding after the data
+  for (std::size_t cut = 0; cut < size; ++cut) {
+    d::Envelope got;
+    const auto little = d::decode_envelope(as_bytes(encodings[0]).first(cut), kFrames, got);
+    const auto big = d::decode_envelope(as_bytes(encodings[2]).first(cut), kFrames, got);
+    EXPECT_EQ(little, big) << "cut at " << cut;
+    EXPECT_NE(little, d::DecodeError::ok) << "cut at " << cut;
+  }
+  for (const std::uint32_t length : {0u, 6u, 8u, 11u, 12u, 0xffffffffu}) {
+    auto little = encodings[0], big = encodings[2];
+    std::memcpy(little.data() + 4 + 100, &length, 4);
+    const std::uint32_t swapped = __builtin_bswap32(length);
+    std::memcpy(big.data() + 4 + 100, &swapped, 4);
+    d::Envelope got;
+    EXPECT_EQ(d::decode_envelope(as_bytes(little), kFrames, got), d::decode_envelope(as_bytes(big), kFrames, got))
+        << "length " << length;
+  }
 }
 
 TEST(DdsDecode, FrameChecks) {
