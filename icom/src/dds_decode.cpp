@@ -220,10 +220,10 @@ DecodeError decode_envelope(std::span<const std::byte> cdr, const Expectation& e
     fixed = in.bytes(e.data, e.data_size);
   } else {  // the other byte order, or too short (the reads say where it ends)
     fixed = in.read(e.type_id) && in.read(e.seq) && in.read(e.publish_time_ns) && in.read(e.correlation) &&
-            in.read(e.origin) && in.read(e.target) && in.read(e.header.sequence) && in.read(e.header.timestamp_ns) &&
-            in.read(e.header.user_tag) && in.read(e.header.payload_size) && in.read(e.header.width) &&
-            in.read(e.header.height) && in.read(e.header.stride) && in.read(pixel_format) && in.read(e.flags) &&
-            in.bytes(e.data, e.data_size);
+            in.read(e.origin) && in.read(e.target) && in.read(e.header.sequence) &&
+            in.read(e.header.timestamp_ns) && in.read(e.header.user_tag) && in.read(e.header.payload_size) &&
+            in.read(e.header.width) && in.read(e.header.height) && in.read(e.header.stride) &&
+            in.read(pixel_format) && in.read(e.flags) && in.bytes(e.data, e.data_size);
   }
   if (!fixed) return DecodeError::truncated;
   if (!in.at_end()) return DecodeError::trailing;

@@ -116,7 +116,8 @@ TEST(DdsDecode, FuzzEntryOverMutatedCorpus) {
 // An envelope as a peer of either byte order writes it (XCDR1 or XCDR2: the same layout).
 std::vector<std::uint8_t> encode_envelope(bool big_endian, bool xcdr2, const d::Envelope& e,
                                           const std::vector<std::uint8_t>& data) {
-  std::vector<std::uint8_t> out = {0, static_cast<std::uint8_t>((xcdr2 ? 6 : 0) + (big_endian ? 0 : 1)), 0, 0};
+  std::vector<std::uint8_t> out = {0, static_cast<std::uint8_t>((xcdr2 ? 6 : 0) + (big_endian ? 0 : 1)), 0,
+                                   0};
   auto put = [&](auto value) {
     std::uint8_t raw[sizeof value];
     std::memcpy(raw, &value, sizeof value);
@@ -191,7 +192,8 @@ TEST(DdsDecode, BothByteOrdersAndEncodingsDecodeAlike) {
     const std::uint32_t swapped = __builtin_bswap32(length);
     std::memcpy(big.data() + 4 + 100, &swapped, 4);
     d::Envelope got;
-    EXPECT_EQ(d::decode_envelope(as_bytes(little), kFrames, got), d::decode_envelope(as_bytes(big), kFrames, got))
+    EXPECT_EQ(d::decode_envelope(as_bytes(little), kFrames, got),
+              d::decode_envelope(as_bytes(big), kFrames, got))
         << "length " << length;
   }
 }
