@@ -127,7 +127,8 @@ TEST(Pipeline, RawBayerStreamThroughTheWholeChain) {
   // Demosaicing blurs the random dots a little: close, not exact.
   EXPECT_LT(e.bad2, 0.05) << "bad-2 " << e.bad2;
   EXPECT_GT(e.density, 0.7) << "density " << e.density;
-  EXPECT_THAT(s.log(), testing::ContainsRegex("deinterleave 0\\.[0-9]*[1-9]"));
+  // The deinterleave stage ran: a time above zero (any size: under load it takes milliseconds).
+  EXPECT_THAT(s.log(), testing::ContainsRegex("deinterleave (0\\.[0-9]*[1-9]|[1-9][0-9]*\\.[0-9]+)"));
 }
 
 // Raw frames as a Bumblebee-style camera records them: three gray sensors byte-interleaved in
