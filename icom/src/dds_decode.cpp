@@ -7,6 +7,51 @@
 namespace icom::internal::dds {
 namespace {
 
+template <class T>
+T byteswap(T value) noexcept {
+  std::array<unsigned char, sizeof(T)> raw;
+  std::memcpy(raw.data(), &value, sizeof(T));
+  for (std::size_t i = 0; i < sizeof(T) / 2; ++i) std::swap(raw[i], raw[sizeof(T) - 1 - i]);
+  std::memcpy(&value, raw.data(), sizeof(T));
+  return value;
+}
+
+// The envelope's fixed block is little-endian on every host (icom/idl/icom_dds.idl).
+template <class T>
+T load_le(const std::byte* at) noexcept {
+  T value;
+  std::memcpy(&value, at, sizeof(T));
+  if constexpr (std::endian::native != std::endian::little) value = byteswap(value);
+  return value;
+}
+template <class T>
+void store_le(std::uint8_t* at, T value) noexcept {
+  if constexpr (std::endian::native != std::endian::little) value = byteswap(value);
+  std::memcpy(at, &value, sizeof(T));
+}
+
+// Offsets in the fixed block (icom/idl/icom_dds.idl).
+enum Offset : std::size_t {
+  kVersion = 0,
+  kFlags = 1,
+  kReserved = 2,
+  kPixelFormat = 4,
+  kTypeId = 8,
+  kSeq = 16,
+  kPublishTime = 24,
+  kCorrelation = 32,
+  kOrigin = 40,
+  kTarget = 48,
+  kFrameSequence = 56,
+  kTimestamp = 64,
+  kUserTag = 72,
+  kPayloadSize = 80,
+  kWidth = 88,
+  kHeight = 92,
+  kStride = 96,
+};
+static_assert(kStride + 4 == kEnvelopeFixed);
+
 // A bounds-checked CDR reader. Offsets are relative to the end of the encapsulation header;
 // XCDR1 aligns primitives to their size (at most 8), XCDR2 to at most 4.
 class CdrReader {
@@ -15,10 +60,22 @@ class CdrReader {
     if (cdr.size() < 4) return DecodeError::truncated;
     if (cdr[0] != std::byte{0}) return DecodeError::encoding;
     switch (std::to_integer<unsigned>(cdr[1])) {
-      case 0: out.swap_ = std::endian::native != std::endian::big; out.max_align_ = 8; break;    // CDR_BE
-      case 1: out.swap_ = std::endian::native != std::endian::little; out.max_align_ = 8; break; // CDR_LE
-      case 6: out.swap_ = std::endian::native != std::endian::big; out.max_align_ = 4; break;    // CDR2_BE
-      case 7: out.swap_ = std::endian::native != std::endian::little; out.max_align_ = 4; break; // CDR2_LE
+      case 0:
+        out.swap_ = std::endian::native != std::endian::big;
+        out.max_align_ = 8;
+        break;  // CDR_BE
+      case 1:
+        out.swap_ = std::endian::native != std::endian::little;
+        out.max_align_ = 8;
+        break;  // CDR_LE
+      case 6:
+        out.swap_ = std::endian::native != std::endian::big;
+        out.max_align_ = 4;
+        break;  // CDR2_BE
+      case 7:
+        out.swap_ = std::endian::native != std::endian::little;
+        out.max_align_ = 4;
+        break;  // CDR2_LE
       default: return DecodeError::encoding;
     }
     out.data_ = cdr.data() + 4;
@@ -63,16 +120,13 @@ class CdrReader {
   }
   // Only padding to a 4-byte boundary may follow the last field.
   bool at_end() const noexcept { return size_ - pos_ < 4; }
-  // Native byte order and at least `bytes` left: fixed offsets may be read with at().
-  bool native(std::size_t bytes) const noexcept { return !swap_ && size_ - pos_ >= bytes; }
-  // The value at `offset` from the start, unchecked: only after native(offset + sizeof(T)).
-  template <class T>
-  T at(std::size_t offset) const noexcept {
-    T value;
-    std::memcpy(&value, data_ + offset, sizeof(T));
-    return value;
+  // `count` octets (an octet array: no alignment, never byte-swapped); nullptr if fewer are left.
+  const std::byte* octets(std::size_t count) noexcept {
+    if (size_ - pos_ < count) return nullptr;
+    const std::byte* at = data_ + pos_;
+    pos_ += count;
+    return at;
   }
-  void skip_to(std::size_t offset) noexcept { pos_ = offset; }
 
  private:
   bool align(std::size_t alignment) noexcept {
@@ -81,24 +135,12 @@ class CdrReader {
     pos_ = padded;
     return true;
   }
-  template <class T>
-  static T byteswap(T value) noexcept {
-    std::array<unsigned char, sizeof(T)> raw;
-    std::memcpy(raw.data(), &value, sizeof(T));
-    for (std::size_t i = 0; i < sizeof(T) / 2; ++i) std::swap(raw[i], raw[sizeof(T) - 1 - i]);
-    std::memcpy(&value, raw.data(), sizeof(T));
-    return value;
-  }
-
   const std::byte* data_ = nullptr;
   std::size_t size_ = 0;
   std::size_t pos_ = 0;
   std::size_t max_align_ = 8;
   bool swap_ = false;
 };
-
-// Bytes of the envelope before its data: 10 * 8 + 5 * 4 + the data's 4-byte length.
-constexpr std::size_t kEnvelopeFixed = 104;
 
 constexpr std::uint32_t kLastPixelFormat = static_cast<std::uint32_t>(PixelFormat::interleaved_stereo8);
 
@@ -130,11 +172,15 @@ std::string_view to_string(DecodeError error) noexcept {
     case DecodeError::truncated: return "truncated sample (a length exceeds the bytes received)";
     case DecodeError::encoding: return "unknown CDR encapsulation";
     case DecodeError::type_mismatch: return "another message type (type id, pattern or kind differ)";
-    case DecodeError::size_mismatch: return "size mismatch (struct size or frame payload_size vs payload length)";
+    case DecodeError::size_mismatch:
+      return "size mismatch (struct size or frame payload_size vs payload length)";
     case DecodeError::too_large: return "payload above the topic's max_payload";
-    case DecodeError::bad_dimensions: return "absurd frame dimensions for its payload or unknown pixel format";
+    case DecodeError::bad_dimensions:
+      return "absurd frame dimensions for its payload or unknown pixel format";
     case DecodeError::bad_string: return "bad string (no terminator or too long)";
     case DecodeError::trailing: return "bytes after the last field";
+    case DecodeError::version:
+      return "unknown envelope version (a peer with another icom wire format, or not an icom writer)";
   }
   return "?";
 }
@@ -176,7 +222,8 @@ PixelFormat from_ros_encoding(std::string_view encoding) noexcept {
   return PixelFormat::unknown;
 }
 
-DecodeError check_frame(const FrameHeader& header, std::size_t payload_size, std::size_t max_payload) noexcept {
+DecodeError check_frame(const FrameHeader& header, std::size_t payload_size,
+                        std::size_t max_payload) noexcept {
   if (header.payload_size != payload_size) return DecodeError::size_mismatch;
   if (payload_size > max_payload) return DecodeError::too_large;
   const auto format = static_cast<std::uint32_t>(header.pixel_format);
@@ -190,49 +237,68 @@ DecodeError check_frame(const FrameHeader& header, std::size_t payload_size, std
   return DecodeError::ok;
 }
 
-DecodeError decode_envelope(std::span<const std::byte> cdr, const Expectation& expect, Envelope& out) noexcept {
+void encode_fixed(const Envelope& fields, std::span<std::uint8_t, kEnvelopeFixed> out) noexcept {
+  std::uint8_t* at = out.data();
+  at[kVersion] = kEnvelopeVersion;
+  at[kFlags] = fields.flags;
+  at[kReserved] = 0;
+  at[kReserved + 1] = 0;
+  store_le(at + kPixelFormat, static_cast<std::uint32_t>(fields.header.pixel_format));
+  store_le(at + kTypeId, fields.type_id);
+  store_le(at + kSeq, fields.seq);
+  store_le(at + kPublishTime, fields.publish_time_ns);
+  store_le(at + kCorrelation, fields.correlation);
+  store_le(at + kOrigin, fields.origin);
+  store_le(at + kTarget, fields.target);
+  store_le(at + kFrameSequence, fields.header.sequence);
+  store_le(at + kTimestamp, fields.header.timestamp_ns);
+  store_le(at + kUserTag, fields.header.user_tag);
+  store_le(at + kPayloadSize, fields.header.payload_size);
+  store_le(at + kWidth, fields.header.width);
+  store_le(at + kHeight, fields.header.height);
+  store_le(at + kStride, fields.header.stride);
+}
+
+DecodeError decode_envelope(std::span<const std::byte> cdr, const Expectation& expect,
+                            Envelope& out) noexcept {
   CdrReader in;
   if (const auto opened = CdrReader::open(cdr, in); opened != DecodeError::ok) return opened;
-  Envelope e;
-  std::uint32_t pixel_format = 0;
-  bool fixed = false;
-  if (in.native(kEnvelopeFixed)) {
-    // The envelope's fixed part (ten 8-byte fields, five 4-byte ones, the data's length) lies
-    // at the same offsets in XCDR1 and XCDR2 with no padding: in the sender's byte order,
-    // when it is ours (every icom peer on x86 and ARM), plain loads at fixed offsets, not
-    // sixteen aligned and bounds-checked reads (the bounds are checked once, above).
-    e.type_id = in.at<std::uint64_t>(0);
-    e.seq = in.at<std::uint64_t>(8);
-    e.publish_time_ns = in.at<std::int64_t>(16);
-    e.correlation = in.at<std::uint64_t>(24);
-    e.origin = in.at<std::uint64_t>(32);
-    e.target = in.at<std::uint64_t>(40);
-    e.header.sequence = in.at<std::uint64_t>(48);
-    e.header.timestamp_ns = in.at<std::int64_t>(56);
-    e.header.user_tag = in.at<std::uint64_t>(64);
-    e.header.payload_size = in.at<std::uint64_t>(72);
-    e.header.width = in.at<std::uint32_t>(80);
-    e.header.height = in.at<std::uint32_t>(84);
-    e.header.stride = in.at<std::uint32_t>(88);
-    pixel_format = in.at<std::uint32_t>(92);
-    e.flags = in.at<std::uint32_t>(96);
-    in.skip_to(kEnvelopeFixed - 4);
-    fixed = in.bytes(e.data, e.data_size);
-  } else {  // the other byte order, or too short (the reads say where it ends)
-    fixed = in.read(e.type_id) && in.read(e.seq) && in.read(e.publish_time_ns) && in.read(e.correlation) &&
-            in.read(e.origin) && in.read(e.target) && in.read(e.header.sequence) &&
-            in.read(e.header.timestamp_ns) && in.read(e.header.user_tag) && in.read(e.header.payload_size) &&
-            in.read(e.header.width) && in.read(e.header.height) && in.read(e.header.stride) &&
-            in.read(pixel_format) && in.read(e.flags) && in.bytes(e.data, e.data_size);
+  // The fixed block: one bounds check, then loads at fixed offsets (the same in XCDR1 and
+  // XCDR2, and in either CDR byte order: it is an octet array).
+  const std::byte* fixed = in.octets(kEnvelopeFixed);
+  if (fixed == nullptr) return DecodeError::truncated;
+  // The version first: a later layout may give the rest another meaning.
+  if (std::to_integer<std::uint8_t>(fixed[kVersion]) != kEnvelopeVersion ||
+      fixed[kReserved] != std::byte{0} || fixed[kReserved + 1] != std::byte{0}) {
+    return DecodeError::version;
   }
-  if (!fixed) return DecodeError::truncated;
+  Envelope e;
+  if (!in.bytes(e.data, e.data_size)) return DecodeError::truncated;
   if (!in.at_end()) return DecodeError::trailing;
+  e.type_id = load_le<std::uint64_t>(fixed + kTypeId);
+  e.flags = std::to_integer<std::uint8_t>(fixed[kFlags]);
   if (e.type_id != expect.type_id) return DecodeError::type_mismatch;
-  if (((e.flags & kFlagFrame) != 0) != expect.frame || (e.flags & ~kFlagFrame) != 0) return DecodeError::type_mismatch;
+  if (((e.flags & kFlagFrame) != 0) != expect.frame || (e.flags & ~kFlagFrame) != 0)
+    return DecodeError::type_mismatch;
+  e.seq = load_le<std::uint64_t>(fixed + kSeq);
+  e.publish_time_ns = load_le<std::int64_t>(fixed + kPublishTime);
+  e.correlation = load_le<std::uint64_t>(fixed + kCorrelation);
+  e.origin = load_le<std::uint64_t>(fixed + kOrigin);
+  e.target = load_le<std::uint64_t>(fixed + kTarget);
+  const auto pixel_format = load_le<std::uint32_t>(fixed + kPixelFormat);
+  e.header.sequence = load_le<std::uint64_t>(fixed + kFrameSequence);
+  e.header.timestamp_ns = load_le<std::int64_t>(fixed + kTimestamp);
+  e.header.user_tag = load_le<std::uint64_t>(fixed + kUserTag);
+  e.header.payload_size = load_le<std::uint64_t>(fixed + kPayloadSize);
+  e.header.width = load_le<std::uint32_t>(fixed + kWidth);
+  e.header.height = load_le<std::uint32_t>(fixed + kHeight);
+  e.header.stride = load_le<std::uint32_t>(fixed + kStride);
   e.header.pixel_format = static_cast<PixelFormat>(pixel_format);
   if (expect.frame) {
     if (pixel_format > kLastPixelFormat) return DecodeError::bad_dimensions;
-    if (const auto checked = check_frame(e.header, e.data_size, expect.max_payload); checked != DecodeError::ok) return checked;
+    if (const auto checked = check_frame(e.header, e.data_size, expect.max_payload);
+        checked != DecodeError::ok)
+      return checked;
   } else if (e.data_size != expect.message_size) {
     return DecodeError::size_mismatch;
   }
@@ -240,7 +306,8 @@ DecodeError decode_envelope(std::span<const std::byte> cdr, const Expectation& e
   return DecodeError::ok;
 }
 
-DecodeError decode_ros_image(std::span<const std::byte> cdr, std::size_t max_payload, RosImage& out) noexcept {
+DecodeError decode_ros_image(std::span<const std::byte> cdr, std::size_t max_payload,
+                             RosImage& out) noexcept {
   CdrReader in;
   if (const auto opened = CdrReader::open(cdr, in); opened != DecodeError::ok) return opened;
   RosImage image;
@@ -258,9 +325,11 @@ DecodeError decode_ros_image(std::span<const std::byte> cdr, std::size_t max_pay
     return DecodeError::bad_dimensions;
   }
   // ROS: data holds `height` rows of `step` bytes.
-  if (static_cast<std::uint64_t>(image.step) * image.height != image.data_size) return DecodeError::bad_dimensions;
+  if (static_cast<std::uint64_t>(image.step) * image.height != image.data_size)
+    return DecodeError::bad_dimensions;
   const std::uint64_t bpp = bytes_per_pixel(from_ros_encoding(image.encoding));
-  if (static_cast<std::uint64_t>(image.width) * bpp > image.step && image.height != 0) return DecodeError::bad_dimensions;
+  if (static_cast<std::uint64_t>(image.width) * bpp > image.step && image.height != 0)
+    return DecodeError::bad_dimensions;
   out = image;
   return DecodeError::ok;
 }
@@ -276,7 +345,8 @@ FrameHeader frame_header_of(const RosImage& image) noexcept {
   return header;
 }
 
-std::uint64_t type_id(std::string_view identity, std::size_t size0, std::size_t size1, bool frame, int pattern) noexcept {
+std::uint64_t type_id(std::string_view identity, std::size_t size0, std::size_t size1, bool frame,
+                      int pattern) noexcept {
   std::uint64_t hash = 14695981039346656037ull;
   auto mix = [&](const void* data, std::size_t size) {
     const auto* bytes = static_cast<const unsigned char*>(data);
@@ -286,7 +356,8 @@ std::uint64_t type_id(std::string_view identity, std::size_t size0, std::size_t 
     }
   };
   mix(identity.data(), identity.size());
-  const std::uint64_t fields[4] = {frame ? 0 : size0, size1, frame ? 1u : 0u, static_cast<std::uint64_t>(pattern)};
+  const std::uint64_t fields[4] = {frame ? 0 : size0, size1, frame ? 1u : 0u,
+                                   static_cast<std::uint64_t>(pattern)};
   mix(fields, sizeof fields);
   return hash == 0 ? 1 : hash;
 }

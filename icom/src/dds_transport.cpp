@@ -116,6 +116,24 @@ dds_duration_t to_dds(std::chrono::nanoseconds duration) {
   return static_cast<dds_duration_t>(duration.count());
 }
 
+// The writer of a received sample, for the log: its GUID as Cyclone's tracing prints it.
+std::string writer_name(dds_entity_t reader, dds_instance_handle_t handle) {
+  std::string name = "writer ";
+  dds_builtintopic_endpoint_t* data = dds_get_matched_publication_data(reader, handle);
+  if (data == nullptr) {  // unmatched meanwhile
+    char text[32];
+    std::snprintf(text, sizeof text, "(instance %llx)", static_cast<unsigned long long>(handle));
+    return name + text;
+  }
+  for (std::size_t i = 0; i < sizeof data->key.v; ++i) {
+    char text[4];
+    std::snprintf(text, sizeof text, "%02x%s", data->key.v[i], i % 4 == 3 && i != 15 ? ":" : "");
+    name += text;
+  }
+  dds_builtintopic_free_endpoint(data);
+  return name;
+}
+
 constexpr std::size_t kHeader = sizeof(FrameHeader);
 // spin_then_block: how long receive() spins (yielding) before it sleeps; as on shm.
 constexpr auto kSpinBudget = std::chrono::microseconds(50);
@@ -165,9 +183,16 @@ dds_entity_t DdsParticipant::topic(const std::string& name, const dds_topic_desc
   return handle;
 }
 
-void DdsParticipant::log(const std::string& message) noexcept {
+bool DdsParticipant::next_log() noexcept {
   const auto n = logged_.fetch_add(1, std::memory_order_relaxed);
-  if (n >= 20 && n % 1000 != 0) return;
+  return n < 20 || n % 1000 == 0;
+}
+
+void DdsParticipant::log(const std::string& message) noexcept {
+  if (next_log()) emit(message);
+}
+
+void DdsParticipant::emit(const std::string& message) noexcept {
   try {
     if (settings_.log)
       settings_.log(message);
@@ -322,7 +347,7 @@ dds_qos_t* DdsTransport::make_qos(std::uint32_t lane, bool reader) const {
 }
 
 dds_entity_t DdsTransport::make_writer(const std::string& topic, std::uint32_t lane) {
-  const auto* descriptor = options_.ros2 ? &sensor_msgs_msg_dds__Image__desc : &icom_dds_Envelope_desc;
+  const auto* descriptor = options_.ros2 ? &sensor_msgs_msg_dds__Image__desc : &icom_dds_Envelope2_desc;
   const dds_entity_t topic_handle = participant_->topic(topic, descriptor);
   dds_qos_t* qos = make_qos(lane, false);
   const dds_entity_t writer = dds_create_writer(participant_->handle(), topic_handle, qos, nullptr);
@@ -336,7 +361,7 @@ dds_entity_t DdsTransport::make_writer(const std::string& topic, std::uint32_t l
 }
 
 dds_entity_t DdsTransport::make_reader(const std::string& topic, std::uint32_t lane, std::string_view kind) {
-  const auto* descriptor = options_.ros2 ? &sensor_msgs_msg_dds__Image__desc : &icom_dds_Envelope_desc;
+  const auto* descriptor = options_.ros2 ? &sensor_msgs_msg_dds__Image__desc : &icom_dds_Envelope2_desc;
   const dds_entity_t topic_handle = participant_->topic(topic, descriptor);
   dds_qos_t* qos = make_qos(lane, true);
   const std::string tag = reader_tag(kind, id_, type_id_[lane]);
@@ -517,27 +542,26 @@ bool DdsTransport::wait_for(Ready&& ready, Clock::time_point deadline) noexcept 
   }
 }
 
+static_assert(sizeof(icom_dds_Envelope2::fields) == dds::kEnvelopeFixed,
+              "icom/idl/icom_dds.idl and dds_decode.hpp disagree on the envelope's fixed block");
+
 Result<void> DdsTransport::write_envelope(const SlotView& slot, const Outgoing& message,
                                           std::uint64_t target) noexcept {
-  icom_dds_Envelope envelope{};
-  envelope.type_id = type_id_[write_lane_];
-  envelope.seq = slot.sequence;
-  envelope.publish_time_ns = slot.publish_time_ns;
-  envelope.correlation = slot.correlation;
-  envelope.origin = slot.origin;
-  envelope.target = target;
+  dds::Envelope fields;
+  fields.type_id = type_id_[write_lane_];
+  fields.seq = slot.sequence;
+  fields.publish_time_ns = slot.publish_time_ns;
+  fields.correlation = slot.correlation;
+  fields.origin = slot.origin;
+  fields.target = target;
   if (message.header != nullptr) {
-    const auto& header = *message.header;
-    envelope.frame_sequence = header.sequence;
-    envelope.timestamp_ns = header.timestamp_ns;
-    envelope.user_tag = header.user_tag;
-    envelope.payload_size = header.payload_size;
-    envelope.width = header.width;
-    envelope.height = header.height;
-    envelope.stride = header.stride;
-    envelope.pixel_format = static_cast<std::uint32_t>(header.pixel_format);
-    envelope.flags = dds::kFlagFrame;
+    fields.header = *message.header;
+    fields.flags = dds::kFlagFrame;
   }
+  // One octet array for all the fields: Cyclone copies it as one block (and checks it on
+  // receipt with one bounds check), not sixteen typed members.
+  icom_dds_Envelope2 envelope;
+  dds::encode_fixed(fields, envelope.fields);
   // Cyclone only reads the sequence (serialises it): the caller's bytes stay const.
   envelope.data._buffer = reinterpret_cast<std::uint8_t*>(const_cast<std::byte*>(message.data));
   envelope.data._length = static_cast<std::uint32_t>(message.size);
@@ -809,8 +833,15 @@ DdsTransport::Take DdsTransport::consume(ddsi_serdata* data, const dds_sample_in
   ddsi_serdata_unref(data);
   if (error != dds::DecodeError::ok) {
     count(counters_.dropped);
-    participant_->log("topic '" + options_.name + "' (DDS '" + dds_topic_[index] +
-                      "'): rejected a sample: " + std::string(dds::to_string(error)));
+    // The message (with the writer's GUID, a look-up) is made only when it is printed.
+    if (participant_->next_log()) {
+      try {
+        participant_->emit("topic '" + options_.name + "' (DDS '" + dds_topic_[index] +
+                           "'): rejected a sample from " + writer_name(reader_, info.publication_handle) +
+                           ": " + std::string(dds::to_string(error)));
+      } catch (...) {
+      }
+    }
     return Take::skipped;
   }
   if (out) {

@@ -2,8 +2,9 @@
 // DdsTransport: TopicTransport over Eclipse Cyclone DDS (C API), by deep copy.
 //
 // Wire: every icom topic is one DDS topic `icom/<name>` (REQ-REP: `icom/<name>/request` and
-// `icom/<name>/reply`) of type icom_dds::Envelope in partition `icom.<system>`; a topic
-// marked ros2 is `rt/<name>` of type sensor_msgs::msg::dds_::Image_ in the default partition.
+// `icom/<name>/reply`) of type icom_dds::Envelope2 (a fixed block of little-endian fields,
+// then the bytes: icom/idl/icom_dds.idl) in partition `icom.<system>`; a topic marked ros2 is
+// `rt/<name>` of type sensor_msgs::msg::dds_::Image_ in the default partition.
 // Waiting: a DATA_AVAILABLE listener bumps a word the reader thread spins or sleeps on (one
 // futex wake, no lock shared with Cyclone's receive thread); see DdsTransport::receive. With
 // a handler (on_message) the listener itself takes, decodes and hands over every sample.
@@ -49,6 +50,10 @@ class DdsParticipant {
   dds_entity_t topic(const std::string& name, const dds_topic_descriptor_t* descriptor);
   // Logs an error about received data (rate-limited: the first 20, then every 1000th).
   void log(const std::string& message) noexcept;
+  // The same in two steps, for a message that costs something to make: whether the next one
+  // is printed (counts it), then printing it.
+  bool next_log() noexcept;
+  void emit(const std::string& message) noexcept;
 
  private:
   std::shared_ptr<CycloneDomain> domain_;

@@ -14,11 +14,13 @@ set(DDS_TEST_INCLUDES ${PROJECT_SOURCE_DIR}/icom/src)
 
 # Unit tests: the decoder (and the fuzz target's entry over its corpus), options, and every
 # pattern between Cyclone participants of one process.
+# The wire type before icom_dds::Envelope2, for the test of a peer with the old layout.
+idlc_generate(TARGET dds_test_old_envelope FILES icom_dds_v1.idl NO_TYPE_INFO)
 add_executable(dds_unit_tests patterns_test.cpp publish_copy_test.cpp decode_test.cpp fuzz/fuzz_decode.cpp)
 target_include_directories(dds_unit_tests PRIVATE ${DDS_TEST_INCLUDES})
 # The generated wire types come from libicom (linking their sources again would define them twice).
 target_include_directories(dds_unit_tests PRIVATE $<TARGET_PROPERTY:icom_dds_types,INTERFACE_INCLUDE_DIRECTORIES>)
-target_link_libraries(dds_unit_tests PRIVATE icom::icom CycloneDDS::ddsc GTest::gtest_main)
+target_link_libraries(dds_unit_tests PRIVATE icom::icom CycloneDDS::ddsc GTest::gtest_main dds_test_old_envelope)
 target_compile_definitions(dds_unit_tests PRIVATE DDS_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus")
 compage_target_warnings(dds_unit_tests)
 gtest_discover_tests(dds_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 120 ${DDS_TEST_ENV})

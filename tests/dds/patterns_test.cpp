@@ -19,6 +19,7 @@
 #include "dds_decode.hpp"
 #include "dds_test_support.hpp"
 #include "icom_dds.h"
+#include "icom_dds_v1.h"
 
 struct Pose {
   double x, y, theta;
@@ -607,7 +608,7 @@ TEST(DdsBadInput, MalformedSamplesFromTheNetworkAreRejected) {
       dds_create_participant(static_cast<dds_domainid_t>(dds_test::domain_id()), nullptr, nullptr);
   ASSERT_GT(participant, 0);
   const dds_entity_t dds_topic =
-      dds_create_topic(participant, &icom_dds_Envelope_desc, "icom/camera/bad", nullptr, nullptr);
+      dds_create_topic(participant, &icom_dds_Envelope2_desc, "icom/camera/bad", nullptr, nullptr);
   ASSERT_GT(dds_topic, 0);
   dds_qos_t* qos = dds_create_qos();
   dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
@@ -628,47 +629,142 @@ TEST(DdsBadInput, MalformedSamplesFromTheNetworkAreRejected) {
   const std::uint64_t frame_type =
       d::type_id("icom::Frame", 0, 0, true, static_cast<int>(icom::Pattern::pub_sub));
   std::vector<std::uint8_t> payload(256, 7);
+  // A hand-built icom_dds::Envelope2, as a peer of another version or a hostile one writes it.
+  struct Bad {
+    icom_dds_Envelope2 sample;
+    const char* reason;  // what the log line must say
+  };
   auto envelope = [&](std::uint64_t type, std::uint64_t payload_size, std::uint32_t width,
-                      std::uint32_t height, std::uint32_t stride, std::uint32_t format, std::uint64_t tag) {
-    icom_dds_Envelope e{};
-    e.type_id = type;
-    e.seq = tag;
-    e.user_tag = tag;
-    e.flags = d::kFlagFrame;
-    e.payload_size = payload_size;
-    e.width = width;
-    e.height = height;
-    e.stride = stride;
-    e.pixel_format = format;
-    e.data._buffer = payload.data();
-    e.data._length = static_cast<std::uint32_t>(payload.size());
-    e.data._maximum = e.data._length;
-    return e;
+                      std::uint32_t height, std::uint32_t stride, std::uint32_t format, std::uint64_t tag,
+                      const char* reason) {
+    d::Envelope fields;
+    fields.type_id = type;
+    fields.seq = tag;
+    fields.header.user_tag = tag;
+    fields.flags = d::kFlagFrame;
+    fields.header.payload_size = payload_size;
+    fields.header.width = width;
+    fields.header.height = height;
+    fields.header.stride = stride;
+    fields.header.pixel_format = static_cast<icom::PixelFormat>(format);
+    Bad bad{};
+    d::encode_fixed(fields, bad.sample.fields);
+    bad.sample.data._buffer = payload.data();
+    bad.sample.data._length = static_cast<std::uint32_t>(payload.size());
+    bad.sample.data._maximum = bad.sample.data._length;
+    bad.reason = reason;
+    return bad;
   };
   const auto gray = static_cast<std::uint32_t>(icom::PixelFormat::gray8);
-  std::vector<icom_dds_Envelope> bad = {
-      envelope(frame_type ^ 1, 256, 16, 16, 16, gray, 1),         // another type
-      envelope(frame_type, 4096, 16, 16, 16, gray, 2),            // payload_size vs payload length
-      envelope(frame_type, 256, 1u << 30, 1u << 30, 0, gray, 3),  // absurd dimensions
-      envelope(frame_type, 256, 64, 64, 64, gray, 4),             // 64x64 in 256 bytes
-      envelope(frame_type, 256, 16, 16, 8, gray, 5),              // stride below the row
-      envelope(frame_type, 256, 16, 16, 16, 999, 6),              // unknown pixel format
+  std::vector<Bad> bad = {
+      envelope(frame_type ^ 1, 256, 16, 16, 16, gray, 1, "another message type"),
+      envelope(frame_type, 4096, 16, 16, 16, gray, 2, "size mismatch"),  // payload_size vs payload length
+      envelope(frame_type, 256, 1u << 30, 1u << 30, 0, gray, 3, "absurd"),
+      envelope(frame_type, 256, 64, 64, 64, gray, 4, "absurd"),  // 64x64 in 256 bytes
+      envelope(frame_type, 256, 16, 16, 8, gray, 5, "absurd"),   // stride below the row
+      envelope(frame_type, 256, 16, 16, 16, 999, 6, "absurd"),   // unknown pixel format
+      envelope(frame_type, 256, 16, 16, 16, gray, 7, "unknown envelope version"),
+      envelope(frame_type, 256, 16, 16, 16, gray, 8, "unknown envelope version"),
+      envelope(frame_type, 256, 16, 16, 16, gray, 9, "another message type"),
   };
-  for (auto& e : bad) ASSERT_EQ(dds_write(writer, &e), 0);
-  auto good = envelope(frame_type, 256, 16, 16, 16, gray, 77);
-  ASSERT_EQ(dds_write(writer, &good), 0);
+  bad[6].sample.fields[0] = d::kEnvelopeVersion + 1;  // a later icom's layout
+  bad[7].sample.fields[2] = 1;                        // reserved bytes set
+  bad[8].sample.fields[1] = d::kFlagFrame | 4;        // an unknown flag
+  for (auto& e : bad) ASSERT_EQ(dds_write(writer, &e.sample), 0);
+  auto good = envelope(frame_type, 256, 16, 16, 16, gray, 77, "");
+  ASSERT_EQ(dds_write(writer, &good.sample), 0);
   auto sample = sub.receive(5s);
   ASSERT_TRUE(sample) << sample.error().message();
   EXPECT_EQ(sample->header().user_tag, 77u);
   EXPECT_EQ(sample->payload().size(), 256u);
   EXPECT_EQ(sub.statistics().dropped, bad.size());
+  // Every refusal is logged with the topic, the writer's GUID and the reason.
+  dds_guid_t guid{};
+  ASSERT_EQ(dds_get_guid(writer, &guid), 0);
+  char first_word[16];
+  std::snprintf(first_word, sizeof first_word, "%02x%02x%02x%02x:", guid.v[0], guid.v[1], guid.v[2],
+                guid.v[3]);
   {
     std::lock_guard lock(mutex);
     ASSERT_EQ(logged.size(), bad.size());
-    EXPECT_NE(logged[0].find("another message type"), std::string::npos) << logged[0];
-    EXPECT_NE(logged[1].find("size mismatch"), std::string::npos) << logged[1];
-    EXPECT_NE(logged[2].find("absurd"), std::string::npos) << logged[2];
+    for (std::size_t i = 0; i < bad.size(); ++i) {
+      EXPECT_NE(logged[i].find(bad[i].reason), std::string::npos) << i << ": " << logged[i];
+      EXPECT_NE(logged[i].find("'camera/bad'"), std::string::npos) << logged[i];
+      EXPECT_NE(logged[i].find(std::string("from writer ") + first_word), std::string::npos) << logged[i];
+    }
   }
+  dds_delete(participant);
+}
+
+// A peer with the layout before Envelope2 (icom_dds::Envelope, 16 members; tests/dds/
+// icom_dds_v1.idl is a copy of it) on the same topic: Cyclone matches by topic and type name,
+// so neither end ever matches the other, no sample of it reaches icom (nothing to misread),
+// and icom's own writer is not held up by it.
+TEST(DdsBadInput, OldEnvelopePeerDoesNotMatch) {
+  const auto system = unique("old_peer");
+  icom::Domain domain(system, icom::Transport::dds, dds_test::settings());
+  auto options = topic("camera/old");
+  options.max_payload = 1024;
+  options.depth = 4;
+  auto sub = domain.subscriber<icom::Frame>(options);
+  auto pub = domain.publisher<icom::Frame>(options);
+
+  const dds_entity_t participant =
+      dds_create_participant(static_cast<dds_domainid_t>(dds_test::domain_id()), nullptr, nullptr);
+  ASSERT_GT(participant, 0);
+  const dds_entity_t old_topic =
+      dds_create_topic(participant, &icom_dds_Envelope_desc, "icom/camera/old", nullptr, nullptr);
+  ASSERT_GT(old_topic, 0);
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  const std::string partition = "icom." + system;
+  dds_qset_partition1(qos, partition.c_str());
+  const dds_entity_t old_writer = dds_create_writer(participant, old_topic, qos, nullptr);
+  ASSERT_GT(old_writer, 0);
+
+  // icom's own writer and reader match each other (the control that discovery ran) ...
+  icom::FrameHeader header{};
+  header.user_tag = 1;
+  ASSERT_TRUE(eventually([&] {
+    (void)pub.publish(header, {});
+    return sub.receive(10ms).ok();
+  }));
+  std::this_thread::sleep_for(300ms);
+  // ... and never the old writer.
+  dds_publication_matched_status_t published{};
+  ASSERT_EQ(dds_get_publication_matched_status(old_writer, &published), 0);
+  EXPECT_EQ(published.total_count, 0u);
+  icom_dds_Envelope old{};
+  old.type_id =
+      icom::internal::dds::type_id("icom::Frame", 0, 0, true, static_cast<int>(icom::Pattern::pub_sub));
+  old.flags = 1;
+  ASSERT_EQ(dds_write(old_writer, &old), 0);
+  header.user_tag = 2;
+  ASSERT_TRUE(pub.publish(header, {}));
+  auto sample = sub.receive(2s);
+  while (sample && sample->header().user_tag == 1) sample = sub.receive(2s);  // left from the warm-up
+  ASSERT_TRUE(sample) << sample.error().message();
+  EXPECT_EQ(sample->header().user_tag, 2u);
+  EXPECT_FALSE(sub.receive(200ms).ok());
+  EXPECT_EQ(sub.statistics().dropped, 0u);  // nothing arrived to refuse
+  dds_delete(old_writer);
+
+  // An old reader: never matched by icom's writer, gets none of its samples.
+  const dds_entity_t old_reader = dds_create_reader(participant, old_topic, qos, nullptr);
+  dds_delete_qos(qos);
+  ASSERT_GT(old_reader, 0);
+  for (int i = 0; i < 10; ++i) {
+    ASSERT_TRUE(pub.publish(header, {}));
+    std::this_thread::sleep_for(30ms);
+  }
+  dds_subscription_matched_status_t subscribed{};
+  ASSERT_EQ(dds_get_subscription_matched_status(old_reader, &subscribed), 0);
+  EXPECT_EQ(subscribed.total_count, 0u);
+  icom_dds_Envelope received{};
+  void* buffers[1] = {&received};
+  dds_sample_info_t info{};
+  EXPECT_EQ(dds_take(old_reader, buffers, &info, 1, 1), 0);
+  icom_dds_Envelope_free(&received, DDS_FREE_CONTENTS);
   dds_delete(participant);
 }
 

@@ -24,16 +24,20 @@ void check_envelope(std::span<const std::byte> bytes, const d::Expectation& expe
   // Accepted: everything must be within the bytes and consistent with the expectation.
   const auto* begin = bytes.data();
   const auto* end = bytes.data() + bytes.size();
-  if (envelope.data_size != 0 && (envelope.data < begin || envelope.data + envelope.data_size > end)) std::abort();
+  if (envelope.data_size != 0 && (envelope.data < begin || envelope.data + envelope.data_size > end))
+    std::abort();
   if (envelope.type_id != expect.type_id) std::abort();
   if (expect.frame) {
-    if (envelope.header.payload_size != envelope.data_size || envelope.data_size > expect.max_payload) std::abort();
-    if (d::check_frame(envelope.header, envelope.data_size, expect.max_payload) != d::DecodeError::ok) std::abort();
+    if (envelope.header.payload_size != envelope.data_size || envelope.data_size > expect.max_payload)
+      std::abort();
+    if (d::check_frame(envelope.header, envelope.data_size, expect.max_payload) != d::DecodeError::ok)
+      std::abort();
   } else if (envelope.data_size != expect.message_size) {
     std::abort();
   }
   volatile std::uint8_t sink = 0;
-  for (std::size_t i = 0; i < envelope.data_size; i += 4096) sink = sink ^ std::to_integer<std::uint8_t>(envelope.data[i]);
+  for (std::size_t i = 0; i < envelope.data_size; i += 4096)
+    sink = sink ^ std::to_integer<std::uint8_t>(envelope.data[i]);
 }
 
 void check_image(std::span<const std::byte> bytes, std::size_t max_payload) {
@@ -43,8 +47,12 @@ void check_image(std::span<const std::byte> bytes, std::size_t max_payload) {
   const auto* end = begin + bytes.size();
   if (image.data_size > max_payload) std::abort();
   if (static_cast<std::uint64_t>(image.step) * image.height != image.data_size) std::abort();
-  if (image.encoding.size() != 0 && (image.encoding.data() < begin || image.encoding.data() + image.encoding.size() > end)) std::abort();
-  if (image.frame_id.size() != 0 && (image.frame_id.data() < begin || image.frame_id.data() + image.frame_id.size() > end)) std::abort();
+  if (image.encoding.size() != 0 &&
+      (image.encoding.data() < begin || image.encoding.data() + image.encoding.size() > end))
+    std::abort();
+  if (image.frame_id.size() != 0 &&
+      (image.frame_id.data() < begin || image.frame_id.data() + image.frame_id.size() > end))
+    std::abort();
   const icom::FrameHeader header = d::frame_header_of(image);
   if (header.payload_size != image.data_size) std::abort();
 }
@@ -58,9 +66,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   check_envelope(bytes, d::Expectation{frame_type, true, 0, 1u << 20});
   check_envelope(bytes, d::Expectation{struct_type, false, 32, 0});
   // A type id read from the input itself, so the fuzzer gets past the identity check.
-  if (size >= 12) {
+  // (Envelope2: bytes 8-15 of the fixed block, after the 4-byte encapsulation header.)
+  if (size >= 20) {
     std::uint64_t type = 0;
-    std::memcpy(&type, data + 4, sizeof type);
+    std::memcpy(&type, data + 12, sizeof type);
     check_envelope(bytes, d::Expectation{type, true, 0, 1u << 16});
     check_envelope(bytes, d::Expectation{type, false, 24, 0});
   }
