@@ -60,22 +60,22 @@ class CdrReader {
     if (cdr.size() < 4) return DecodeError::truncated;
     if (cdr[0] != std::byte{0}) return DecodeError::encoding;
     switch (std::to_integer<unsigned>(cdr[1])) {
-      case 0:
+      case 0:  // CDR_BE
         out.swap_ = std::endian::native != std::endian::big;
         out.max_align_ = 8;
-        break;  // CDR_BE
-      case 1:
+        break;
+      case 1:  // CDR_LE
         out.swap_ = std::endian::native != std::endian::little;
         out.max_align_ = 8;
-        break;  // CDR_LE
-      case 6:
+        break;
+      case 6:  // CDR2_BE
         out.swap_ = std::endian::native != std::endian::big;
         out.max_align_ = 4;
-        break;  // CDR2_BE
-      case 7:
+        break;
+      case 7:  // CDR2_LE
         out.swap_ = std::endian::native != std::endian::little;
         out.max_align_ = 4;
-        break;  // CDR2_LE
+        break;
       default: return DecodeError::encoding;
     }
     out.data_ = cdr.data() + 4;
