@@ -6,7 +6,11 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstddef>
+#include <cstdint>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include <icom/icom.hpp>
 
@@ -45,6 +49,18 @@ bool eventually(Done&& done, std::chrono::milliseconds timeout = 10s) {
     std::this_thread::sleep_for(2ms);
   }
   return done();
+}
+
+// A Domain whose topics default to DDS, on this test process's domain id.
+inline icom::Domain make_domain(const std::string& system) {
+  return icom::Domain(system, icom::Transport::dds, settings());
+}
+
+// n bytes of a pattern that differs per seed, to check payloads arrive byte for byte.
+inline std::vector<std::byte> pattern_bytes(std::size_t n, std::uint8_t seed) {
+  std::vector<std::byte> bytes(n);
+  for (std::size_t i = 0; i < n; ++i) bytes[i] = static_cast<std::byte>((i * 131 + seed) & 0xff);
+  return bytes;
 }
 
 }  // namespace dds_test

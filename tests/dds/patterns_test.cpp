@@ -44,18 +44,11 @@ namespace {
 
 using namespace std::chrono_literals;
 using dds_test::eventually;
+using dds_test::make_domain;
+using dds_test::pattern_bytes;
 using dds_test::topic;
 using dds_test::unique;
 
-icom::Domain make_domain(const std::string& system) {
-  return icom::Domain(system, icom::Transport::dds, dds_test::settings());
-}
-
-std::vector<std::byte> pattern_bytes(std::size_t n, std::uint8_t seed) {
-  std::vector<std::byte> bytes(n);
-  for (std::size_t i = 0; i < n; ++i) bytes[i] = static_cast<std::byte>((i * 131 + seed) & 0xff);
-  return bytes;
-}
 
 TEST(DdsOptions, TopicKeys) {
   icom::TopicOptions options{.name = "t"};
