@@ -184,7 +184,11 @@ Channel::Readiness Channel::readiness(const std::byte* base) noexcept {
 
 Channel::Channel(std::byte* base, std::size_t size, std::string_view topic, std::string_view what,
                  bool cross_process)
-    : base_(base), topic_(topic), cross_process_(cross_process), own_pid_(::getpid()) {
+    : base_(base),
+      topic_(topic),
+      cross_process_(cross_process),
+      futex_scope_(cross_process ? FutexScope::shared : FutexScope::process),
+      own_pid_(::getpid()) {
   auto fail = [&](const std::string& why) {
     throw Error(std::string(what) + " of topic '" + topic_ + "' is corrupt or incompatible: " + why);
   };
@@ -533,7 +537,7 @@ Result<SlotView> Channel::loan(std::uint32_t p, Lane lane_id, std::size_t size,
     if (!may_wait) return Result<SlotView>(error(Errc::would_block));
     if (!deadline_set) deadline = wait.deadline_now(), deadline_set = true;
     switch (wait_for_change(lh.released, lh.released_waiters, seen, deadline, slice_end(), wait.strategy,
-                            *wait.stop)) {
+                            *wait.stop, futex_scope_)) {
       case WaitOutcome::timeout: return Result<SlotView>(error(Errc::timeout));
       case WaitOutcome::stopped: return Result<SlotView>(error(Errc::stopped));
       case WaitOutcome::slice: reap(); break;
@@ -605,7 +609,7 @@ Result<void> Channel::publish_lock_free(std::uint32_t p, SlotView& view, bool st
   state_of(lane, view.index).store(state(SlotState::queued), std::memory_order_release);
   view.sequence = sequence;
   lh.published.fetch_add(1, std::memory_order_seq_cst);
-  wake_waiters(lh.published, lh.published_waiters);
+  wake_waiters(lh.published, lh.published_waiters, futex_scope_);
   // PUSH-PULL: push the oldest out only now, with readers already on their way (the
   // latency-critical part is over); until then the queue holds depth + 1 messages, which
   // readers cannot tell from a reader having been a moment faster.
@@ -681,7 +685,7 @@ Result<void> Channel::publish(std::uint32_t p, SlotView& view, const WaitContext
       }
     }
     if (queued) {
-      wake_waiters(lh.published, lh.published_waiters);
+      wake_waiters(lh.published, lh.published_waiters, futex_scope_);
       if (!block && lane == 0) {
         // keep_latest requests: push the oldest out only now (as publish_lock_free does).
         auto guard = lock();
@@ -692,7 +696,7 @@ Result<void> Channel::publish(std::uint32_t p, SlotView& view, const WaitContext
     // Policy::block and the queue is full: wait (outside the lock) for a reader to make room.
     if (!deadline_set) deadline = wait.deadline_now(), deadline_set = true;
     switch (wait_for_change(lh.released, lh.released_waiters, seen, deadline, slice_end(), wait.strategy,
-                            *wait.stop)) {
+                            *wait.stop, futex_scope_)) {
       case WaitOutcome::timeout: return Result<void>(error(Errc::timeout));
       case WaitOutcome::stopped: return Result<void>(error(Errc::stopped));
       case WaitOutcome::slice: reap(); break;
@@ -710,7 +714,7 @@ void Channel::discard(std::uint32_t p, const SlotView& view) noexcept {
     if (state_of(view.lane, view.index).load() != state(SlotState::loaned) || sh.owner != p) return;
     free_slot_locked(view.lane, view.index);
   }
-  wake_waiters(lane_header(view.lane).released, lane_header(view.lane).released_waiters);
+  wake_waiters(lane_header(view.lane).released, lane_header(view.lane).released_waiters, futex_scope_);
 }
 
 // REQ-REP only (under the lock): requests oldest first, replies by correlation.
@@ -901,10 +905,10 @@ Result<SlotView> Channel::take(std::uint32_t p, Lane lane_id, std::uint64_t corr
         wake_writers = took = true;
       }
     }
-    if (wake_writers) wake_waiters(lh.released, lh.released_waiters);
+    if (wake_writers) wake_waiters(lh.released, lh.released_waiters, futex_scope_);
     if (took) return view;
     switch (wait_for_change(lh.published, lh.published_waiters, seen, wait.deadline_now(),
-                            Clock::time_point::max(), wait.strategy, *wait.stop)) {
+                            Clock::time_point::max(), wait.strategy, *wait.stop, futex_scope_)) {
       case WaitOutcome::timeout: return Result<SlotView>(error(Errc::timeout));
       case WaitOutcome::stopped: return Result<SlotView>(error(Errc::stopped));
       case WaitOutcome::slice:
@@ -925,7 +929,7 @@ void Channel::release(std::uint32_t p, const SlotView& view) noexcept {
     if (!guard) return;
     freed = free_if_unheld_locked(view.lane, view.index);
   }
-  if (freed) wake_waiters(lane_header(view.lane).released, lane_header(view.lane).released_waiters);
+  if (freed) wake_waiters(lane_header(view.lane).released, lane_header(view.lane).released_waiters, futex_scope_);
 }
 
 void Channel::withdraw(std::uint32_t p, std::uint64_t correlation) noexcept {
@@ -941,14 +945,14 @@ void Channel::withdraw(std::uint32_t p, std::uint64_t correlation) noexcept {
       }
     }
   }
-  wake_waiters(lane_header(0).released, lane_header(0).released_waiters);
+  wake_waiters(lane_header(0).released, lane_header(0).released_waiters, futex_scope_);
 }
 
 void Channel::wake_all() noexcept {
   for (std::uint32_t lane = 0; lane < geometry_.lane_count; ++lane) {
     LaneHeader& lh = lane_header(lane);
-    bump_and_wake(lh.published, lh.published_waiters);
-    bump_and_wake(lh.released, lh.released_waiters);
+    bump_and_wake(lh.published, lh.published_waiters, futex_scope_);
+    bump_and_wake(lh.released, lh.released_waiters, futex_scope_);
   }
 }
 

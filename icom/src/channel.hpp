@@ -51,6 +51,7 @@
 #include "layout.hpp"
 #include "process_identity.hpp"
 #include "publish_clock.hpp"
+#include "wait.hpp"
 
 namespace icom::internal {
 
@@ -188,6 +189,9 @@ class __attribute__((visibility("hidden"))) Channel {
   Geometry geometry_;  // copied from the header once, validated: the only shape we trust
   std::string topic_;
   bool cross_process_;
+  // The futexes of the block's words: shared in a segment other processes map, private on
+  // the heap (inproc: no page lookup per wait and wake, as for DDS's arrivals word).
+  FutexScope futex_scope_;
   pid_t own_pid_;
   // publish_time_ns and receive_time_ns (WaitContext::timestamps); publish and take run on the
   // endpoint's thread only.

@@ -59,25 +59,11 @@ class CdrReader {
   static DecodeError open(std::span<const std::byte> cdr, CdrReader& out) noexcept {
     if (cdr.size() < 4) return DecodeError::truncated;
     if (cdr[0] != std::byte{0}) return DecodeError::encoding;
-    switch (std::to_integer<unsigned>(cdr[1])) {
-      case 0:  // CDR_BE
-        out.swap_ = std::endian::native != std::endian::big;
-        out.max_align_ = 8;
-        break;
-      case 1:  // CDR_LE
-        out.swap_ = std::endian::native != std::endian::little;
-        out.max_align_ = 8;
-        break;
-      case 6:  // CDR2_BE
-        out.swap_ = std::endian::native != std::endian::big;
-        out.max_align_ = 4;
-        break;
-      case 7:  // CDR2_LE
-        out.swap_ = std::endian::native != std::endian::little;
-        out.max_align_ = 4;
-        break;
-      default: return DecodeError::encoding;
-    }
+    // 0 CDR_BE, 1 CDR_LE, 6 CDR2_BE, 7 CDR2_LE: bit 0 is the byte order, XCDR2 aligns to 4.
+    const unsigned kind = std::to_integer<unsigned>(cdr[1]);
+    if (kind != 0 && kind != 1 && kind != 6 && kind != 7) return DecodeError::encoding;
+    out.swap_ = std::endian::native != ((kind & 1u) != 0 ? std::endian::little : std::endian::big);
+    out.max_align_ = kind >= 6 ? 4 : 8;
     out.data_ = cdr.data() + 4;
     out.size_ = cdr.size() - 4;
     out.pos_ = 0;

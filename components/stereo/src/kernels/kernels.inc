@@ -968,8 +968,8 @@ void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& 
           const std::uint16_t* __restrict vr = vrow(p0 + j);
           std::uint16_t* __restrict t3 = thirds + static_cast<std::size_t>(j) * vstride + vl;
           // S3[x] = V[x - 1] + V[x] + V[x + 1] from aligned loads, the neighbours shifted in
-          // from the vectors before and after (unaligned loads split cache lines: measured, the
-          // loop took a fifth of the matcher that way).
+          // from the vectors before and after (unaligned loads split cache lines; measured 3-6 %
+          // faster matching, docs/benchmarks.md).
           V prev = Lanes::load(vr - sp - L), cur = Lanes::load(vr - sp);
           for (int x = -sp; x < xend + sp; x += L) {
             const V next = Lanes::load(vr + x + L);
