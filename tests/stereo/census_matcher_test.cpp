@@ -169,8 +169,9 @@ TEST_P(CensusMatching, SimdPathEqualsScalarPathOnLargerImages) {
 
 TEST_P(CensusMatching, SimdPathEqualsScalarPathOnOddWidthsWithRightDisparities) {
   if (GetParam() == Isa::scalar) GTEST_SKIP() << "reference path";
-  // Widths that are not a multiple of any vector width, so every tail path runs.
-  for (const int width : {333, 161}) {
+  // Widths that are not a multiple of any vector width, so every tail path runs (odd ones, whose
+  // last pixel pair is half outside the image, and an even one), and one that is (no padding).
+  for (const int width : {333, 161, 200, 256}) {
     const cv::Size s(width, 45);
     cv::Mat left = test::smooth_random_image({s.width + 40, s.height}, 5);
     cv::Mat right = left(cv::Rect(17, 0, s.width, s.height)).clone();

@@ -42,8 +42,7 @@ class AlignedBuffer {
 /// Scratch memory of one band of the census matcher, kept between frames.
 struct CensusWorkspace {
   AlignedBuffer<std::uint8_t> ring;           // window rows of raw costs, 8-bit
-  AlignedBuffer<std::uint16_t> vertical;      // column sums, one padded row per disparity
-  AlignedBuffer<std::uint16_t> thirds;        // 3-column sums of a disparity group (windows of 3m)
+  AlignedBuffer<std::uint16_t> vertical;      // column sums, padded rows per disparity
   AlignedBuffer<std::uint8_t> right_rows;     // left and right features of one row, 6 byte planes each
   AlignedBuffer<std::uint16_t> lane_scratch;  // WTA state, aggregated costs of a disparity group
   AlignedBuffer<std::int16_t> right_disparity;  // one row

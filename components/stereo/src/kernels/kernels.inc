@@ -208,10 +208,9 @@ struct Lanes {
   // m ? min(a, b) : a
   static V min_where(M m, V a, V b) { return _mm512_mask_min_epu16(a, m, a, b); }
   static V select(M m, V if_true, V if_false) { return _mm512_mask_mov_epi16(if_false, m, if_true); }
-  // The lanes of `cur` moved up one, lane 0 from the last of `prev`: the row's element x - 1.
-  static V shift_in_prev(V prev, V cur) { return _mm512_alignr_epi8(cur, _mm512_alignr_epi32(cur, prev, 12), 14); }
-  // The lanes of `cur` moved down one, the last from lane 0 of `next`: the row's element x + 1.
-  static V shift_in_next(V cur, V next) { return _mm512_alignr_epi8(_mm512_alignr_epi32(next, cur, 4), cur, 2); }
+  // Stores lanes m of v; the others must hold kNone already, and still do.
+  static void store_lanes(std::uint16_t* p, M m, V v) { _mm512_mask_storeu_epi16(p, m, v); }
+  static M all() { return static_cast<M>(~0u); }
   // Lanes [lo, hi) of a vector whose lane 0 is number `base`.
   static M range(int base, int lo, int hi) {
     const int a = std::clamp(lo - base, 0, 32), b = std::clamp(hi - base, 0, 32);
@@ -236,8 +235,8 @@ struct Lanes {
   static M not_equal(V a, V b) { return _mm256_xor_si256(_mm256_cmpeq_epi16(a, b), _mm256_set1_epi16(-1)); }
   static V min_where(M m, V a, V b) { return _mm256_blendv_epi8(a, _mm256_min_epu16(a, b), m); }
   static V select(M m, V if_true, V if_false) { return _mm256_blendv_epi8(if_false, if_true, m); }
-  static V shift_in_prev(V prev, V cur) { return _mm256_alignr_epi8(cur, _mm256_permute2x128_si256(prev, cur, 0x21), 14); }
-  static V shift_in_next(V cur, V next) { return _mm256_alignr_epi8(_mm256_permute2x128_si256(cur, next, 0x21), cur, 2); }
+  static void store_lanes(std::uint16_t* p, M m, V v) { store(p, select(m, v, set1(0xffff))); }
+  static M all() { return _mm256_set1_epi16(-1); }
   static M range(int base, int lo, int hi) {
     const V iota = _mm256_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
     const V a = _mm256_set1_epi16(static_cast<short>(std::clamp(lo - base, -1, 16)));
@@ -262,8 +261,6 @@ struct Lanes {
   static M not_equal(V a, V b) { return a != b; }
   static V min_where(M m, V a, V b) { return m ? std::min(a, b) : a; }
   static V select(M m, V if_true, V if_false) { return m ? if_true : if_false; }
-  static V shift_in_prev(V prev, V) { return prev; }
-  static V shift_in_next(V, V next) { return next; }
   static M range(int base, int lo, int hi) { return base >= lo && base < hi; }
 };
 #endif
@@ -345,6 +342,12 @@ struct Bytes {
   static V sext_hi(B v) { return _mm512_cvtepi8_epi16(_mm512_extracti64x4_epi64(v, 1)); }
   static V zext_lo(B v) { return _mm512_cvtepu8_epi16(_mm512_castsi512_si256(v)); }
   static V zext_hi(B v) { return _mm512_cvtepu8_epi16(_mm512_extracti64x4_epi64(v, 1)); }
+  // Read as L 16-bit lanes, lane i holds bytes 2i and 2i + 1 (pixels x + 2i and x + 2i + 1):
+  // their sum (unsigned or signed bytes; one vpmaddubsw) and the odd byte alone (one shift).
+  static V pair_sum_u8(B v) { return _mm512_maddubs_epi16(v, _mm512_set1_epi8(1)); }
+  static V pair_sum_i8(B v) { return _mm512_maddubs_epi16(_mm512_set1_epi8(1), v); }
+  static V odd_u8(B v) { return _mm512_srli_epi16(v, 8); }
+  static V odd_i8(B v) { return _mm512_srai_epi16(v, 8); }
 };
 #elif defined(__AVX2__)
 struct Bytes {
@@ -394,6 +397,10 @@ struct Bytes {
   static V sext_hi(B v) { return _mm256_cvtepi8_epi16(_mm256_extracti128_si256(v, 1)); }
   static V zext_lo(B v) { return _mm256_cvtepu8_epi16(_mm256_castsi256_si128(v)); }
   static V zext_hi(B v) { return _mm256_cvtepu8_epi16(_mm256_extracti128_si256(v, 1)); }
+  static V pair_sum_u8(B v) { return _mm256_maddubs_epi16(v, _mm256_set1_epi8(1)); }
+  static V pair_sum_i8(B v) { return _mm256_maddubs_epi16(_mm256_set1_epi8(1), v); }
+  static V odd_u8(B v) { return _mm256_srli_epi16(v, 8); }
+  static V odd_i8(B v) { return _mm256_srai_epi16(v, 8); }
 };
 #else
 // One lane ("hi" half empty: kBytes == L there).
@@ -527,7 +534,9 @@ void remap_rows(const std::int16_t* xy, const std::uint16_t* frac, ConstGrayView
 //               (the min over p <= i - 2 and >= i + 2, the costs at i - 1 and i + 1);
 //   right WTA   running min / index over p per right pixel xr = x - d.
 // Nothing needs a horizontal reduction within a vector, so the loops are throughput-bound.
-// The scalar build runs the same algorithm on one-lane vectors.
+// The scalar build runs this algorithm on one-lane vectors (census_band_impl); the SIMD builds
+// keep the column sums per pixel pair instead (census_band_pairs, below), which computes the
+// same sums with fewer operations: both are tested bit-exact against a plain reference.
 
 constexpr std::uint16_t kNone = 0xffff;
 
@@ -607,9 +616,11 @@ struct CostWeights {
 // Direct: the default weights (census 2, gradient 1, no intensity term): 2 x hamming (<= 24, so
 // the table's min is void) as an addition and min(|dGx| + |dGy|, cap) without the tables, two
 // table lookups (shuffles) fewer per vector; the same values as the tables give.
-template <bool Init, bool Small, bool UseI, bool UseG, bool Direct = false>
+// Pairs (the SIMD builds): the column sums are kept per pixel pair (census_band_pairs): vr is
+// the row of pair sums P, odd the row of odd columns O.
+template <bool Init, bool Small, bool UseI, bool UseG, bool Direct = false, bool Pairs = false>
 void cost_row(const FeatureRows& lf, const FeatureRows& rf, int d, int w, int xend, const CostWeights& k,
-              std::uint8_t* __restrict ring, std::uint16_t* __restrict vr) {
+              std::uint8_t* __restrict ring, std::uint16_t* __restrict vr, std::uint16_t* __restrict odd = nullptr) {
   using Bt = Bytes;
   const std::uint8_t* __restrict l0 = lf.plane[0];
   const std::uint8_t* __restrict l1 = lf.plane[1];
@@ -623,6 +634,7 @@ void cost_row(const FeatureRows& lf, const FeatureRows& rf, int d, int w, int xe
   const std::uint8_t* __restrict r3 = rf.plane[3] - d;
   const std::uint8_t* __restrict r4 = rf.plane[4] - d;
   const std::uint8_t* __restrict r5 = rf.plane[5] - d;
+  (void)odd;  // used by the pair layout only
   auto one = [&](int x) {
     const Bt::B h = Bt::add(Bt::add(Bt::popcount(Bt::xor_(Bt::load(l0 + x), Bt::load(r0 + x))),
                                     Bt::popcount(Bt::xor_(Bt::load(l1 + x), Bt::load(r1 + x)))),
@@ -647,6 +659,30 @@ void cost_row(const FeatureRows& lf, const FeatureRows& rf, int d, int w, int xe
     return cost;
   };
   auto put = [&](int x, Bt::B cost) {
+#if defined(__AVX2__)
+    if constexpr (Pairs) {
+      // Lane k of P and O: pixels x + 2k (low byte) and x + 2k + 1 (high byte).
+      std::uint16_t* pk = vr + x / 2;
+      std::uint16_t* ok = odd + x / 2;
+      if constexpr (Init) {
+        Bt::store(ring + x, cost);
+        Lanes::store(pk, Lanes::add(Lanes::load(pk), Bt::pair_sum_u8(cost)));
+        Lanes::store(ok, Lanes::add(Lanes::load(ok), Bt::odd_u8(cost)));
+      } else {
+        const Bt::B old = Bt::load(ring + x);
+        Bt::store(ring + x, cost);
+        if constexpr (Small) {
+          const Bt::B delta = Bt::sub(cost, old);
+          Lanes::store(pk, Lanes::add(Lanes::load(pk), Bt::pair_sum_i8(delta)));
+          Lanes::store(ok, Lanes::add(Lanes::load(ok), Bt::odd_i8(delta)));
+        } else {
+          Lanes::store(pk, Lanes::add(Lanes::sub(Lanes::load(pk), Bt::pair_sum_u8(old)), Bt::pair_sum_u8(cost)));
+          Lanes::store(ok, Lanes::add(Lanes::sub(Lanes::load(ok), Bt::odd_u8(old)), Bt::odd_u8(cost)));
+        }
+      }
+      return;
+    }
+#endif
     if constexpr (Init) {
       Bt::store(ring + x, cost);
       Lanes::store(vr + x, Lanes::add(Lanes::load(vr + x), Bt::zext_lo(cost)));
@@ -675,16 +711,16 @@ void cost_row(const FeatureRows& lf, const FeatureRows& rf, int d, int w, int xe
   for (; x < xend; x += LB) put(x, Bt::select(Bt::range(x - d, 0, w), one(x), k.cap));
 }
 
-template <bool Init>
+template <bool Init, bool Pairs = false>
 void cost_row_any(bool small, bool use_i, bool use_g, bool direct, const FeatureRows& lf, const FeatureRows& rf, int d, int w,
-                  int xend, const CostWeights& k, std::uint8_t* ring, std::uint16_t* vr) {
+                  int xend, const CostWeights& k, std::uint8_t* ring, std::uint16_t* vr, std::uint16_t* odd = nullptr) {
   auto go = [&](auto s) {
     constexpr bool S = decltype(s)::value;
-    if (direct) cost_row<Init, S, false, true, true>(lf, rf, d, w, xend, k, ring, vr);
-    else if (use_i && use_g) cost_row<Init, S, true, true>(lf, rf, d, w, xend, k, ring, vr);
-    else if (use_i) cost_row<Init, S, true, false>(lf, rf, d, w, xend, k, ring, vr);
-    else if (use_g) cost_row<Init, S, false, true>(lf, rf, d, w, xend, k, ring, vr);
-    else cost_row<Init, S, false, false>(lf, rf, d, w, xend, k, ring, vr);
+    if (direct) cost_row<Init, S, false, true, true, Pairs>(lf, rf, d, w, xend, k, ring, vr, odd);
+    else if (use_i && use_g) cost_row<Init, S, true, true, false, Pairs>(lf, rf, d, w, xend, k, ring, vr, odd);
+    else if (use_i) cost_row<Init, S, true, false, false, Pairs>(lf, rf, d, w, xend, k, ring, vr, odd);
+    else if (use_g) cost_row<Init, S, false, true, false, Pairs>(lf, rf, d, w, xend, k, ring, vr, odd);
+    else cost_row<Init, S, false, false, false, Pairs>(lf, rf, d, w, xend, k, ring, vr, odd);
   };
   if (small) go(std::true_type{});
   else go(std::false_type{});
@@ -845,8 +881,51 @@ void finish_row(const RowResult& q, int w, int D, int mind, int u, int lr, bool 
 // Disparities handled per pass of the left winner-take-all (its state stays in registers).
 constexpr int kGroup = 8;
 
-// Band of rows [y0, y1). See census_matcher.hpp for the definitions. R is the window
-// radius when known at compile time (the horizontal sum unrolls), 0 to take it at run time.
+// The left winner-take-all of one lane vector, its state in registers across a group.
+// The masks say "not a new best" (one compare, and the selects take their operands swapped):
+// i1 <= p - 1 always, so "p >= i1 + 2" is "not p == i1 + 1", and p == i1 + 1 is "the previous
+// disparity was a new best".
+struct WtaState {
+  V b, i, s, q, e0, e2, hp;  // best, index, s2, pm2, c0, c2 (RowResult) and H[p - 1]
+  M far;                      // p != i1 + 1
+  WtaState(const std::uint16_t* b1, const std::uint16_t* i1, const std::uint16_t* s2, const std::uint16_t* pm2,
+           const std::uint16_t* c0, const std::uint16_t* c2, const std::uint16_t* h_prev, int x, V p0_minus_1)
+      : b(Lanes::load(b1 + x)),
+        i(Lanes::load(i1 + x)),
+        s(Lanes::load(s2 + x)),
+        q(Lanes::load(pm2 + x)),
+        e0(Lanes::load(c0 + x)),
+        e2(Lanes::load(c2 + x)),
+        hp(Lanes::load(h_prev + x)),
+        far(Lanes::not_equal(i, p0_minus_1)) {}
+  // The aggregated cost hv of disparity index p.
+  void step(V hv, V p) {
+    const M kept = Lanes::not_less(hv, b);  // not a new best
+    s = Lanes::min_where(far, s, hv);
+    s = Lanes::select(kept, s, q);
+    e2 = Lanes::select(far, e2, hv);
+    e0 = Lanes::select(kept, e0, hp);
+    q = b;
+    b = Lanes::min(b, hv);
+    i = Lanes::select(kept, i, p);
+    hp = hv;
+    far = kept;
+  }
+  void store(std::uint16_t* b1, std::uint16_t* i1, std::uint16_t* s2, std::uint16_t* pm2, std::uint16_t* c0,
+             std::uint16_t* c2, int x) const {
+    Lanes::store(b1 + x, b);
+    Lanes::store(i1 + x, i);
+    Lanes::store(s2 + x, s);
+    Lanes::store(pm2 + x, q);
+    Lanes::store(c0 + x, e0);
+    Lanes::store(c2 + x, e2);
+  }
+};
+
+#if !defined(__AVX2__)
+// Band of rows [y0, y1), one pixel per lane (the scalar build: the reference path the SIMD
+// builds' census_band_pairs is tested against). See census_matcher.hpp for the definitions.
+// R is the window radius when known at compile time, 0 to take it at run time.
 template <int R>
 void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& ws) {
   const FeatureImage& fl = *a.left;
@@ -860,7 +939,6 @@ void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& 
 
   const std::size_t wpad = round_up(static_cast<std::size_t>(w), static_cast<std::size_t>(LB));  // LB >= L
   // V rows: [vl pad | wpad | vr pad], pads at least r (edge replicas) plus a vector of slack.
-  // (64 more on each side: the 3-column sums read one column beyond a vector's reach.)
   const std::size_t vl = round_up(static_cast<std::size_t>(r), 32) + 64;
   const std::size_t vstride = vl + wpad + round_up(static_cast<std::size_t>(r) + 32, 32) + 64;
   // Feature rows: right pixels x - d for x in [0, wpad), d in [mind, mind + D).
@@ -872,12 +950,6 @@ void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& 
 
   std::uint8_t* ring = ws.ring.reserve(static_cast<std::size_t>(slots) * static_cast<std::size_t>(D) * wpad + 64);
   std::uint16_t* vert = ws.vertical.reserve(static_cast<std::size_t>(D) * vstride + 64);
-  // Windows of 3m columns (9, 15, ...: r = 1 mod 3, known at compile time): the horizontal sum
-  // is m sums of 3 columns, S3[x] = V[x - 1] + V[x] + V[x + 1], computed once per column into
-  // one row per disparity of the group: 2 + (m - 1) additions per vector instead of 3m - 1.
-  constexpr bool kThirds = R > 1 && R % 3 == 1;
-  const int sp = static_cast<int>(round_up(static_cast<std::size_t>(r), static_cast<std::size_t>(L)));
-  std::uint16_t* thirds = kThirds ? ws.thirds.reserve(static_cast<std::size_t>(kGroup) * vstride + 64) : nullptr;
   std::uint8_t* frow = ws.right_rows.reserve(fstride * 12 + 64);
   // Left WTA state (6 rows), kGroup + 1 H rows, right WTA state (2 rows).
   // H rows of one group, padded with kNone (the right WTA reads them shifted by up to L + kGroup).
@@ -963,67 +1035,23 @@ void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& 
           vr[w - 1 + k] = vr[w - 1];
         }
       }
-      if constexpr (kThirds) {
-        for (int j = 0; j < kGroup; ++j) {
-          const std::uint16_t* __restrict vr = vrow(p0 + j);
-          std::uint16_t* __restrict t3 = thirds + static_cast<std::size_t>(j) * vstride + vl;
-          // S3[x] = V[x - 1] + V[x] + V[x + 1] from aligned loads, the neighbours shifted in
-          // from the vectors before and after (unaligned loads split cache lines; measured 3-6 %
-          // faster matching, docs/benchmarks.md).
-          V prev = Lanes::load(vr - sp - L), cur = Lanes::load(vr - sp);
-          for (int x = -sp; x < xend + sp; x += L) {
-            const V next = Lanes::load(vr + x + L);
-            Lanes::store(t3 + x, Lanes::add(Lanes::add(Lanes::shift_in_prev(prev, cur), cur), Lanes::shift_in_next(cur, next)));
-            prev = cur;
-            cur = next;
-          }
-        }
-      }
       // Horizontal sums and the left WTA, the state in registers across the group.
       V vp[kGroup + 1];  // vp[j] = p0 + j - 1
       for (int j = 0; j <= kGroup; ++j) vp[j] = Lanes::set1(static_cast<std::uint16_t>(p0 + j - 1));
       const std::uint16_t* const v0 = vrow(p0);
       for (int x = 0; x < xend; x += L) {
-        V b = Lanes::load(b1 + x), i = Lanes::load(i1 + x), s = Lanes::load(s2 + x), q = Lanes::load(pm2 + x);
-        V e0 = Lanes::load(c0 + x), e2 = Lanes::load(c2 + x);
-        V hp = Lanes::load(hb + (kGroup - 1) * hstride + x);  // H[p0 - 1]
-        // The masks say "not a new best" (one compare, and the selects take their operands
-        // swapped): i1 <= p - 1 always, so "p >= i1 + 2" is "not p == i1 + 1", and p == i1 + 1
-        // is "the previous disparity was a new best".
-        M far = Lanes::not_equal(i, vp[0]);  // p0 != i1 + 1
+        WtaState left(b1, i1, s2, pm2, c0, c2, hb + (kGroup - 1) * hstride, x, vp[0]);
 #pragma GCC unroll 8
         for (int j = 0; j < kGroup; ++j) {
-          V hv;
-          if constexpr (kThirds) {
-            const std::uint16_t* t3 = thirds + static_cast<std::size_t>(j) * vstride + vl + x;
-            hv = Lanes::load(t3 - r + 1);
-#pragma GCC unroll 8
-            for (int k = 4 - r; k <= r - 1; k += 3) hv = Lanes::add(hv, Lanes::load(t3 + k));
-          } else {
-            const std::uint16_t* vr = v0 + j * vstride + x;
-            hv = Lanes::load(vr - r);
+          const std::uint16_t* vr = v0 + j * vstride + x;
+          V hv = Lanes::load(vr - r);
 #pragma GCC unroll 32
-            for (int k = 1 - r; k <= r; ++k) hv = Lanes::add(hv, Lanes::load(vr + k));
-          }
-          const M kept = Lanes::not_less(hv, b);  // not a new best
-          s = Lanes::min_where(far, s, hv);
-          s = Lanes::select(kept, s, q);
-          e2 = Lanes::select(far, e2, hv);
-          e0 = Lanes::select(kept, e0, hp);
-          q = b;
-          b = Lanes::min(b, hv);
-          i = Lanes::select(kept, i, vp[j + 1]);
-          hp = hv;
-          far = kept;
+          for (int k = 1 - r; k <= r; ++k) hv = Lanes::add(hv, Lanes::load(vr + k));
+          left.step(hv, vp[j + 1]);
           // Lanes beyond the image never win the right WTA.
           Lanes::store(hb + j * hstride + x, x + L > w ? Lanes::select(Lanes::range(x, 0, w), hv, v_none) : hv);
         }
-        Lanes::store(b1 + x, b);
-        Lanes::store(i1 + x, i);
-        Lanes::store(s2 + x, s);
-        Lanes::store(pm2 + x, q);
-        Lanes::store(c0 + x, e0);
-        Lanes::store(c2 + x, e2);
+        left.store(b1, i1, s2, pm2, c0, c2, x);
       }
       // Right WTA: right pixel xr gets H_j[xr + d0 + j]; p ascending and strict < keep the
       // smallest d.
@@ -1054,16 +1082,272 @@ void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& 
   }
 }
 
+#else
+// ---- census matcher in pixel pairs (the SIMD builds) ---------------------------------------
+//
+// A byte vector of raw costs holds LB = 2L pixels; read as L 16-bit lanes, lane k holds its
+// pixels 2k (low byte) and 2k + 1 (high byte). So the column sums are kept per pixel pair:
+//   P[k] = V[2k] + V[2k + 1]   (the bytes' pairs summed: one vpmaddubsw, no lane crossing)
+//   O[k] = V[2k + 1]           (the odd bytes: one shift)
+// (E[k] = V[2k] = P[k] - O[k]), and the window sums of even and odd pixels take a few P and O
+// rows shifted by whole lanes:
+//   r = 2m + 1:  H(2k) = T + O[k - m - 1],  H(2k + 1) = T + P[k + m + 1] - O[k + m + 1],
+//                T = P[k - m] + ... + P[k + m]
+//   r = 2m:      H(2k + 1) = U + O[k - m],  H(2k) = U + P[k - m] - O[k + m],
+//                U = P[k - m + 1] + ... + P[k + m]
+// For a 9 window that is 6 additions per 2L pixels and disparity; per-pixel column sums took
+// 3 shuffles to widen the bytes, then a pass of 3-column sums (8 shuffles, 4 additions) and 4
+// more additions. Both winner-take-alls run on the even and the odd pixels as two lane vectors
+// (every state row has an even and an odd half); the results are interleaved once per row.
+// The algorithm and the results are those of census_band_impl (the scalar build runs that).
+
+// Window sums of the even pixels (he) and the odd pixels (ho) of the pairs at pp / po.
+template <int R>
+inline void pair_window(const std::uint16_t* pp, const std::uint16_t* po, int r, V& he, V& ho) {
+  const int rr = R > 0 ? R : r;
+  const int m = rr / 2;
+  if (rr % 2 == 1) {
+    V t = Lanes::load(pp - m);
+#pragma GCC unroll 16
+    for (int i = 1 - m; i <= m; ++i) t = Lanes::add(t, Lanes::load(pp + i));
+    he = Lanes::add(t, Lanes::load(po - m - 1));
+    ho = Lanes::add(t, Lanes::sub(Lanes::load(pp + m + 1), Lanes::load(po + m + 1)));
+  } else {
+    V u = Lanes::load(pp - m + 1);
+#pragma GCC unroll 16
+    for (int i = 2 - m; i <= m; ++i) u = Lanes::add(u, Lanes::load(pp + i));
+    ho = Lanes::add(u, Lanes::load(po - m));
+    he = Lanes::add(u, Lanes::sub(Lanes::load(pp - m), Lanes::load(po + m)));
+  }
+}
+
+// out[2k] = e[k], out[2k + 1] = o[k] for k in [0, n).
+inline void interleave(const std::uint16_t* __restrict e, const std::uint16_t* __restrict o, std::uint16_t* __restrict out,
+                       int n) {
+  for (int k = 0; k < n; ++k) {
+    out[2 * k] = e[k];
+    out[2 * k + 1] = o[k];
+  }
+}
+
+template <int R>
+void census_band_pairs(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& ws) {
+  const FeatureImage& fl = *a.left;
+  const FeatureImage& fr = *a.right;
+  const int w = fl.width, h = fl.height;
+  const int D = a.num_disparities, mind = a.min_disparity;
+  const int r = R > 0 ? R : a.window_size / 2;
+  const int reach = r / 2 + 1;  // pairs a window reaches beyond its own on each side
+  const CensusCost& cc = a.cost;
+  const std::uint16_t cap = static_cast<std::uint16_t>(cc.cost_cap());
+  const int slots = 2 * r + 1;  // rows y - r - 1 and y + r share a slot
+
+  const std::size_t wpad = round_up(static_cast<std::size_t>(w), static_cast<std::size_t>(LB));
+  const int np = static_cast<int>(wpad / 2);  // pairs per row, a multiple of L
+  // P and O rows of a disparity, padded with the edge replicas (and a vector of slack).
+  const std::size_t ppad = round_up(static_cast<std::size_t>(reach), L) + L;
+  const std::size_t pstride = ppad + static_cast<std::size_t>(np) + ppad;
+  // Feature rows: right pixels x - d for x in [0, wpad), d in [mind, mind + D).
+  const std::size_t fpad = round_up(static_cast<std::size_t>(mind + D) + 128, 64);
+  const std::size_t fstride = fpad + wpad + fpad;
+  // H rows (even, odd) of a group, padded with kNone: the right WTA reads up to 2L + 4 pairs
+  // beyond a row's end.
+  const std::size_t hpad = 3 * L;
+  const std::size_t hstride = hpad + static_cast<std::size_t>(np) + hpad;
+
+  std::uint8_t* ring = ws.ring.reserve(static_cast<std::size_t>(slots) * static_cast<std::size_t>(D) * wpad + 64);
+  std::uint16_t* vert = ws.vertical.reserve(static_cast<std::size_t>(D) * 2 * pstride + 64);
+  std::uint8_t* frow = ws.right_rows.reserve(fstride * 12 + 64);
+  // Left WTA state (6 rows), 2 kGroup H rows, right WTA state (2 rows), the row's results
+  // interleaved (5 rows); state rows: even pixels in [0, np), odd in [np, 2 np).
+  std::uint16_t* st = ws.lane_scratch.reserve(wpad * 13 + hstride * 2 * kGroup + 64);
+  std::int16_t* right_disp = ws.right_disparity.reserve(wpad + 64);
+
+  FeatureRows left_rows, right_rows;
+  for (int k = 0; k < 6; ++k) {
+    left_rows.plane[k] = frow + static_cast<std::size_t>(k) * fstride + fpad;
+    right_rows.plane[k] = frow + static_cast<std::size_t>(6 + k) * fstride + fpad;
+  }
+  std::uint16_t* b1 = st;             // best cost so far
+  std::uint16_t* i1 = st + wpad;      // its index p
+  std::uint16_t* s2 = st + 2 * wpad;  // min cost over p with |p - i1| > 1
+  std::uint16_t* pm2 = st + 3 * wpad; // min cost over p' <= p - 2
+  std::uint16_t* c0 = st + 4 * wpad;  // cost at i1 - 1
+  std::uint16_t* c2 = st + 5 * wpad;  // cost at i1 + 1
+  // H of the group's disparities; the last pair of rows holds the previous group's last H
+  // until it is overwritten.
+  std::uint16_t* hb = st + 6 * wpad + hpad;
+  auto hrow = [&](int j, int odd) { return hb + static_cast<std::size_t>(2 * j + odd) * hstride; };
+  std::fill(hb - hpad, hb - hpad + hstride * 2 * kGroup, kNone);
+  std::uint16_t* rbest = st + 6 * wpad + hstride * 2 * kGroup;
+  std::uint16_t* ridx = rbest + wpad;
+  std::uint16_t* natural = ridx + wpad;  // best, index, other, below, above in pixel order
+  auto nat = [&](int k) { return natural + static_cast<std::size_t>(k) * wpad; };
+
+  const CostTables tables(cc);
+  const CostWeights kw(tables, static_cast<std::uint8_t>(cap), static_cast<std::uint8_t>(cc.gradient_cap));
+  const bool small = cap <= 127;
+  const bool use_i = cc.intensity_weight != 0, use_g = cc.gradient_weight != 0;
+  const bool direct = cc.census_weight == 2 && !use_i && cc.gradient_weight == 1;  // the default weights
+
+  auto slot_of = [&](int v) {
+    return ring + static_cast<std::size_t>((v - (y0 - r)) % slots) * static_cast<std::size_t>(D) * wpad;
+  };
+  auto clamp_row = [&](int v) { return std::clamp(v, 0, h - 1); };
+  auto prow = [&](int p) { return vert + static_cast<std::size_t>(p) * 2 * pstride + ppad; };
+  auto orow = [&](int p) { return prow(p) + pstride; };
+  const int xend = static_cast<int>(wpad);
+  // Edge replicas (V[x] = V[0] left of the image, V[w - 1] right of it) of the pairs a window
+  // reads: pairs [-reach, 0) and from the first pair with a pixel >= w to the last one read.
+  // (With w odd that pair's even pixel is the image's last: its P - O stays exact whatever its
+  // odd lane accumulated, as both rows add the same odd costs.)
+  const int last_read = (w - 1) / 2 + reach;
+  auto fix_edges = [&](std::uint16_t* P, std::uint16_t* O) {
+    const auto first = static_cast<std::uint16_t>(P[0] - O[0]);
+    const auto last = static_cast<std::uint16_t>(w % 2 == 0 ? O[w / 2 - 1] : P[w / 2] - O[w / 2]);
+    for (int k = -reach; k < 0; ++k) {
+      O[k] = first;
+      P[k] = static_cast<std::uint16_t>(2 * first);
+    }
+    for (int k = w / 2; k <= last_read; ++k) {
+      O[k] = last;
+      P[k] = static_cast<std::uint16_t>(2 * last);
+    }
+  };
+
+  // Column sums for the first row of the band.
+  std::fill(vert, vert + static_cast<std::size_t>(D) * 2 * pstride, std::uint16_t{0});
+  for (int v = y0 - r; v <= y0 + r; ++v) {
+    std::uint8_t* s = slot_of(v);
+    const int yy = clamp_row(v);
+    left_rows.load(fl, yy, static_cast<int>(fpad));
+    right_rows.load(fr, yy, static_cast<int>(fpad));
+    for (int p = 0; p < D; ++p) {
+      cost_row_any<true, true>(small, use_i, use_g, direct, left_rows, right_rows, mind + p, w, xend, kw,
+                               s + static_cast<std::size_t>(p) * wpad, prow(p), orow(p));
+    }
+  }
+
+  const V v_none = Lanes::set1(kNone);
+  for (int y = y0; y < y1; ++y) {
+    std::uint8_t* s_ring = nullptr;
+    if (y > y0) {
+      s_ring = slot_of(y + r);
+      const int yy = clamp_row(y + r);
+      left_rows.load(fl, yy, static_cast<int>(fpad));
+      right_rows.load(fr, yy, static_cast<int>(fpad));
+    }
+    for (int x = 0; x < xend; x += L) {
+      Lanes::store(b1 + x, v_none);
+      Lanes::store(pm2 + x, v_none);
+      Lanes::store(s2 + x, v_none);
+      Lanes::store(i1 + x, Lanes::set1(0));
+      Lanes::store(rbest + x, v_none);
+      Lanes::store(ridx + x, v_none);
+    }
+
+    for (int p0 = 0; p0 < D; p0 += kGroup) {
+      // Column sums of the group's disparities for row y: add row y + r, drop row y - r - 1.
+      for (int j = 0; j < kGroup; ++j) {
+        const int p = p0 + j;
+        if (s_ring) {
+          cost_row_any<false, true>(small, use_i, use_g, direct, left_rows, right_rows, mind + p, w, xend, kw,
+                                    s_ring + static_cast<std::size_t>(p) * wpad, prow(p), orow(p));
+        }
+        fix_edges(prow(p), orow(p));
+      }
+      // Window sums and the left WTA of the even and the odd pixels, the state in registers
+      // across the group.
+      V vp[kGroup + 1];  // vp[j] = p0 + j - 1
+      for (int j = 0; j <= kGroup; ++j) vp[j] = Lanes::set1(static_cast<std::uint16_t>(p0 + j - 1));
+      for (int k0 = 0; k0 < np; k0 += L) {
+        WtaState e(b1, i1, s2, pm2, c0, c2, hrow(kGroup - 1, 0), k0, vp[0]);
+        WtaState o(b1 + np, i1 + np, s2 + np, pm2 + np, c0 + np, c2 + np, hrow(kGroup - 1, 1), k0, vp[0]);
+        // Lanes of pixels >= w keep kNone in the H rows: they never win the right WTA.
+        const bool tail = 2 * (k0 + L) > w;
+        const M me = tail ? Lanes::range(k0, 0, (w + 1) / 2) : Lanes::all();
+        const M mo = tail ? Lanes::range(k0, 0, w / 2) : Lanes::all();
+#pragma GCC unroll 8
+        for (int j = 0; j < kGroup; ++j) {
+          V he, ho;
+          pair_window<R>(prow(p0 + j) + k0, orow(p0 + j) + k0, r, he, ho);
+          e.step(he, vp[j + 1]);
+          o.step(ho, vp[j + 1]);
+          Lanes::store_lanes(hrow(j, 0) + k0, me, he);
+          Lanes::store_lanes(hrow(j, 1) + k0, mo, ho);
+        }
+        e.store(b1, i1, s2, pm2, c0, c2, k0);
+        o.store(b1 + np, i1 + np, s2 + np, pm2 + np, c0 + np, c2 + np, k0);
+      }
+      // Right WTA: right pixel xr gets H[xr + d]. With d = 2 hd + (d & 1): the even right
+      // pixel 2m reads H(2 (m + hd)) or H(2 (m + hd) + 1), the odd one 2m + 1 reads
+      // H(2 (m + hd) + 1) or H(2 (m + hd + 1)). p ascending and strict < keep the smallest d.
+      {
+        const int d0 = mind + p0;
+        const int m_end = std::min(np, static_cast<int>(round_up(static_cast<std::size_t>(std::max(0, (w - d0 + 1) / 2)), L)));
+        const std::uint16_t* se[kGroup];
+        const std::uint16_t* so[kGroup];
+        for (int j = 0; j < kGroup; ++j) {
+          const int d = d0 + j, hd = d / 2;
+          se[j] = (d % 2 == 0 ? hrow(j, 0) : hrow(j, 1)) + hd;
+          so[j] = (d % 2 == 0 ? hrow(j, 1) + hd : hrow(j, 0) + hd + 1);
+        }
+        for (int m = 0; m < m_end; m += L) {
+          V rbe = Lanes::load(rbest + m), rie = Lanes::load(ridx + m);
+          V rbo = Lanes::load(rbest + np + m), rio = Lanes::load(ridx + np + m);
+#pragma GCC unroll 8
+          for (int j = 0; j < kGroup; ++j) {
+            const V he = Lanes::load(se[j] + m), ho = Lanes::load(so[j] + m);
+            const M ke = Lanes::not_less(he, rbe), ko = Lanes::not_less(ho, rbo);
+            rbe = Lanes::min(rbe, he);
+            rbo = Lanes::min(rbo, ho);
+            rie = Lanes::select(ke, rie, vp[j + 1]);
+            rio = Lanes::select(ko, rio, vp[j + 1]);
+          }
+          Lanes::store(rbest + m, rbe);
+          Lanes::store(ridx + m, rie);
+          Lanes::store(rbest + np + m, rbo);
+          Lanes::store(ridx + np + m, rio);
+        }
+      }
+    }
+    // The row's results in pixel order, then uniqueness, subpixel, LR check and output.
+    interleave(b1, b1 + np, nat(0), np);
+    interleave(i1, i1 + np, nat(1), np);
+    interleave(s2, s2 + np, nat(2), np);
+    interleave(c0, c0 + np, nat(3), np);
+    interleave(c2, c2 + np, nat(4), np);
+    for (int k = 0; k < np; ++k) {
+      const std::uint16_t ve = ridx[k], vo = ridx[np + k];
+      right_disp[2 * k] = ve == kNone ? std::int16_t{-1} : static_cast<std::int16_t>(mind + ve);
+      right_disp[2 * k + 1] = vo == kNone ? std::int16_t{-1} : static_cast<std::int16_t>(mind + vo);
+    }
+    RowResult res{nat(0), nat(1), nat(2), nat(3), nat(4), right_disp};
+    finish_row(res, w, D, mind, a.uniqueness_ratio, a.lr_tolerance, a.subpixel, a.out.row(y));
+    if (!a.right_out.empty()) std::memcpy(a.right_out.row(y), right_disp, static_cast<std::size_t>(w) * sizeof(std::int16_t));
+  }
+}
+#endif
+
+template <int R>
+void census_band_r(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& ws) {
+#if defined(__AVX2__)
+  census_band_pairs<R>(a, y0, y1, ws);
+#else
+  census_band_impl<R>(a, y0, y1, ws);
+#endif
+}
+
 void census_band(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& ws) {
   switch (a.window_size / 2) {
-    case 1: census_band_impl<1>(a, y0, y1, ws); break;
-    case 2: census_band_impl<2>(a, y0, y1, ws); break;
-    case 3: census_band_impl<3>(a, y0, y1, ws); break;
-    case 4: census_band_impl<4>(a, y0, y1, ws); break;
-    case 5: census_band_impl<5>(a, y0, y1, ws); break;
-    case 6: census_band_impl<6>(a, y0, y1, ws); break;
-    case 7: census_band_impl<7>(a, y0, y1, ws); break;
-    default: census_band_impl<0>(a, y0, y1, ws); break;
+    case 1: census_band_r<1>(a, y0, y1, ws); break;
+    case 2: census_band_r<2>(a, y0, y1, ws); break;
+    case 3: census_band_r<3>(a, y0, y1, ws); break;
+    case 4: census_band_r<4>(a, y0, y1, ws); break;
+    case 5: census_band_r<5>(a, y0, y1, ws); break;
+    case 6: census_band_r<6>(a, y0, y1, ws); break;
+    case 7: census_band_r<7>(a, y0, y1, ws); break;
+    default: census_band_r<0>(a, y0, y1, ws); break;
   }
 }
 
