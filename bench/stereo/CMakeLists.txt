@@ -5,6 +5,12 @@ target_link_libraries(bench_stereo PRIVATE stereo::core)
 target_compile_definitions(bench_stereo PRIVATE STEREO_BENCH_DATA="/usr/share/doc/opencv-doc/examples/data")
 compage_target_warnings(bench_stereo)
 
+# bench_matcher: the census matcher alone, repeated (minimum / quartile / median); public API
+# only, so ab_matcher.sh builds it against another commit's stereo_core for before/after runs.
+add_executable(bench_matcher bench_matcher.cpp)
+target_link_libraries(bench_matcher PRIVATE stereo::core)
+compage_target_warnings(bench_matcher)
+
 # bench_pipeline.sh: the stereo system through compage (throughput and latency with the stages
 # overlapping). Not a timed test: the smoke test only checks that the benchmark runs end to end
 # (3 frames per variant) and reports a rate, so the command in docs/benchmarks.md keeps working.
