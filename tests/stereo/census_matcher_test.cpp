@@ -202,6 +202,32 @@ TEST_P(CensusMatching, SimdPathEqualsScalarPathOnOddWidthsWithRightDisparities) 
   }
 }
 
+TEST_P(CensusMatching, ComputeWithFeaturesInTheBandsEqualsFeaturesThenMatch) {
+  // compute() computes each feature row inside the matching bands; match() reads a feature
+  // image computed before. Odd size, several bands per thread, a window that is not the default.
+  cv::Mat left = test::smooth_random_image({331, 301}, 21);
+  cv::Mat right = left.clone();
+  left(cv::Rect(31, 0, 300, 301)).copyTo(right(cv::Rect(0, 0, 300, 301)));  // disparity 31
+  for (const int window : {9, 11}) {
+    MatcherParameters p;
+    p.num_disparities = 48;
+    p.window_size = window;
+    p.speckle_window = 0;
+    p.threads = 2;
+    CensusMatcher m(p, {}, GetParam());
+    cv::Mat fused, staged(left.size(), CV_16UC1);
+    m.compute(left, right, fused);
+    EXPECT_GT(m.timings().features, 0.0);
+    FeatureImage fl, fr;
+    m.compute_features(view<const std::uint8_t>(left), fl);
+    m.compute_features(view<const std::uint8_t>(right), fr);
+    m.match(fl, fr, view<std::uint16_t>(staged));
+    EXPECT_EQ(m.timings().features, 0.0);
+    EXPECT_EQ(cv::norm(fused, staged, cv::NORM_INF), 0.0) << "window " << window;
+    EXPECT_GT(cv::countNonZero(fused), left.total() / 2);
+  }
+}
+
 TEST_P(CensusMatching, RecoversTheSyntheticSceneExactlyWhereVisible) {
   const SyntheticScene scene = make_random_dot_scene({{256, 160}, 6, {}, 4});
   MatcherParameters p;

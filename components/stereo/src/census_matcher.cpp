@@ -64,22 +64,12 @@ void CensusMatcher::compute(ConstGrayView left, ConstGrayView right, Disparity16
   parameters_.validate(left.width);
   if (disparity.size() != left.size())
     throw Error("census: the disparity output must have the size of the images");
-  const auto t0 = Clock::now();
-  // Both images in one parallel_for, in more bands than threads (one wait per frame, and a
-  // delayed thread's rows are taken over by the other).
-  left_features_.resize(left.width, left.height);
-  right_features_.resize(right.width, right.height);
-  const auto& kernels = detail::kernel_table(isa_);
-  const int bands = pool_->threads() == 1 ? 1 : std::min(left.height, pool_->threads() * 4);
-  pool_->parallel_for(2 * bands, [&](int i) {
-    const auto [y0, y1] = band_range(left.height, bands, i % bands);
-    if (i < bands)
-      kernels.feature_rows(left, left_features_, y0, y1);
-    else
-      kernels.feature_rows(right, right_features_, y0, y1);
-  });
-  timings_.features = ms_since(t0);
-  match(left_features_, right_features_, disparity);
+  // The bands compute the features of each row as it enters their window: no feature image is
+  // written and read back (27 MB a frame at 1440x1080).
+  detail::CensusBandArgs args;
+  args.left_gray = left;
+  args.right_gray = right;
+  run_bands(args, disparity);
 }
 
 void CensusMatcher::match(const FeatureImage& left, const FeatureImage& right, Disparity16View disparity,
@@ -92,10 +82,16 @@ void CensusMatcher::match(const FeatureImage& left, const FeatureImage& right, D
       (!right_disparity.empty() && right_disparity.size() != disparity.size())) {
     throw Error("census: the disparity outputs must have the size of the images");
   }
-  const auto t0 = Clock::now();
   detail::CensusBandArgs args;
   args.left = &left;
   args.right = &right;
+  args.right_out = right_disparity;
+  run_bands(args, disparity);  // timings_.features = 0: the features were computed before
+}
+
+void CensusMatcher::run_bands(detail::CensusBandArgs& args, Disparity16View disparity) {
+  const auto t0 = Clock::now();
+  const int height = args.height();
   args.min_disparity = parameters_.min_disparity;
   args.num_disparities = parameters_.num_disparities;
   args.window_size = parameters_.window_size;
@@ -104,18 +100,18 @@ void CensusMatcher::match(const FeatureImage& left, const FeatureImage& right, D
   args.subpixel = parameters_.subpixel;
   args.cost = cost_;
   args.out = disparity;
-  args.right_out = right_disparity;
   const auto& kernels = detail::kernel_table(isa_);
   // More bands than threads, taken as threads become free: a thread that another process
   // delays (a shared machine) no longer holds up the frame. Each band pays window_size - 1
-  // extra rows of raw costs to start its vertical sums, so bands stay >= kMinBandRows tall.
+  // extra rows of raw costs (and features) to start its vertical sums, so bands stay >=
+  // kMinBandRows tall.
   constexpr int kBandsPerThread = 3, kMinBandRows = 96;
   const int threads = pool_->threads();
   const int bands =
-      std::min(left.height,
-               threads == 1 ? 1 : std::clamp(left.height / kMinBandRows, threads, threads * kBandsPerThread));
+      std::min(height, threads == 1 ? 1 : std::clamp(height / kMinBandRows, threads, threads * kBandsPerThread));
   const std::size_t slots = static_cast<std::size_t>(std::min(threads, bands));
   if (workspaces_.size() < slots) workspaces_.resize(slots);
+  for (auto& ws : workspaces_) ws.feature_ms = 0;
   // A workspace per running band (not per band), so the scratch memory stays warm in cache.
   std::vector<bool> in_use(slots, false);
   std::mutex in_use_mutex;
@@ -126,7 +122,7 @@ void CensusMatcher::match(const FeatureImage& left, const FeatureImage& right, D
       while (in_use[k]) ++k;
       in_use[k] = true;
     }
-    const auto [y0, y1] = band_range(left.height, bands, i);
+    const auto [y0, y1] = band_range(height, bands, i);
     try {
       kernels.census_band(args, y0, y1, workspaces_[k]);
     } catch (...) {
@@ -137,7 +133,10 @@ void CensusMatcher::match(const FeatureImage& left, const FeatureImage& right, D
     std::lock_guard lock(in_use_mutex);
     in_use[k] = false;
   });
-  timings_.matching = ms_since(t0);
+  double feature_ms = 0;
+  for (const auto& ws : workspaces_) feature_ms += ws.feature_ms;
+  timings_.features = feature_ms / static_cast<double>(slots);
+  timings_.matching = std::max(0.0, ms_since(t0) - timings_.features);
 
   const auto t1 = Clock::now();
   if (parameters_.speckle_window > 0) {

@@ -30,6 +30,7 @@ namespace stereo {
 class ThreadPool;
 namespace detail {
 struct CensusWorkspace;
+struct CensusBandArgs;
 }
 
 /// @brief Weights of the census cost (see the file comment).
@@ -48,6 +49,10 @@ struct CensusCost {
 };
 
 /// @brief Timings of the last compute(), in milliseconds.
+/// compute() computes the features row by row inside the matching bands (no feature image
+/// is written or read back): `features` is the bands' time on them (summed over the threads,
+/// divided by their number), `matching` the rest of the bands' wall time. After match(),
+/// `features` is 0 (they were computed before).
 struct CensusTimings {
   double features = 0;  ///< both images
   double matching = 0;  ///< costs, aggregation, both WTAs, uniqueness, LR check, subpixel
@@ -80,11 +85,12 @@ class CensusMatcher final : public Matcher {
   const CensusTimings& timings() const { return timings_; }
 
  private:
+  void run_bands(detail::CensusBandArgs& args, Disparity16View disparity);
+
   MatcherParameters parameters_;
   CensusCost cost_;
   Isa isa_;
   std::unique_ptr<ThreadPool> pool_;
-  FeatureImage left_features_, right_features_;
   std::vector<detail::CensusWorkspace> workspaces_;  // one per band, kept between frames
   cv::Mat speckle_buffer_;
   CensusTimings timings_;

@@ -46,11 +46,18 @@ struct CensusWorkspace {
   AlignedBuffer<std::uint8_t> right_rows;     // left and right features of one row, 6 byte planes each
   AlignedBuffer<std::uint16_t> lane_scratch;  // WTA state, aggregated costs of a disparity group
   AlignedBuffer<std::int16_t> right_disparity;  // one row
+  AlignedBuffer<std::uint8_t> gray_rows;      // 5 padded gray rows (features computed in the band)
+  double feature_ms = 0;                      // time spent computing feature rows, this frame
 };
 
 struct CensusBandArgs {
+  // The features: computed before (left, right) or, where those are null, row by row in the
+  // bands from the gray images.
   const FeatureImage* left = nullptr;
   const FeatureImage* right = nullptr;
+  ConstGrayView left_gray, right_gray;
+  int width() const { return left ? left->width : left_gray.width; }
+  int height() const { return left ? left->height : left_gray.height; }
   int min_disparity = 0;
   int num_disparities = 0;
   int window_size = 0;

@@ -4,6 +4,7 @@
 // scalar build runs the very same algorithm on one-lane "vectors", so every path computes
 // bit-identical results.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -594,12 +595,36 @@ struct FeatureRows {
     // Gradients are in [-128, 127] (features.hpp): the low byte is the signed byte.
     for (int x = 0; x < w; ++x) px[x] = static_cast<std::uint8_t>(gx[x]);
     for (int x = 0; x < w; ++x) py[x] = static_cast<std::uint8_t>(gy[x]);
+    replicate_edges(w, pad);
+  }
+  // The same planes computed from the gray image (the features of row y, never stored whole).
+  void compute(ConstGrayView gray, int y, int pad, std::uint8_t* scratch) {
+    std::uint8_t* const census[3] = {plane[0], plane[1], plane[2]};
+    feature_row<std::uint8_t>(gray, y, scratch, plane[3], plane[4], plane[5], census);
+    replicate_edges(gray.width, pad);
+  }
+  void replicate_edges(int w, int pad) {
     for (auto* p : plane) {
       std::memset(p - pad, p[0], static_cast<std::size_t>(pad));
       std::memset(p + w, p[w - 1], static_cast<std::size_t>(pad));
     }
   }
 };
+
+// The feature rows of image row y of both images, loaded or computed (CensusBandArgs).
+inline void feature_rows_of(const CensusBandArgs& a, int y, int pad, FeatureRows& left, FeatureRows& right,
+                            CensusWorkspace& ws) {
+  if (a.left) {
+    left.load(*a.left, y, pad);
+    right.load(*a.right, y, pad);
+    return;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  std::uint8_t* scratch = ws.gray_rows.reserve(5 * static_cast<std::size_t>(a.left_gray.width + 4));
+  left.compute(a.left_gray, y, pad, scratch);
+  right.compute(a.right_gray, y, pad, scratch);
+  ws.feature_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
 
 // The weighted terms of the cost as 64-entry byte tables (index: the capped raw term).
 struct CostTables {
@@ -949,9 +974,7 @@ struct WtaState {
 // R is the window radius when known at compile time, 0 to take it at run time.
 template <int R>
 void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& ws) {
-  const FeatureImage& fl = *a.left;
-  const FeatureImage& fr = *a.right;
-  const int w = fl.width, h = fl.height;
+  const int w = a.width(), h = a.height();
   const int D = a.num_disparities, mind = a.min_disparity;
   const int r = R > 0 ? R : a.window_size / 2, win = 2 * r + 1;
   const CensusCost& cc = a.cost;
@@ -1015,8 +1038,7 @@ void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& 
   for (int v = y0 - r; v <= y0 + r; ++v) {
     std::uint8_t* s = slot_of(v);
     const int yy = clamp_row(v);
-    left_rows.load(fl, yy, static_cast<int>(fpad));
-    right_rows.load(fr, yy, static_cast<int>(fpad));
+    feature_rows_of(a, yy, static_cast<int>(fpad), left_rows, right_rows, ws);
     for (int p = 0; p < D; ++p) {
       cost_row_any<true>(small, use_i, use_g, direct, left_rows, right_rows, mind + p, w, xend, kw,
                          s + static_cast<std::size_t>(p) * wpad, vrow(p));
@@ -1029,8 +1051,7 @@ void census_band_impl(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& 
     if (y > y0) {
       s_ring = slot_of(y + r);
       const int yy = clamp_row(y + r);
-      left_rows.load(fl, yy, static_cast<int>(fpad));
-      right_rows.load(fr, yy, static_cast<int>(fpad));
+      feature_rows_of(a, yy, static_cast<int>(fpad), left_rows, right_rows, ws);
     }
     for (int x = 0; x < xend; x += L) {
       Lanes::store(b1 + x, v_none);
@@ -1153,9 +1174,7 @@ inline void interleave(const std::uint16_t* __restrict e, const std::uint16_t* _
 
 template <int R>
 void census_band_pairs(const CensusBandArgs& a, int y0, int y1, CensusWorkspace& ws) {
-  const FeatureImage& fl = *a.left;
-  const FeatureImage& fr = *a.right;
-  const int w = fl.width, h = fl.height;
+  const int w = a.width(), h = a.height();
   const int D = a.num_disparities, mind = a.min_disparity;
   const int r = R > 0 ? R : a.window_size / 2;
   const int reach = r / 2 + 1;  // pairs a window reaches beyond its own on each side
@@ -1241,8 +1260,7 @@ void census_band_pairs(const CensusBandArgs& a, int y0, int y1, CensusWorkspace&
   for (int v = y0 - r; v <= y0 + r; ++v) {
     std::uint8_t* s = slot_of(v);
     const int yy = clamp_row(v);
-    left_rows.load(fl, yy, static_cast<int>(fpad));
-    right_rows.load(fr, yy, static_cast<int>(fpad));
+    feature_rows_of(a, yy, static_cast<int>(fpad), left_rows, right_rows, ws);
     for (int p = 0; p < D; ++p) {
       cost_row_any<true, true>(small, use_i, use_g, direct, left_rows, right_rows, mind + p, w, xend, kw,
                                s + static_cast<std::size_t>(p) * wpad, prow(p), orow(p));
@@ -1255,8 +1273,7 @@ void census_band_pairs(const CensusBandArgs& a, int y0, int y1, CensusWorkspace&
     if (y > y0) {
       s_ring = slot_of(y + r);
       const int yy = clamp_row(y + r);
-      left_rows.load(fl, yy, static_cast<int>(fpad));
-      right_rows.load(fr, yy, static_cast<int>(fpad));
+      feature_rows_of(a, yy, static_cast<int>(fpad), left_rows, right_rows, ws);
     }
     for (int x = 0; x < xend; x += L) {
       Lanes::store(b1 + x, v_none);
