@@ -13,6 +13,12 @@
 //                  [receive=receive|handler] (handler: icom's ping and pong answer in
 //                  Subscriber::on_message(), in Cyclone's receive thread; the throughput sink
 //                  keeps receive())
+//                  [flood_depth=1024] (`depth` of the throughput topic, see g_flood_depth)
+//                  [slices=N] (N > 1: icom and ddsperf's listener mode in turn N times per
+//                  size, `seconds` each, the first of a pair alternating: a ratio per pair,
+//                  then their median; the same for the throughputs unless throughput=off. The
+//                  machine's state moves between runs of a few seconds; a pair measured back to
+//                  back shares it more often)
 // Prints a Markdown table with the command line.
 
 #include <fcntl.h>
@@ -48,13 +54,19 @@ bool g_handler = false;
 // policy=keep_latest: the round-trip endpoints KEEP_LAST (as ddsperf's ping and pong, keep-last-1)
 // instead of block (KEEP_ALL, the writer bounded to `depth` unacknowledged samples).
 bool g_rtt_block = true;
+// flood_depth=N: `depth` of the throughput topic (policy block: at most N unacknowledged
+// samples per writer). ddsperf's publisher has no such count limit, only Cyclone's byte
+// watermark (WhcHigh, 500 kB by default); with depth 8, 64-byte samples waited for an
+// acknowledgement every 8 samples. The default, 1024, leaves the byte watermark to bind at
+// every size measured, as for ddsperf.
+std::uint32_t g_flood_depth = 1024;
 
-icom::TopicOptions frames(const std::string& name, bool block) {
+icom::TopicOptions frames(const std::string& name, bool block, std::uint32_t depth = 8) {
   icom::TopicOptions options;
   options.name = name;
   options.transport = icom::Transport::dds;
   options.max_payload = 10u << 20;
-  options.depth = block ? 8 : 2;
+  options.depth = block ? depth : 2;
   options.policy = block ? icom::Policy::block : icom::Policy::keep_latest;
   options.block_timeout = 5s;
   options.wait = g_wait;
@@ -86,7 +98,7 @@ int pong(int id) {
 // Child: counts frames on "flood" and prints "count bytes seconds" after `seconds` of traffic.
 int sink(int id, double seconds) {
   auto d = domain(id);
-  auto sub = d.subscriber<icom::Frame>(frames("flood", true));
+  auto sub = d.subscriber<icom::Frame>(frames("flood", true, g_flood_depth));
   std::uint64_t count = 0, bytes = 0;
   Clock::time_point first{};
   for (;;) {
@@ -224,7 +236,7 @@ Rate icom_throughput(const std::string& self, int id, std::size_t size, double s
   int fd = -1;
   const pid_t child = spawn({self, "sink", std::to_string(id), std::to_string(seconds)}, &fd);
   auto d = domain(id);
-  auto pub = d.publisher<icom::Frame>(frames("flood", true));
+  auto pub = d.publisher<icom::Frame>(frames("flood", true, g_flood_depth));
   std::this_thread::sleep_for(500ms);  // discovery
   std::vector<std::byte> payload(size, std::byte{2});
   int status = 0;
@@ -325,12 +337,93 @@ std::string human(std::size_t size) {
 
 }  // namespace
 
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+}
+
+std::string ratio_list(const std::vector<double>& ratios) {
+  std::string each;
+  char text[16];
+  for (const double r : ratios) {
+    std::snprintf(text, sizeof text, "%.2f", r);
+    each += (each.empty() ? "" : ", ") + std::string(text);
+  }
+  return each;
+}
+
+// slices=N: icom and ddsperf (listener) round trips in turn, a ratio per pair; with
+// throughput=on then the throughputs in turn the same way.
+int sliced(const std::string& self, const std::string& ddsperf, const std::string& config, int id,
+           const std::vector<std::size_t>& sizes, double seconds, int slices, bool throughput) {
+  std::printf(
+      "| size | pairs | icom rtt, median of the pairs' medians (us) | ddsperf listener rtt, same (us) | icom / "
+      "ddsperf listener, median of the pairs' ratios | its range (min - max) | ratios in pair order |\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
+  std::fflush(stdout);
+  for (const auto size : sizes) {
+    std::vector<double> icom, peer, ratios;
+    for (int k = 0; k < slices; ++k) {
+      Rtt a, b;
+      if (k % 2 == 0) {
+        a = icom_rtt(self, id, size, seconds);
+        b = ddsperf_rtt(ddsperf, config, id, size, seconds, "listener");
+      } else {
+        b = ddsperf_rtt(ddsperf, config, id, size, seconds, "listener");
+        a = icom_rtt(self, id, size, seconds);
+      }
+      if (a.median_us <= 0 || b.median_us <= 0) continue;  // a pair without samples
+      icom.push_back(a.median_us);
+      peer.push_back(b.median_us);
+      ratios.push_back(a.median_us / b.median_us);
+    }
+    const auto [lo, hi] = ratios.empty() ? std::pair{0.0, 0.0} : std::pair{*std::min_element(ratios.begin(), ratios.end()),
+                                                                         *std::max_element(ratios.begin(), ratios.end())};
+    std::printf("| %s | %zu | %.1f | %.1f | %.2f | %.2f - %.2f | %s |\n", human(size).c_str(), ratios.size(),
+                median_of(icom), median_of(peer), median_of(ratios), lo, hi, ratio_list(ratios).c_str());
+    std::fflush(stdout);
+  }
+  if (!throughput) return 0;
+  std::printf(
+      "\n| size | pairs | icom MB/s, median of the pairs | ddsperf MB/s, same | ddsperf / icom, median of the pairs' "
+      "ratios | its range (min - max) | ratios in pair order |\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
+  std::fflush(stdout);
+  for (const auto size : sizes) {
+    std::vector<double> icom, peer, ratios;
+    for (int k = 0; k < slices; ++k) {
+      Rate a, b;
+      if (k % 2 == 0) {
+        a = icom_throughput(self, id, size, seconds);
+        b = ddsperf_throughput(ddsperf, config, id, size, seconds);
+      } else {
+        b = ddsperf_throughput(ddsperf, config, id, size, seconds);
+        a = icom_throughput(self, id, size, seconds);
+      }
+      if (a.mb_per_s <= 0 || b.mb_per_s <= 0) continue;
+      icom.push_back(a.mb_per_s);
+      peer.push_back(b.mb_per_s);
+      ratios.push_back(b.mb_per_s / a.mb_per_s);
+    }
+    const auto [lo, hi] = ratios.empty() ? std::pair{0.0, 0.0} : std::pair{*std::min_element(ratios.begin(), ratios.end()),
+                                                                         *std::max_element(ratios.begin(), ratios.end())};
+    std::printf("| %s | %zu | %.1f | %.1f | %.2f | %.2f - %.2f | %s |\n", human(size).c_str(), ratios.size(),
+                median_of(icom), median_of(peer), median_of(ratios), lo, hi, ratio_list(ratios).c_str());
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
   const std::string self = "/proc/self/exe";
   if (const char* wait = std::getenv("BENCH_DDS_WAIT")) g_wait = icom::parse_wait_strategy(wait);
   if (const char* policy = std::getenv("BENCH_DDS_POLICY"))
     g_rtt_block = std::string(policy) != "keep_latest";
   if (const char* receive = std::getenv("BENCH_DDS_RECEIVE")) g_handler = std::string(receive) == "handler";
+  if (const char* depth = std::getenv("BENCH_DDS_FLOOD_DEPTH"))
+    g_flood_depth = static_cast<std::uint32_t>(std::max(1, std::atoi(depth)));
   if (argc >= 3 && std::string(argv[1]) == "pong") return pong(std::atoi(argv[2]));
   if (argc >= 4 && std::string(argv[1]) == "sink") return sink(std::atoi(argv[2]), std::atof(argv[3]));
   std::string self_path(4096, '\0');
@@ -341,6 +434,7 @@ int main(int argc, char** argv) {
   std::vector<std::size_t> sizes = {64, 4096, 65536, 1500000, 9u << 20};
   std::string command = "bench_dds";
   bool throughput = true;
+  int slices = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     command += " " + arg;
@@ -356,6 +450,12 @@ int main(int argc, char** argv) {
       throughput = arg == "throughput=on";
     else if (arg.rfind("ddsperf=", 0) == 0)
       ddsperf = arg.substr(8);
+    else if (arg.rfind("slices=", 0) == 0)
+      slices = std::max(1, std::atoi(arg.c_str() + 7));
+    else if (arg.rfind("flood_depth=", 0) == 0) {
+      g_flood_depth = static_cast<std::uint32_t>(std::max(1, std::atoi(arg.c_str() + 12)));
+      ::setenv("BENCH_DDS_FLOOD_DEPTH", arg.c_str() + 12, 1);  // the sink child too
+    }
     else if (arg.rfind("wait=", 0) == 0) {
       g_wait = icom::parse_wait_strategy(arg.substr(5));
       ::setenv("BENCH_DDS_WAIT", arg.c_str() + 5, 1);  // the pong and sink children too
@@ -374,6 +474,7 @@ int main(int argc, char** argv) {
   const std::string config = icom::cyclone_config(icom::DdsSettings{});
   std::printf("`%s` (domain %d; ddsperf with CYCLONEDDS_URI = icom's default configuration)\n\n",
               command.c_str(), id);
+  if (slices > 1) return sliced(self_path, ddsperf, config, id, sizes, seconds, slices, throughput);
   std::printf(
       "| size | icom rtt median / mean (us) | ddsperf listener rtt median / mean (us) | icom / ddsperf "
       "listener | ddsperf waitset rtt median / mean (us) | icom / ddsperf waitset | futex hand-off (us) | "
