@@ -335,8 +335,6 @@ std::string human(std::size_t size) {
   return std::to_string(size) + " B";
 }
 
-}  // namespace
-
 double median_of(std::vector<double> v) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
@@ -344,14 +342,38 @@ double median_of(std::vector<double> v) {
   return n % 2 == 1 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
 }
 
-std::string ratio_list(const std::vector<double>& ratios) {
+// `slices` pairs of measurements, icom() and peer() in turn, the first of a pair alternating;
+// prints one table row: the medians of each side, the median of the pairs' ratios (icom / peer,
+// or peer / icom with `peer_over_icom`), their range and the ratios in pair order. A pair where
+// either side measured nothing is left out.
+template <typename Icom, typename Peer>
+void pairs_row(std::size_t size, int slices, bool peer_over_icom, Icom&& icom, Peer&& peer) {
+  std::vector<double> a, b, ratios;
+  for (int k = 0; k < slices; ++k) {
+    double x = 0, y = 0;
+    if (k % 2 == 0) {
+      x = icom();
+      y = peer();
+    } else {
+      y = peer();
+      x = icom();
+    }
+    if (x <= 0 || y <= 0) continue;
+    a.push_back(x);
+    b.push_back(y);
+    ratios.push_back(peer_over_icom ? y / x : x / y);
+  }
   std::string each;
   char text[16];
   for (const double r : ratios) {
     std::snprintf(text, sizeof text, "%.2f", r);
     each += (each.empty() ? "" : ", ") + std::string(text);
   }
-  return each;
+  const double lo = ratios.empty() ? 0 : *std::min_element(ratios.begin(), ratios.end());
+  const double hi = ratios.empty() ? 0 : *std::max_element(ratios.begin(), ratios.end());
+  std::printf("| %s | %zu | %.1f | %.1f | %.2f | %.2f - %.2f | %s |\n", human(size).c_str(), ratios.size(), median_of(a),
+              median_of(b), median_of(ratios), lo, hi, each.c_str());
+  std::fflush(stdout);
 }
 
 // slices=N: icom and ddsperf (listener) round trips in turn, a ratio per pair; with
@@ -362,59 +384,25 @@ int sliced(const std::string& self, const std::string& ddsperf, const std::strin
       "| size | pairs | icom rtt, median of the pairs' medians (us) | ddsperf listener rtt, same (us) | icom / "
       "ddsperf listener, median of the pairs' ratios | its range (min - max) | ratios in pair order |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
-  std::fflush(stdout);
   for (const auto size : sizes) {
-    std::vector<double> icom, peer, ratios;
-    for (int k = 0; k < slices; ++k) {
-      Rtt a, b;
-      if (k % 2 == 0) {
-        a = icom_rtt(self, id, size, seconds);
-        b = ddsperf_rtt(ddsperf, config, id, size, seconds, "listener");
-      } else {
-        b = ddsperf_rtt(ddsperf, config, id, size, seconds, "listener");
-        a = icom_rtt(self, id, size, seconds);
-      }
-      if (a.median_us <= 0 || b.median_us <= 0) continue;  // a pair without samples
-      icom.push_back(a.median_us);
-      peer.push_back(b.median_us);
-      ratios.push_back(a.median_us / b.median_us);
-    }
-    const auto [lo, hi] = ratios.empty() ? std::pair{0.0, 0.0} : std::pair{*std::min_element(ratios.begin(), ratios.end()),
-                                                                         *std::max_element(ratios.begin(), ratios.end())};
-    std::printf("| %s | %zu | %.1f | %.1f | %.2f | %.2f - %.2f | %s |\n", human(size).c_str(), ratios.size(),
-                median_of(icom), median_of(peer), median_of(ratios), lo, hi, ratio_list(ratios).c_str());
-    std::fflush(stdout);
+    pairs_row(
+        size, slices, false, [&] { return icom_rtt(self, id, size, seconds).median_us; },
+        [&] { return ddsperf_rtt(ddsperf, config, id, size, seconds, "listener").median_us; });
   }
   if (!throughput) return 0;
   std::printf(
       "\n| size | pairs | icom MB/s, median of the pairs | ddsperf MB/s, same | ddsperf / icom, median of the pairs' "
       "ratios | its range (min - max) | ratios in pair order |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
-  std::fflush(stdout);
   for (const auto size : sizes) {
-    std::vector<double> icom, peer, ratios;
-    for (int k = 0; k < slices; ++k) {
-      Rate a, b;
-      if (k % 2 == 0) {
-        a = icom_throughput(self, id, size, seconds);
-        b = ddsperf_throughput(ddsperf, config, id, size, seconds);
-      } else {
-        b = ddsperf_throughput(ddsperf, config, id, size, seconds);
-        a = icom_throughput(self, id, size, seconds);
-      }
-      if (a.mb_per_s <= 0 || b.mb_per_s <= 0) continue;
-      icom.push_back(a.mb_per_s);
-      peer.push_back(b.mb_per_s);
-      ratios.push_back(b.mb_per_s / a.mb_per_s);
-    }
-    const auto [lo, hi] = ratios.empty() ? std::pair{0.0, 0.0} : std::pair{*std::min_element(ratios.begin(), ratios.end()),
-                                                                         *std::max_element(ratios.begin(), ratios.end())};
-    std::printf("| %s | %zu | %.1f | %.1f | %.2f | %.2f - %.2f | %s |\n", human(size).c_str(), ratios.size(),
-                median_of(icom), median_of(peer), median_of(ratios), lo, hi, ratio_list(ratios).c_str());
-    std::fflush(stdout);
+    pairs_row(
+        size, slices, true, [&] { return icom_throughput(self, id, size, seconds).mb_per_s; },
+        [&] { return ddsperf_throughput(ddsperf, config, id, size, seconds).mb_per_s; });
   }
   return 0;
 }
+
+}  // namespace
 
 int main(int argc, char** argv) {
   const std::string self = "/proc/self/exe";
