@@ -371,8 +371,8 @@ void pairs_row(std::size_t size, int slices, bool peer_over_icom, Icom&& icom, P
   }
   const double lo = ratios.empty() ? 0 : *std::min_element(ratios.begin(), ratios.end());
   const double hi = ratios.empty() ? 0 : *std::max_element(ratios.begin(), ratios.end());
-  std::printf("| %s | %zu | %.1f | %.1f | %.2f | %.2f - %.2f | %s |\n", human(size).c_str(), ratios.size(), median_of(a),
-              median_of(b), median_of(ratios), lo, hi, each.c_str());
+  std::printf("| %s | %zu | %.1f | %.1f | %.2f | %.2f - %.2f | %s |\n", human(size).c_str(), ratios.size(),
+              median_of(a), median_of(b), median_of(ratios), lo, hi, each.c_str());
   std::fflush(stdout);
 }
 
@@ -381,7 +381,8 @@ void pairs_row(std::size_t size, int slices, bool peer_over_icom, Icom&& icom, P
 int sliced(const std::string& self, const std::string& ddsperf, const std::string& config, int id,
            const std::vector<std::size_t>& sizes, double seconds, int slices, bool throughput) {
   std::printf(
-      "| size | pairs | icom rtt, median of the pairs' medians (us) | ddsperf listener rtt, same (us) | icom / "
+      "| size | pairs | icom rtt, median of the pairs' medians (us) | ddsperf listener rtt, same (us) | icom "
+      "/ "
       "ddsperf listener, median of the pairs' ratios | its range (min - max) | ratios in pair order |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   for (const auto size : sizes) {
@@ -391,7 +392,8 @@ int sliced(const std::string& self, const std::string& ddsperf, const std::strin
   }
   if (!throughput) return 0;
   std::printf(
-      "\n| size | pairs | icom MB/s, median of the pairs | ddsperf MB/s, same | ddsperf / icom, median of the pairs' "
+      "\n| size | pairs | icom MB/s, median of the pairs | ddsperf MB/s, same | ddsperf / icom, median of "
+      "the pairs' "
       "ratios | its range (min - max) | ratios in pair order |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   for (const auto size : sizes) {
@@ -443,8 +445,7 @@ int main(int argc, char** argv) {
     else if (arg.rfind("flood_depth=", 0) == 0) {
       g_flood_depth = static_cast<std::uint32_t>(std::max(1, std::atoi(arg.c_str() + 12)));
       ::setenv("BENCH_DDS_FLOOD_DEPTH", arg.c_str() + 12, 1);  // the sink child too
-    }
-    else if (arg.rfind("wait=", 0) == 0) {
+    } else if (arg.rfind("wait=", 0) == 0) {
       g_wait = icom::parse_wait_strategy(arg.substr(5));
       ::setenv("BENCH_DDS_WAIT", arg.c_str() + 5, 1);  // the pong and sink children too
     } else if (arg.rfind("sizes=", 0) == 0) {

@@ -33,11 +33,16 @@ int main(int argc, char** argv) {
       out = static_cast<int>(n);
       ++i;
     };
-    if (a == "--frames") number(frames);
-    else if (a == "--threads") number(threads);
-    else if (a == "--disparities") number(disparities);
-    else if (a == "--window") number(window);
-    else if (a == "--size" && v && std::sscanf(v, "%dx%d", &width, &height) == 2 && width > 0 && height > 0) ++i;
+    if (a == "--frames")
+      number(frames);
+    else if (a == "--threads")
+      number(threads);
+    else if (a == "--disparities")
+      number(disparities);
+    else if (a == "--window")
+      number(window);
+    else if (a == "--size" && v && std::sscanf(v, "%dx%d", &width, &height) == 2 && width > 0 && height > 0)
+      ++i;
     else if (a == "--isa" && v) {
       try {
         isa = stereo::parse_isa(v);
@@ -47,9 +52,10 @@ int main(int argc, char** argv) {
       }
       ++i;
     } else {
-      std::fprintf(stderr,
-                   "usage: %s [--frames N] [--threads T] [--disparities D] [--window W] [--size WxH] [--isa NAME]\n",
-                   argv[0]);
+      std::fprintf(
+          stderr,
+          "usage: %s [--frames N] [--threads T] [--disparities D] [--window W] [--size WxH] [--isa NAME]\n",
+          argv[0]);
       return 2;
     }
   }
@@ -76,9 +82,11 @@ int main(int argc, char** argv) {
     }
     std::sort(t.begin(), t.end());
     const double pd = static_cast<double>(width) * height * disparities;
-    std::printf("matching_ms min %.2f q1 %.2f median %.2f  ns_per_px_d %.4f  (%dx%d, %d disparities, window %d, %d threads, %s, %d frames)\n",
-                t[0], t[t.size() / 4], t[t.size() / 2], t[0] * 1e6 / pd, width, height, disparities, window, threads,
-                stereo::to_string(stereo::resolve_isa(isa)).c_str(), frames);
+    std::printf(
+        "matching_ms min %.2f q1 %.2f median %.2f  ns_per_px_d %.4f  (%dx%d, %d disparities, window %d, %d "
+        "threads, %s, %d frames)\n",
+        t[0], t[t.size() / 4], t[t.size() / 2], t[0] * 1e6 / pd, width, height, disparities, window, threads,
+        stereo::to_string(stereo::resolve_isa(isa)).c_str(), frames);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_matcher: %s\n", e.what());
     return 1;

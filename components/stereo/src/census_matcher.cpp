@@ -107,8 +107,8 @@ void CensusMatcher::run_bands(detail::CensusBandArgs& args, Disparity16View disp
   // kMinBandRows tall.
   constexpr int kBandsPerThread = 3, kMinBandRows = 96;
   const int threads = pool_->threads();
-  const int bands =
-      std::min(height, threads == 1 ? 1 : std::clamp(height / kMinBandRows, threads, threads * kBandsPerThread));
+  const int bands = std::min(
+      height, threads == 1 ? 1 : std::clamp(height / kMinBandRows, threads, threads * kBandsPerThread));
   const std::size_t slots = static_cast<std::size_t>(std::min(threads, bands));
   if (workspaces_.size() < slots) workspaces_.resize(slots);
   for (auto& ws : workspaces_) ws.feature_ms = 0;

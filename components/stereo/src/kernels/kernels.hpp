@@ -46,8 +46,8 @@ struct CensusWorkspace {
   AlignedBuffer<std::uint8_t> right_rows;     // left and right features of one row, 6 byte planes each
   AlignedBuffer<std::uint16_t> lane_scratch;  // WTA state, aggregated costs of a disparity group
   AlignedBuffer<std::int16_t> right_disparity;  // one row
-  AlignedBuffer<std::uint8_t> gray_rows;      // 5 padded gray rows (features computed in the band)
-  double feature_ms = 0;                      // time spent computing feature rows, this frame
+  AlignedBuffer<std::uint8_t> gray_rows;        // 5 padded gray rows (features computed in the band)
+  double feature_ms = 0;                        // time spent computing feature rows, this frame
 };
 
 struct CensusBandArgs {
