@@ -19,7 +19,8 @@
 //                  then their median; the same for the throughputs unless throughput=off. The
 //                  machine's state moves between runs of a few seconds; a pair measured back to
 //                  back shares it more often)
-// Prints a Markdown table with the command line.
+// Prints a Markdown table with the command line. `bench_dds config` prints icom's default Cyclone
+// configuration, which ddsperf gets as CYCLONEDDS_URI (to run ddsperf by hand the same way).
 
 #include <fcntl.h>
 #include <signal.h>
@@ -416,6 +417,10 @@ int main(int argc, char** argv) {
     g_flood_depth = static_cast<std::uint32_t>(std::max(1, std::atoi(depth)));
   if (argc >= 3 && std::string(argv[1]) == "pong") return pong(std::atoi(argv[2]));
   if (argc >= 4 && std::string(argv[1]) == "sink") return sink(std::atoi(argv[2]), std::atof(argv[3]));
+  if (argc == 2 && std::string(argv[1]) == "config") {  // what ddsperf gets as CYCLONEDDS_URI
+    std::printf("%s\n", icom::cyclone_config(icom::DdsSettings{}).c_str());
+    return 0;
+  }
   std::string self_path(4096, '\0');
   const ssize_t n = ::readlink("/proc/self/exe", self_path.data(), self_path.size() - 1);
   self_path.resize(n > 0 ? static_cast<std::size_t>(n) : 0);

@@ -3,7 +3,7 @@
 # stereo_core of commit OLD in a temporary worktree, links this tree's bench_matcher.cpp
 # against it, and runs the old and the new (build/bin/bench_matcher, build it first) in turn,
 # `rounds` times, alternating which goes first; then prints per-round new/old ratios of the
-# minimum and the median, and their medians. Extra arguments go to bench_matcher.
+# minimum and the median, and their medians, for the matching and the feature stage. Extra arguments go to bench_matcher.
 # Usage: bench/stereo/ab_matcher.sh OLD_COMMIT [rounds=8] [bench_matcher args, e.g. --threads 1]
 set -eu
 old_commit=$1 rounds=${2:-8}
@@ -25,18 +25,21 @@ for round in $(seq 1 "$rounds"); do
   if [ $((round % 2)) -eq 1 ]; then order="old new"; else order="new old"; fi
   for v in $order; do
     if [ "$v" = old ]; then bin=$work/bench_matcher_old; else bin=$new_bin; fi
-    echo "round $round $v load $(cut -d' ' -f1 /proc/loadavg): $("$bin" "$@")"
+    load=$(cut -d' ' -f1 /proc/loadavg)
+    "$bin" "$@" | sed "s/^/round $round $v load $load: /"
   done
 done | tee "$work/runs.txt"
 python3 - "$work/runs.txt" <<'PY'
 import re, statistics, sys
-runs = {}
-for line in open(sys.argv[1]):
-    m = re.match(r"round (\d+) (old|new) .*min ([\d.]+) q1 [\d.]+ median ([\d.]+)", line)
-    if m: runs.setdefault(int(m[1]), {})[m[2]] = (float(m[3]), float(m[4]))
-rmin = [r["new"][0] / r["old"][0] for r in runs.values() if len(r) == 2]
-rmed = [r["new"][1] / r["old"][1] for r in runs.values() if len(r) == 2]
-print("new/old per round, min: " + " ".join(f"{x:.3f}" for x in rmin))
-print("new/old per round, median: " + " ".join(f"{x:.3f}" for x in rmed))
-print(f"median over {len(rmin)} rounds: new/old of the minimum {statistics.median(rmin):.3f}, of the median {statistics.median(rmed):.3f}")
+for stage in ("matching", "features"):
+    runs = {}
+    for line in open(sys.argv[1]):
+        m = re.match(r"round (\d+) (old|new) .*: " + stage + r"_ms min ([\d.]+) .*median ([\d.]+)", line)
+        if m: runs.setdefault(int(m[1]), {})[m[2]] = (float(m[3]), float(m[4]))
+    rmin = [r["new"][0] / r["old"][0] for r in runs.values() if len(r) == 2]
+    rmed = [r["new"][1] / r["old"][1] for r in runs.values() if len(r) == 2]
+    if not rmin: continue
+    print(f"{stage}: new/old per round, min: " + " ".join(f"{x:.3f}" for x in rmin))
+    print(f"{stage}: new/old per round, median: " + " ".join(f"{x:.3f}" for x in rmed))
+    print(f"{stage}: median over {len(rmin)} rounds: new/old of the minimum {statistics.median(rmin):.3f}, of the median {statistics.median(rmed):.3f}")
 PY

@@ -30,6 +30,8 @@
 #include "stereo/opencv_sgbm_matcher.hpp"
 #include "stereo/rectifier.hpp"
 #include "stereo/synthetic_scene.hpp"
+
+#include "bench_scene.hpp"
 #include "stereo/thread_pool.hpp"
 
 namespace {
@@ -144,10 +146,7 @@ int main(int argc, char** argv) {
 
     // ---- (a) 1440 x 1080 Bayer, 128 disparities, the whole chain -------------------------
     const cv::Size size(1440, 1080);
-    stereo::SyntheticSceneOptions so;
-    so.size = size;
-    so.background_disparity = 10;
-    so.planes = {{{200, 150, 500, 400}, 40}, {{700, 500, 550, 450}, 80}, {{450, 350, 300, 300}, 115}};
+    const stereo::SyntheticSceneOptions so = bench::scene_options(size);
     const stereo::SyntheticScene scene = stereo::make_random_dot_scene(so);
     cv::Mat bgr_l, bgr_r;
     cv::cvtColor(scene.left, bgr_l, cv::COLOR_GRAY2BGR);

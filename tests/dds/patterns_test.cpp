@@ -578,6 +578,24 @@ TEST(DdsRos2, FramesAsSensorMsgsImage) {
   EXPECT_THROW((void)a.publisher<Pose>(options), icom::Error);
 }
 
+// A foreign peer written with Cyclone directly: a participant on this test's domain and a
+// reliable QoS in the DDS partition of icom's `system`, so its endpoints meet icom's. The
+// caller deletes both.
+struct ForeignPeer {
+  dds_entity_t participant = 0;
+  dds_qos_t* qos = nullptr;
+};
+ForeignPeer foreign_peer(const std::string& system) {
+  ForeignPeer peer;
+  peer.participant =
+      dds_create_participant(static_cast<dds_domainid_t>(dds_test::domain_id()), nullptr, nullptr);
+  peer.qos = dds_create_qos();
+  dds_qset_reliability(peer.qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  const std::string partition = "icom." + system;
+  dds_qset_partition1(peer.qos, partition.c_str());
+  return peer;
+}
+
 // Samples that a broken or hostile peer puts on the wire: written with Cyclone directly onto
 // the icom topic, they must be refused (logged, counted in the reader's `dropped`), never
 // delivered or crash the reader, and good samples after them still arrive.
@@ -597,17 +615,12 @@ TEST(DdsBadInput, MalformedSamplesFromTheNetworkAreRejected) {
   options.policy = icom::Policy::block;
   auto sub = domain.subscriber<icom::Frame>(options);
 
-  const dds_entity_t participant =
-      dds_create_participant(static_cast<dds_domainid_t>(dds_test::domain_id()), nullptr, nullptr);
+  const auto [participant, qos] = foreign_peer(system);
   ASSERT_GT(participant, 0);
   const dds_entity_t dds_topic =
       dds_create_topic(participant, &icom_dds_Envelope2_desc, "icom/camera/bad", nullptr, nullptr);
   ASSERT_GT(dds_topic, 0);
-  dds_qos_t* qos = dds_create_qos();
-  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
   dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
-  const std::string partition = "icom." + system;
-  dds_qset_partition1(qos, partition.c_str());
   const dds_entity_t writer = dds_create_writer(participant, dds_topic, qos, nullptr);
   dds_delete_qos(qos);
   ASSERT_GT(writer, 0);
@@ -702,16 +715,11 @@ TEST(DdsBadInput, OldEnvelopePeerDoesNotMatch) {
   auto sub = domain.subscriber<icom::Frame>(options);
   auto pub = domain.publisher<icom::Frame>(options);
 
-  const dds_entity_t participant =
-      dds_create_participant(static_cast<dds_domainid_t>(dds_test::domain_id()), nullptr, nullptr);
+  const auto [participant, qos] = foreign_peer(system);
   ASSERT_GT(participant, 0);
   const dds_entity_t old_topic =
       dds_create_topic(participant, &icom_dds_Envelope_desc, "icom/camera/old", nullptr, nullptr);
   ASSERT_GT(old_topic, 0);
-  dds_qos_t* qos = dds_create_qos();
-  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-  const std::string partition = "icom." + system;
-  dds_qset_partition1(qos, partition.c_str());
   const dds_entity_t old_writer = dds_create_writer(participant, old_topic, qos, nullptr);
   ASSERT_GT(old_writer, 0);
 

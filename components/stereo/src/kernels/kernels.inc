@@ -293,8 +293,8 @@ constexpr int L = Lanes::kLanes;
 
 // ---- bytes: 8-bit vectors of the census matcher's raw costs (lane = pixel) -----------------
 // Raw costs fit a byte (cost_cap <= 255), so they are computed kBytes pixels per operation
-// (twice the 16-bit lanes) and only the column sums are 16-bit. kBytes == 2 * L but in the
-// scalar build (1).
+// (twice the 16-bit lanes: a 16-bit lane holds a pixel pair, census_band_pairs) and only the
+// column sums are 16-bit. The scalar build has one byte and one 16-bit sum per pixel.
 
 #if defined(__AVX512BW__)
 struct Bytes {
@@ -359,11 +359,6 @@ struct Bytes {
     const std::uint64_t upto_a = a >= 64 ? ~0ull : ((1ull << a) - 1);
     return upto_b & ~upto_a;
   }
-  // The two 16-bit halves (lanes [0, L) and [L, 2L)), sign- or zero-extended.
-  static V sext_lo(B v) { return _mm512_cvtepi8_epi16(_mm512_castsi512_si256(v)); }
-  static V sext_hi(B v) { return _mm512_cvtepi8_epi16(_mm512_extracti64x4_epi64(v, 1)); }
-  static V zext_lo(B v) { return _mm512_cvtepu8_epi16(_mm512_castsi512_si256(v)); }
-  static V zext_hi(B v) { return _mm512_cvtepu8_epi16(_mm512_extracti64x4_epi64(v, 1)); }
   // Read as L 16-bit lanes, lane i holds bytes 2i and 2i + 1 (pixels x + 2i and x + 2i + 1):
   // their sum (unsigned or signed bytes; one vpmaddubsw) and the odd byte alone (one shift).
   static V pair_sum_u8(B v) { return _mm512_maddubs_epi16(v, _mm512_set1_epi8(1)); }
@@ -415,17 +410,13 @@ struct Bytes {
     const B b = _mm256_set1_epi8(static_cast<char>(std::clamp(hi - base, -1, 32)));
     return _mm256_andnot_si256(_mm256_cmpgt_epi8(a, iota), _mm256_cmpgt_epi8(b, iota));
   }
-  static V sext_lo(B v) { return _mm256_cvtepi8_epi16(_mm256_castsi256_si128(v)); }
-  static V sext_hi(B v) { return _mm256_cvtepi8_epi16(_mm256_extracti128_si256(v, 1)); }
-  static V zext_lo(B v) { return _mm256_cvtepu8_epi16(_mm256_castsi256_si128(v)); }
-  static V zext_hi(B v) { return _mm256_cvtepu8_epi16(_mm256_extracti128_si256(v, 1)); }
   static V pair_sum_u8(B v) { return _mm256_maddubs_epi16(v, _mm256_set1_epi8(1)); }
   static V pair_sum_i8(B v) { return _mm256_maddubs_epi16(_mm256_set1_epi8(1), v); }
   static V odd_u8(B v) { return _mm256_srli_epi16(v, 8); }
   static V odd_i8(B v) { return _mm256_srai_epi16(v, 8); }
 };
 #else
-// One lane ("hi" half empty: kBytes == L there).
+// One lane: the scalar build (kBytes == L == 1).
 struct Bytes {
   using B = std::uint8_t;
   using K = bool;
@@ -451,10 +442,6 @@ struct Bytes {
   static B lookup(const Table& tb, B i) { return tb.t[i & 63]; }
   static B select(K m, B if_true, B if_false) { return m ? if_true : if_false; }
   static K range(int base, int lo, int hi) { return base >= lo && base < hi; }
-  static V sext_lo(B v) { return static_cast<V>(static_cast<std::int16_t>(static_cast<std::int8_t>(v))); }
-  static V zext_lo(B v) { return v; }
-  static V sext_hi(B) { return 0; }  // no upper half
-  static V zext_hi(B) { return 0; }
 };
 #endif
 
@@ -658,13 +645,13 @@ struct CostWeights {
 // (the tables hold weight * min(term, cap) with caps <= 63, so this is the documented cost;
 // cost_cap <= 255, so nothing wraps). Init: vr[x] += c, ring[x] = c; otherwise
 // vr[x] += c - ring[x], ring[x] = c, the difference taken in signed bytes when the cost cap
-// is at most 127 (Small) and in 16 bits otherwise.
+// is at most 127 (Small, the SIMD builds) and in 16 bits otherwise.
 // Direct: the default weights (census 2, gradient 1, no intensity term): 2 x hamming (<= 24, so
 // the table's min is void) as an addition and min(|dGx| + |dGy|, cap) without the tables, two
 // table lookups (shuffles) fewer per vector; the same values as the tables give.
-// Pairs (the SIMD builds): the column sums are kept per pixel pair (census_band_pairs): vr is
-// the row of pair sums P, odd the row of odd columns O.
-template <bool Init, bool Small, bool UseI, bool UseG, bool Direct = false, bool Pairs = false>
+// The SIMD builds keep the column sums per pixel pair (census_band_pairs): vr is the row of
+// pair sums P, odd the row of odd columns O; the scalar build one per pixel in vr (odd unused).
+template <bool Init, bool Small, bool UseI, bool UseG, bool Direct = false>
 void cost_row(const FeatureRows& lf, const FeatureRows& rf, int d, int w, int xend, const CostWeights& k,
               std::uint8_t* __restrict ring, std::uint16_t* __restrict vr, std::uint16_t* __restrict odd = nullptr) {
   using Bt = Bytes;
@@ -680,7 +667,6 @@ void cost_row(const FeatureRows& lf, const FeatureRows& rf, int d, int w, int xe
   const std::uint8_t* __restrict r3 = rf.plane[3] - d;
   const std::uint8_t* __restrict r4 = rf.plane[4] - d;
   const std::uint8_t* __restrict r5 = rf.plane[5] - d;
-  (void)odd;  // used by the pair layout only
   auto one = [&](int x) {
     const Bt::B h = Bt::add(Bt::add(Bt::popcount(Bt::xor_(Bt::load(l0 + x), Bt::load(r0 + x))),
                                     Bt::popcount(Bt::xor_(Bt::load(l1 + x), Bt::load(r1 + x)))),
@@ -706,46 +692,36 @@ void cost_row(const FeatureRows& lf, const FeatureRows& rf, int d, int w, int xe
   };
   auto put = [&](int x, Bt::B cost) {
 #if defined(__AVX2__)
-    if constexpr (Pairs) {
-      // Lane k of P and O: pixels x + 2k (low byte) and x + 2k + 1 (high byte).
-      std::uint16_t* pk = vr + x / 2;
-      std::uint16_t* ok = odd + x / 2;
-      if constexpr (Init) {
-        Bt::store(ring + x, cost);
-        Lanes::store(pk, Lanes::add(Lanes::load(pk), Bt::pair_sum_u8(cost)));
-        Lanes::store(ok, Lanes::add(Lanes::load(ok), Bt::odd_u8(cost)));
-      } else {
-        const Bt::B old = Bt::load(ring + x);
-        Bt::store(ring + x, cost);
-        if constexpr (Small) {
-          const Bt::B delta = Bt::sub(cost, old);
-          Lanes::store(pk, Lanes::add(Lanes::load(pk), Bt::pair_sum_i8(delta)));
-          Lanes::store(ok, Lanes::add(Lanes::load(ok), Bt::odd_i8(delta)));
-        } else {
-          Lanes::store(pk, Lanes::add(Lanes::sub(Lanes::load(pk), Bt::pair_sum_u8(old)), Bt::pair_sum_u8(cost)));
-          Lanes::store(ok, Lanes::add(Lanes::sub(Lanes::load(ok), Bt::odd_u8(old)), Bt::odd_u8(cost)));
-        }
-      }
-      return;
-    }
-#endif
+    // Lane k of P and O: pixels x + 2k (low byte) and x + 2k + 1 (high byte).
+    std::uint16_t* pk = vr + x / 2;
+    std::uint16_t* ok = odd + x / 2;
     if constexpr (Init) {
       Bt::store(ring + x, cost);
-      Lanes::store(vr + x, Lanes::add(Lanes::load(vr + x), Bt::zext_lo(cost)));
-      if constexpr (LB == 2 * L) Lanes::store(vr + x + L, Lanes::add(Lanes::load(vr + x + L), Bt::zext_hi(cost)));
+      Lanes::store(pk, Lanes::add(Lanes::load(pk), Bt::pair_sum_u8(cost)));
+      Lanes::store(ok, Lanes::add(Lanes::load(ok), Bt::odd_u8(cost)));
     } else {
       const Bt::B old = Bt::load(ring + x);
       Bt::store(ring + x, cost);
       if constexpr (Small) {
         const Bt::B delta = Bt::sub(cost, old);
-        Lanes::store(vr + x, Lanes::add(Lanes::load(vr + x), Bt::sext_lo(delta)));
-        if constexpr (LB == 2 * L) Lanes::store(vr + x + L, Lanes::add(Lanes::load(vr + x + L), Bt::sext_hi(delta)));
+        Lanes::store(pk, Lanes::add(Lanes::load(pk), Bt::pair_sum_i8(delta)));
+        Lanes::store(ok, Lanes::add(Lanes::load(ok), Bt::odd_i8(delta)));
       } else {
-        Lanes::store(vr + x, Lanes::add(Lanes::sub(Lanes::load(vr + x), Bt::zext_lo(old)), Bt::zext_lo(cost)));
-        if constexpr (LB == 2 * L)
-          Lanes::store(vr + x + L, Lanes::add(Lanes::sub(Lanes::load(vr + x + L), Bt::zext_hi(old)), Bt::zext_hi(cost)));
+        Lanes::store(pk, Lanes::add(Lanes::sub(Lanes::load(pk), Bt::pair_sum_u8(old)), Bt::pair_sum_u8(cost)));
+        Lanes::store(ok, Lanes::add(Lanes::sub(Lanes::load(ok), Bt::odd_u8(old)), Bt::odd_u8(cost)));
       }
     }
+#else
+    (void)odd;
+    if constexpr (Init) {
+      Bt::store(ring + x, cost);
+      vr[x] = static_cast<V>(vr[x] + cost);
+    } else {
+      const Bt::B old = Bt::load(ring + x);
+      Bt::store(ring + x, cost);
+      vr[x] = static_cast<V>(vr[x] + cost - old);  // 16-bit wrap-around: the exact sum
+    }
+#endif
   };
   // Vectors with right pixels outside [0, w) take the cap there: x < d + LB (left border) and
   // x + LB > w + d (right border, only where d < 0 or the padding lanes).
@@ -757,16 +733,16 @@ void cost_row(const FeatureRows& lf, const FeatureRows& rf, int d, int w, int xe
   for (; x < xend; x += LB) put(x, Bt::select(Bt::range(x - d, 0, w), one(x), k.cap));
 }
 
-template <bool Init, bool Pairs = false>
+template <bool Init>
 void cost_row_any(bool small, bool use_i, bool use_g, bool direct, const FeatureRows& lf, const FeatureRows& rf, int d, int w,
                   int xend, const CostWeights& k, std::uint8_t* ring, std::uint16_t* vr, std::uint16_t* odd = nullptr) {
   auto go = [&](auto s) {
     constexpr bool S = decltype(s)::value;
-    if (direct) cost_row<Init, S, false, true, true, Pairs>(lf, rf, d, w, xend, k, ring, vr, odd);
-    else if (use_i && use_g) cost_row<Init, S, true, true, false, Pairs>(lf, rf, d, w, xend, k, ring, vr, odd);
-    else if (use_i) cost_row<Init, S, true, false, false, Pairs>(lf, rf, d, w, xend, k, ring, vr, odd);
-    else if (use_g) cost_row<Init, S, false, true, false, Pairs>(lf, rf, d, w, xend, k, ring, vr, odd);
-    else cost_row<Init, S, false, false, false, Pairs>(lf, rf, d, w, xend, k, ring, vr, odd);
+    if (direct) cost_row<Init, S, false, true, true>(lf, rf, d, w, xend, k, ring, vr, odd);
+    else if (use_i && use_g) cost_row<Init, S, true, true, false>(lf, rf, d, w, xend, k, ring, vr, odd);
+    else if (use_i) cost_row<Init, S, true, false, false>(lf, rf, d, w, xend, k, ring, vr, odd);
+    else if (use_g) cost_row<Init, S, false, true, false>(lf, rf, d, w, xend, k, ring, vr, odd);
+    else cost_row<Init, S, false, false, false>(lf, rf, d, w, xend, k, ring, vr, odd);
   };
   if (small) go(std::true_type{});
   else go(std::false_type{});
@@ -1262,7 +1238,7 @@ void census_band_pairs(const CensusBandArgs& a, int y0, int y1, CensusWorkspace&
     const int yy = clamp_row(v);
     feature_rows_of(a, yy, static_cast<int>(fpad), left_rows, right_rows, ws);
     for (int p = 0; p < D; ++p) {
-      cost_row_any<true, true>(small, use_i, use_g, direct, left_rows, right_rows, mind + p, w, xend, kw,
+      cost_row_any<true>(small, use_i, use_g, direct, left_rows, right_rows, mind + p, w, xend, kw,
                                s + static_cast<std::size_t>(p) * wpad, prow(p), orow(p));
     }
   }
@@ -1289,7 +1265,7 @@ void census_band_pairs(const CensusBandArgs& a, int y0, int y1, CensusWorkspace&
       for (int j = 0; j < kGroup; ++j) {
         const int p = p0 + j;
         if (s_ring) {
-          cost_row_any<false, true>(small, use_i, use_g, direct, left_rows, right_rows, mind + p, w, xend, kw,
+          cost_row_any<false>(small, use_i, use_g, direct, left_rows, right_rows, mind + p, w, xend, kw,
                                     s_ring + static_cast<std::size_t>(p) * wpad, prow(p), orow(p));
         }
         fix_edges(prow(p), orow(p));
