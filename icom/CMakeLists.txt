@@ -13,6 +13,7 @@ add_library(icom SHARED
   src/channel.cpp
   src/channel_transport.cpp
   src/dds_decode.cpp
+  src/dds_serdata.cpp
   src/dds_transport.cpp
   src/domain.cpp
   src/inproc_transport.cpp

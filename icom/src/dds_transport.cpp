@@ -62,10 +62,22 @@ class CycloneDomain {
     return created;
   }
 
+  // The number of icom readers of DDS topic `name` in this domain and process: those share
+  // each received sample (one serdata, one sertype per domain), so a reader may take a
+  // sample's memory for its slot only while it is the only one (DdsTransport::decode_into).
+  std::shared_ptr<std::atomic<std::uint32_t>> readers(const std::string& name) {
+    std::lock_guard lock(mutex_);
+    auto& count = readers_[name];
+    if (!count) count = std::make_shared<std::atomic<std::uint32_t>>(0);
+    return count;
+  }
+
  private:
   std::uint32_t id_;
   dds_entity_t handle_;
   std::string config_;
+  std::mutex mutex_;
+  std::map<std::string, std::shared_ptr<std::atomic<std::uint32_t>>> readers_;
 };
 
 namespace {
@@ -159,28 +171,44 @@ DdsParticipant::DdsParticipant(std::shared_ptr<CycloneDomain> domain, dds_entity
     : domain_(std::move(domain)),
       participant_(participant),
       partition_("icom." + system),
-      settings_(std::move(settings)) {}
+      settings_(std::move(settings)),
+      recycler_(dds::Recycler::create()) {}
 
 DdsParticipant::~DdsParticipant() {
-  dds_delete(participant_);
+  dds_delete(participant_);  // frees the samples still held by its readers and writers first
+  recycler_->drop();
 }
 
 std::uint32_t DdsParticipant::domain_id() const noexcept {
   return domain_->id();
 }
 
-dds_entity_t DdsParticipant::topic(const std::string& name, const dds_topic_descriptor_t* descriptor) {
+std::shared_ptr<std::atomic<std::uint32_t>> DdsParticipant::readers(const std::string& topic) {
+  return domain_->readers(topic);
+}
+
+DdsParticipant::Topic DdsParticipant::topic(const std::string& name, const dds_topic_descriptor_t* descriptor) {
   std::lock_guard lock(mutex_);
-  for (const auto& [known, handle] : topics_) {
-    if (known == name) return handle;
+  for (const auto& [known, topic] : topics_) {
+    if (known == name) return topic;
   }
-  const dds_entity_t handle = dds_create_topic(participant_, descriptor, name.c_str(), nullptr, nullptr);
-  if (handle < 0) {
+  Topic topic;
+  if (descriptor == &icom_dds_Envelope2_desc) {
+    ddsi_sertype* sertype = dds::make_envelope_sertype(recycler_);
+    topic.handle = dds_create_topic_sertype(participant_, name.c_str(), &sertype, nullptr, nullptr, nullptr);
+    if (topic.handle < 0)
+      ddsi_sertype_unref(sertype);  // not Cyclone's unless the topic was made
+    else
+      topic.sertype = sertype;  // ours, or an equal one this domain had already
+  } else {
+    topic.handle = dds_create_topic(participant_, descriptor, name.c_str(), nullptr, nullptr);
+  }
+  if (topic.handle < 0) {
     throw Error("dds: cannot create topic '" + name + "' of type '" + descriptor->m_typename + "' (" +
-                dds_strretcode(handle) + ")");
+                dds_strretcode(topic.handle) + ")");
   }
-  topics_.emplace_back(name, handle);
-  return handle;
+  topics_.emplace_back(name, topic);
+  return topic;
 }
 
 bool DdsParticipant::next_log() noexcept {
@@ -311,8 +339,9 @@ DdsTransport::DdsTransport(std::shared_ptr<DdsParticipant> participant, const To
 
 DdsTransport::~DdsTransport() {
   if (reader_ > 0) dds_delete(reader_);  // waits for a listener call in progress
+  if (readers_on_topic_) readers_on_topic_->fetch_sub(1, std::memory_order_acq_rel);
   if (writer_ > 0) dds_delete(writer_);
-  for (auto& buffer : pool_) std::free(buffer.data);
+  for (auto& buffer : pool_) participant_->recycler().release(buffer.block);
 }
 
 dds_qos_t* DdsTransport::make_qos(std::uint32_t lane, bool reader) const {
@@ -348,7 +377,8 @@ dds_qos_t* DdsTransport::make_qos(std::uint32_t lane, bool reader) const {
 
 dds_entity_t DdsTransport::make_writer(const std::string& topic, std::uint32_t lane) {
   const auto* descriptor = options_.ros2 ? &sensor_msgs_msg_dds__Image__desc : &icom_dds_Envelope2_desc;
-  const dds_entity_t topic_handle = participant_->topic(topic, descriptor);
+  const auto made = participant_->topic(topic, descriptor);
+  const dds_entity_t topic_handle = made.handle;
   dds_qos_t* qos = make_qos(lane, false);
   const dds_entity_t writer = dds_create_writer(participant_->handle(), topic_handle, qos, nullptr);
   dds_delete_qos(qos);
@@ -356,13 +386,14 @@ dds_entity_t DdsTransport::make_writer(const std::string& topic, std::uint32_t l
     throw Error("topic '" + options_.name + "': cannot create a DDS writer on '" + topic + "' (" +
                 dds_strretcode(writer) + ")");
   writer_ = writer;
+  write_type_ = made.sertype;
   write_lane_ = lane;
   return writer;
 }
 
 dds_entity_t DdsTransport::make_reader(const std::string& topic, std::uint32_t lane, std::string_view kind) {
   const auto* descriptor = options_.ros2 ? &sensor_msgs_msg_dds__Image__desc : &icom_dds_Envelope2_desc;
-  const dds_entity_t topic_handle = participant_->topic(topic, descriptor);
+  const dds_entity_t topic_handle = participant_->topic(topic, descriptor).handle;
   dds_qos_t* qos = make_qos(lane, true);
   const std::string tag = reader_tag(kind, id_, type_id_[lane]);
   dds_qset_userdata(qos, tag.data(), tag.size());
@@ -380,6 +411,8 @@ dds_entity_t DdsTransport::make_reader(const std::string& topic, std::uint32_t l
                 dds_strretcode(reader) + ")");
   reader_ = reader;
   read_lane_ = lane;
+  readers_on_topic_ = participant_->readers(topic);
+  readers_on_topic_->fetch_add(1, std::memory_order_acq_rel);
   return reader;
 }
 
@@ -487,14 +520,16 @@ Result<SlotView> DdsTransport::grab(std::uint32_t lane, std::size_t size, std::s
     if (chosen == nullptr) chosen = &buffer;
   }
   if (chosen == nullptr) return Result<SlotView>(Errc::would_block, options_.name);
-  if (chosen->capacity < capacity) {
-    const std::size_t rounded = (capacity + 63) / 64 * 64;
-    void* memory = std::aligned_alloc(64, rounded == 0 ? 64 : rounded);
-    if (memory == nullptr) return Result<SlotView>(Errc::too_large, options_.name);
-    std::free(chosen->data);
-    chosen->data = static_cast<std::byte*>(memory);
-    chosen->capacity = rounded;
+  if (chosen->block.data == nullptr || chosen->capacity < capacity) {
+    auto& recycler = participant_->recycler();
+    const dds::Block block = recycler.acquire(dds::kSlotHeadroom + capacity + dds::kSlotTailroom);
+    if (block.data == nullptr) return Result<SlotView>(Errc::too_large, options_.name);
+    recycler.release(chosen->block);
+    chosen->block = block;
   }
+  // (Again after an adopted block, whose data pointed into the block elsewhere.)
+  chosen->data = chosen->block.data + dds::kSlotHeadroom;
+  chosen->capacity = chosen->block.capacity - dds::kSlotHeadroom - dds::kSlotTailroom;
   chosen->busy = true;
   SlotView slot;
   slot.data = chosen->data;
@@ -505,9 +540,40 @@ Result<SlotView> DdsTransport::grab(std::uint32_t lane, std::size_t size, std::s
   return slot;
 }
 
+Result<SlotView> DdsTransport::adopt(std::uint32_t lane, ddsi_serdata* source, std::byte* message,
+                                     std::size_t size) noexcept {
+  std::lock_guard lock(pool_mutex_);
+  Buffer* chosen = nullptr;
+  for (auto& buffer : pool_) {
+    if (!buffer.busy) {
+      chosen = &buffer;
+      break;
+    }
+  }
+  if (chosen == nullptr) return Result<SlotView>(Errc::would_block, options_.name);
+  dds::Block taken;
+  // Ours (the only icom reader of the topic here) and referenced by us and at most the
+  // delivery in progress (in a handler: the very call we are in), else copied.
+  if (!dds::exchange_block(source, chosen->block, taken, 2)) return SlotView{};
+  chosen->block = taken;
+  chosen->data = message;
+  chosen->capacity = taken.capacity >= dds::kSlotHeadroom + dds::kSlotTailroom
+                         ? taken.capacity - dds::kSlotHeadroom - dds::kSlotTailroom
+                         : 0;
+  chosen->busy = true;
+  SlotView slot;
+  slot.data = message;
+  slot.capacity = size;
+  slot.size = size;
+  slot.lane = lane;
+  slot.index = static_cast<std::uint32_t>(chosen - pool_.data());
+  return slot;
+}
+
 void DdsTransport::give_back(const SlotView& slot) noexcept {
   if (slot.data == nullptr) return;
   std::lock_guard lock(pool_mutex_);
+  // A slot whose block went to Cyclone (write_serialised) has no block of that address any more.
   if (slot.index < pool_.size() && pool_[slot.index].data == slot.data) pool_[slot.index].busy = false;
 }
 
@@ -545,10 +611,10 @@ bool DdsTransport::wait_for(Ready&& ready, Clock::time_point deadline) noexcept 
 static_assert(sizeof(icom_dds_Envelope2::fields) == dds::kEnvelopeFixed,
               "icom/idl/icom_dds.idl and dds_decode.hpp disagree on the envelope's fixed block");
 
-Result<void> DdsTransport::write_envelope(const SlotView& slot, const Outgoing& message,
-                                          std::uint64_t target) noexcept {
+void DdsTransport::encode_fields(const SlotView& slot, const Outgoing& message, std::uint64_t type_id,
+                                 std::uint64_t target, std::uint8_t* out) noexcept {
   dds::Envelope fields;
-  fields.type_id = type_id_[write_lane_];
+  fields.type_id = type_id;
   fields.seq = slot.sequence;
   fields.publish_time_ns = slot.publish_time_ns;
   fields.correlation = slot.correlation;
@@ -558,10 +624,45 @@ Result<void> DdsTransport::write_envelope(const SlotView& slot, const Outgoing& 
     fields.header = *message.header;
     fields.flags = dds::kFlagFrame;
   }
-  // One octet array for all the fields: Cyclone copies it as one block (and checks it on
-  // receipt with one bounds check), not sixteen typed members.
+  dds::encode_fixed(fields, std::span<std::uint8_t, dds::kEnvelopeFixed>(out, dds::kEnvelopeFixed));
+}
+
+Result<void> DdsTransport::write_serialised(const SlotView& slot, const Outgoing& message,
+                                            std::uint64_t target) noexcept {
+  auto& recycler = participant_->recycler();
+  dds::Block block;
+  {
+    std::lock_guard lock(pool_mutex_);
+    if (slot.index < pool_.size() && pool_[slot.index].data == slot.data) {
+      block = pool_[slot.index].block;
+      pool_[slot.index] = Buffer{};  // free, without memory: it takes another block at its next loan
+    }
+  }
+  if (block.data == nullptr) return write_envelope(slot, message, target);  // not our slot: copy
+  // The payload ends within the slot, the slot within the block's tailroom; the prefix starts
+  // within the headroom (a frame's header, read by now, may be overwritten).
+  std::uint8_t fields[dds::kEnvelopeFixed];
+  encode_fields(slot, message, type_id_[write_lane_], target, fields);
+  auto* payload = const_cast<std::byte*>(message.data);
+  std::byte* start = payload - dds::kEnvelopePrefix;
+  const auto length = static_cast<std::uint32_t>(message.size);
+  const std::uint32_t size = dds::write_prefix(start, fields, length);
+  std::memset(payload + length, 0, size - dds::kEnvelopePrefix - length);
+  ddsi_serdata* serdata = dds::make_serialised(write_type_, &recycler, block,
+                                               static_cast<std::size_t>(start - block.data), size);
+  if (serdata == nullptr) return Result<void>(Errc::closed, options_.name);
+  const dds_return_t written = dds_writecdr(writer_, serdata);  // takes our reference
+  if (written == DDS_RETCODE_TIMEOUT) return Result<void>(Errc::timeout, options_.name);
+  if (written < 0) return Result<void>(Errc::closed, options_.name);
+  return {};
+}
+
+Result<void> DdsTransport::write_envelope(const SlotView& slot, const Outgoing& message,
+                                          std::uint64_t target) noexcept {
+  // One octet array for all the fields: one copy of one block into the serialised sample (and
+  // one bounds check on receipt), not sixteen typed members.
   icom_dds_Envelope2 envelope;
-  dds::encode_fixed(fields, envelope.fields);
+  encode_fields(slot, message, type_id_[write_lane_], target, envelope.fields);
   // Cyclone only reads the sequence (serialises it): the caller's bytes stay const.
   envelope.data._buffer = reinterpret_cast<std::uint8_t*>(const_cast<std::byte*>(message.data));
   envelope.data._length = static_cast<std::uint32_t>(message.size);
@@ -612,7 +713,7 @@ Result<void> DdsTransport::publish(SlotView& slot) noexcept {
     }
   } discard_at_end{this, &slot};
   if (closed()) return Result<void>(Errc::stopped, options_.name);
-  return send(slot);
+  return send(slot, true);
 }
 
 Result<void> DdsTransport::publish_copy(Lane lane, const FrameHeader* header, const void* data,
@@ -648,10 +749,10 @@ Result<void> DdsTransport::write_from(const SlotView& slot) noexcept {
   SlotView copy = slot;  // the stamps are ours (per-writer DDS sequence); the bytes stay where they are
   copy.correlation = 0;
   copy.origin = 0;
-  return send(copy);
+  return send(copy, false);
 }
 
-Result<void> DdsTransport::send(SlotView& slot) noexcept {
+Result<void> DdsTransport::send(SlotView& slot, bool own) noexcept {
   if (slot.data == nullptr || writer_ == 0) return Result<void>(Errc::closed, options_.name);
   Outgoing message;
   if (expect_[write_lane_].frame) {
@@ -661,10 +762,10 @@ Result<void> DdsTransport::send(SlotView& slot) noexcept {
   } else {
     message = {nullptr, slot.data, slot.size};
   }
-  return send(slot, message);
+  return send(slot, message, own);
 }
 
-Result<void> DdsTransport::send(SlotView& slot, const Outgoing& message) noexcept {
+Result<void> DdsTransport::send(SlotView& slot, const Outgoing& message, bool own) noexcept {
   if (writer_ == 0) return Result<void>(Errc::closed, options_.name);
   if (message.header != nullptr) {
     const auto& header = *message.header;
@@ -716,7 +817,11 @@ Result<void> DdsTransport::send(SlotView& slot, const Outgoing& message) noexcep
       return {};
     }
   }
-  auto written = options_.ros2 ? write_ros_image(message) : write_envelope(slot, message, target);
+  // Small messages are copied: a block per message would cost more than the copy.
+  constexpr std::size_t kFromSlot = 16 * 1024;
+  auto written = options_.ros2                       ? write_ros_image(message)
+                 : own && message.size >= kFromSlot ? write_serialised(slot, message, target)
+                                                     : write_envelope(slot, message, target);
   if (!written) {
     if (written.error() == Errc::timeout) count(counters_.timeouts);
     return written;
@@ -732,7 +837,7 @@ void DdsTransport::withdraw(std::uint64_t) noexcept {
 
 dds::DecodeError DdsTransport::decode_into(std::span<const std::byte> cdr, std::uint32_t lane,
                                            std::uint64_t correlation, dds_instance_handle_t writer,
-                                           Result<SlotView>& out) noexcept {
+                                           Result<SlotView>& out, ddsi_serdata* source) noexcept {
   SlotView slot;
   if (options_.ros2) {
     dds::RosImage image;
@@ -762,7 +867,17 @@ dds::DecodeError DdsTransport::decode_into(std::span<const std::byte> cdr, std::
     }
     const bool frame = expect_[lane].frame;
     const std::size_t size = frame ? kHeader + envelope.data_size : envelope.data_size;
-    auto grabbed = grab(lane, size, size);
+    // A large message stays where Cyclone received it: the slot adopts the serdata's block
+    // (a frame's header goes over the CDR prefix, decoded by now, just before the payload).
+    static_assert(kHeader <= dds::kEnvelopePrefix, "a frame header fits in the envelope's prefix");
+    Result<SlotView> grabbed(Errc::closed);
+    if (source != nullptr && envelope.data_size >= dds::Recycler::kMinKept &&
+        readers_on_topic_->load(std::memory_order_acquire) == 1) {
+      auto* message = const_cast<std::byte*>(envelope.data) - (frame ? kHeader : 0);
+      grabbed = adopt(lane, source, message, size);
+    }
+    const bool adopted = grabbed && grabbed->data != nullptr;
+    if (!adopted && (grabbed || grabbed.error() != Errc::would_block)) grabbed = grab(lane, size, size);
     if (!grabbed) {
       out = grabbed;
       return dds::DecodeError::ok;
@@ -770,8 +885,9 @@ dds::DecodeError DdsTransport::decode_into(std::span<const std::byte> cdr, std::
     slot = *grabbed;
     if (frame) {
       *reinterpret_cast<FrameHeader*>(slot.data) = envelope.header;
-      if (envelope.data_size != 0) std::memcpy(slot.data + kHeader, envelope.data, envelope.data_size);
-    } else if (envelope.data_size != 0) {
+      if (!adopted && envelope.data_size != 0)
+        std::memcpy(slot.data + kHeader, envelope.data, envelope.data_size);
+    } else if (!adopted && envelope.data_size != 0) {
       std::memcpy(slot.data, envelope.data, envelope.data_size);
     }
     slot.sequence = envelope.seq;
@@ -810,7 +926,10 @@ DdsTransport::Take DdsTransport::consume(ddsi_serdata* data, const dds_sample_in
                                          Result<SlotView>& out) noexcept {
   out = Result<SlotView>(Errc::closed);
   dds::DecodeError error = dds::DecodeError::ok;
-  if (info.valid_data) {
+  std::span<const std::byte> ours;
+  if (info.valid_data && dds::serialised_bytes(data, ours)) {  // icom's serdata: one contiguous block
+    error = decode_into(ours, index, correlation, info.publication_handle, out, data);
+  } else if (info.valid_data) {
     const std::size_t size = ddsi_serdata_size(data);
     ddsrt_iovec_t iov{};
     ddsi_serdata* ref = ddsi_serdata_to_ser_ref(data, 0, size, &iov);

@@ -8,9 +8,11 @@
 // Waiting: a DATA_AVAILABLE listener bumps a word the reader thread spins or sleeps on (one
 // futex wake, no lock shared with Cyclone's receive thread); see DdsTransport::receive. With
 // a handler (on_message) the listener itself takes, decodes and hands over every sample.
-// Copies: the writer's dds_write serialises the slot once (Cyclone's copy into its CDR
-// buffer, no other); the reader takes the received CDR bytes (dds_takecdr: no Cyclone
-// deserialisation) and decodes them, validated, straight into the endpoint's slot: one copy.
+// Copies: a published slot of 16 KiB or more is the serialised sample itself (icom's own
+// serdata, dds_serdata.hpp: no copy before the socket); smaller ones, copying publish() and
+// bridged slots are serialised once into a recycled block. The reader takes the received CDR
+// bytes (dds_takecdr: no Cyclone deserialisation; received into a recycled block) and
+// decodes them, validated, straight into the endpoint's slot: one copy.
 // Routing (PUSH-PULL, REQ-REP): see DdsRouter in dds_transport.cpp and docs/icom.md.
 
 #include <dds/dds.h>
@@ -25,6 +27,7 @@
 #include <vector>
 
 #include "dds_decode.hpp"
+#include "dds_serdata.hpp"
 #include "icom/internal/topic_transport.hpp"
 
 namespace icom::internal {
@@ -46,8 +49,17 @@ class DdsParticipant {
   const std::string& partition() const noexcept { return partition_; }
   const DdsSettings& settings() const noexcept { return settings_; }
   std::uint32_t domain_id() const noexcept;
-  // The topic of this participant with that name and type (created once).
-  dds_entity_t topic(const std::string& name, const dds_topic_descriptor_t* descriptor);
+  // The topic of this participant with that name and type (created once). The envelope's type
+  // is icom's own sertype (dds_serdata.hpp); others are made from the descriptor.
+  struct Topic {
+    dds_entity_t handle = 0;
+    const ddsi_sertype* sertype = nullptr;  // the envelope's sertype; nullptr for the others
+  };
+  Topic topic(const std::string& name, const dds_topic_descriptor_t* descriptor);
+  // Blocks for slots and serialised samples (shared with the envelope sertype's serdatas).
+  dds::Recycler& recycler() const noexcept { return *recycler_; }
+  // The count of icom readers of that DDS topic in this process and domain (see decode_into).
+  std::shared_ptr<std::atomic<std::uint32_t>> readers(const std::string& topic);
   // Logs an error about received data (rate-limited: the first 20, then every 1000th).
   void log(const std::string& message) noexcept;
   // The same in two steps, for a message that costs something to make: whether the next one
@@ -60,8 +72,9 @@ class DdsParticipant {
   dds_entity_t participant_;
   std::string partition_;
   DdsSettings settings_;
+  dds::Recycler* recycler_;  // counted reference
   std::mutex mutex_;
-  std::vector<std::pair<std::string, dds_entity_t>> topics_;
+  std::vector<std::pair<std::string, Topic>> topics_;
   std::atomic<std::uint64_t> logged_{0};
 };
 
@@ -135,9 +148,16 @@ class DdsTransport final : public TopicTransport {
   std::uint64_t id() const noexcept { return id_; }
 
  private:
+  // A slot's memory: a recycler block with room for the envelope's CDR prefix before the slot's
+  // data and its padding after (dds::kSlotHeadroom, kSlotTailroom), so that publish() can hand
+  // the block to Cyclone as the serialised sample (see dds_serdata.hpp). Such a block is
+  // Cyclone's from then on; the slot gets another at its next loan.
+  // A reader's slot may instead be the block a large sample was received into (adopt()):
+  // `data` then points at the message inside it.
   struct Buffer {
-    std::byte* data = nullptr;
-    std::size_t capacity = 0;
+    dds::Block block;
+    std::byte* data = nullptr;  // the slot's first byte
+    std::size_t capacity = 0;   // what a loan may use: block.capacity - headroom - tailroom
     bool busy = false;
   };
   void create_entities(Role role);
@@ -158,9 +178,16 @@ class DdsTransport final : public TopicTransport {
   };
   // publish() after the slot checks: the frame checks of `message`, then stamps `slot`
   // (sequence, time, REQ-REP correlation), routes and writes.
-  Result<void> send(SlotView& slot) noexcept;
-  Result<void> send(SlotView& slot, const Outgoing& message) noexcept;
+  // `own`: the slot is one of this transport's (publish()), so a large message goes out from
+  // the slot's own memory (write_serialised); otherwise (bridging) it is copied.
+  Result<void> send(SlotView& slot, bool own) noexcept;
+  Result<void> send(SlotView& slot, const Outgoing& message, bool own = false) noexcept;
   Result<void> write_envelope(const SlotView& slot, const Outgoing& message, std::uint64_t target) noexcept;
+  // The zero-copy write of a message in our slot `slot`: the CDR prefix goes just before the
+  // payload, the slot's block becomes the serdata's (dds_writecdr).
+  Result<void> write_serialised(const SlotView& slot, const Outgoing& message, std::uint64_t target) noexcept;
+  static void encode_fields(const SlotView& slot, const Outgoing& message, std::uint64_t type_id,
+                            std::uint64_t target, std::uint8_t* out) noexcept;
   Result<void> write_ros_image(const Outgoing& message) noexcept;
   // What take_one() did: nothing there, Cyclone refused, or one sample taken that was
   // skipped (not ours, a stale reply, refused by the decoder: counted, logged) or is in `out`
@@ -172,9 +199,17 @@ class DdsTransport final : public TopicTransport {
                std::uint64_t correlation, Result<SlotView>& out) noexcept;
   // Hands every sample there is to handler_ (under handler_mutex_).
   void deliver_all() noexcept;
-  // Decodes one received sample into a slot; an error says why it was refused.
+  // Decodes one received sample into a slot; an error says why it was refused. `source`: the
+  // taken serdata when it is one of ours (dds_serdata.hpp), whose block a large message's
+  // slot may adopt instead of copying it.
   dds::DecodeError decode_into(std::span<const std::byte> cdr, std::uint32_t lane, std::uint64_t correlation,
-                               dds_instance_handle_t writer, Result<SlotView>& out) noexcept;
+                               dds_instance_handle_t writer, Result<SlotView>& out,
+                               ddsi_serdata* source = nullptr) noexcept;
+  // A free slot whose memory becomes the block of `source` (the slot's old block goes to the
+  // serdata, and to the recycler with it); `message` points into that block, `size` bytes of
+  // slot (a frame's header, written just before the payload, included). A slot with
+  // data == nullptr when `source` is not ours alone; Errc::would_block when every slot is held.
+  Result<SlotView> adopt(std::uint32_t lane, ddsi_serdata* source, std::byte* message, std::size_t size) noexcept;
   // Only the endpoint's one thread counts (endpoints are not thread-safe): a load and a store,
   // not a locked read-modify-write, five of which sat on every message's path.
   void count(std::atomic<std::uint64_t>& counter, std::uint64_t amount = 1) noexcept {
@@ -191,7 +226,9 @@ class DdsTransport final : public TopicTransport {
   dds::Expectation expect_[2];
   std::string dds_topic_[2];
   dds_entity_t writer_ = 0;  // the lane we write
+  const ddsi_sertype* write_type_ = nullptr;  // the writer's envelope sertype (nullptr: ros2)
   dds_entity_t reader_ = 0;  // the lane we read
+  std::shared_ptr<std::atomic<std::uint32_t>> readers_on_topic_;  // icom readers of reader_'s topic here
   std::uint32_t write_lane_ = 0;
   std::uint32_t read_lane_ = 0;
   // Arrivals: bumped by the reader's DATA_AVAILABLE listener in Cyclone's receive thread, and

@@ -115,6 +115,70 @@ TEST(DdsProcesses, PushPullExactlyOnceAcrossProcesses) {
   EXPECT_EQ(pusher.wait(20s), 0);
 }
 
+// Large frames over the network (not Cyclone's local delivery): published by loan (sent from
+// the slot's own memory) and by copy, received by the other process into blocks its one
+// subscriber adopts as slots; the peer checks every byte (`frame SEQ SIZE ok`). Sizes on both
+// sides of the zero-copy thresholds (16 and 64 KiB), each sent twice, so blocks are reused.
+TEST(DdsProcesses, LargeFramesByLoanAndByCopyArriveIntact) {
+  const std::string system = dds_test::unique("large");
+  icom::Domain domain(system, icom::Transport::dds, dds_test::settings());
+  icom::TopicOptions options;
+  options.name = "large/frames";
+  options.transport = icom::Transport::dds;
+  options.policy = icom::Policy::block;  // as the peer's subscriber: every frame
+  options.depth = 16;
+  options.max_payload = 4u << 20;
+  options.block_timeout = 5s;
+  auto pub = domain.publisher<icom::Frame>(options);
+  PeerProcess remote({"sub", domain_arg(), "system=" + system, "topic=large/frames", "kind=frame"});
+  ASSERT_TRUE(expect_lines(remote, "ready", 1, 10s));
+  auto send = [&](std::uint64_t sequence, std::size_t size, bool by_loan) {
+    const auto byte = [&](std::size_t i) { return static_cast<std::byte>((sequence + i) % 251); };
+    if (by_loan) {
+      auto loan = pub.loan(size);
+      if (!loan) return false;
+      loan->header().sequence = sequence;
+      auto payload = loan->payload();
+      for (std::size_t i = 0; i < size; ++i) payload[i] = byte(i);
+      return static_cast<bool>(pub.publish(std::move(*loan)));
+    }
+    std::vector<std::byte> payload(size);
+    for (std::size_t i = 0; i < size; ++i) payload[i] = byte(i);
+    icom::FrameHeader header{};
+    header.sequence = sequence;
+    return static_cast<bool>(pub.publish(header, payload));
+  };
+  bool matched = false;  // sequence 0: probes until the subscriber has matched
+  for (int attempt = 0; attempt < 500 && !matched; ++attempt) {
+    ASSERT_TRUE(send(0, 16, false));
+    while (auto line = remote.line(20ms)) matched = matched || line->rfind("frame 0 ", 0) == 0;
+  }
+  ASSERT_TRUE(matched);
+  const std::vector<std::size_t> sizes = {1000, 20000, 70000, 1500000, 3u << 20};
+  std::map<std::uint64_t, std::size_t> sent;
+  std::uint64_t sequence = 0;
+  for (int round = 0; round < 2; ++round) {
+    for (const auto size : sizes) {
+      for (const bool by_loan : {true, false}) {
+        ASSERT_TRUE(send(++sequence, size, by_loan)) << sequence;
+        sent[sequence] = size;
+      }
+    }
+  }
+  std::map<std::uint64_t, std::string> got;
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  while (got.size() < sent.size() && std::chrono::steady_clock::now() < deadline) {
+    auto line = remote.line(1s);
+    if (!line || line->rfind("frame ", 0) != 0) continue;
+    const auto seq = std::stoull(line->substr(6));
+    if (seq != 0) got[seq] = *line;
+  }
+  ASSERT_EQ(got.size(), sent.size()) << "frames missing on the other side";
+  for (const auto& [seq, size] : sent) {
+    EXPECT_EQ(got[seq], "frame " + std::to_string(seq) + " " + std::to_string(size) + " ok");
+  }
+}
+
 // ---- bridge_dds: a shm publisher that also writes to DDS -----------------------------------------
 
 icom::TopicOptions bridged_topic(const std::string& name) {

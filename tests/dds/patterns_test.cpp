@@ -18,6 +18,7 @@
 
 #include "dds_decode.hpp"
 #include "dds_test_support.hpp"
+#include "foreign_peer.hpp"
 #include "icom_dds.h"
 #include "icom_dds_v1.h"
 
@@ -44,6 +45,7 @@ namespace {
 
 using namespace std::chrono_literals;
 using dds_test::eventually;
+using dds_test::foreign_peer;
 using dds_test::make_domain;
 using dds_test::pattern_bytes;
 using dds_test::topic;
@@ -576,24 +578,6 @@ TEST(DdsRos2, FramesAsSensorMsgsImage) {
   EXPECT_EQ(std::memcmp(sample->payload().data(), payload.data(), payload.size()), 0);
   // A struct topic cannot be marked ros2.
   EXPECT_THROW((void)a.publisher<Pose>(options), icom::Error);
-}
-
-// A foreign peer written with Cyclone directly: a participant on this test's domain and a
-// reliable QoS in the DDS partition of icom's `system`, so its endpoints meet icom's. The
-// caller deletes both.
-struct ForeignPeer {
-  dds_entity_t participant = 0;
-  dds_qos_t* qos = nullptr;
-};
-ForeignPeer foreign_peer(const std::string& system) {
-  ForeignPeer peer;
-  peer.participant =
-      dds_create_participant(static_cast<dds_domainid_t>(dds_test::domain_id()), nullptr, nullptr);
-  peer.qos = dds_create_qos();
-  dds_qset_reliability(peer.qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-  const std::string partition = "icom." + system;
-  dds_qset_partition1(peer.qos, partition.c_str());
-  return peer;
 }
 
 // Samples that a broken or hostile peer puts on the wire: written with Cyclone directly onto
