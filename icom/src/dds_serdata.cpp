@@ -121,7 +121,8 @@ std::uint32_t write_prefix(std::byte* out, const std::uint8_t* fields, std::uint
   out[2] = std::byte{0};
   out[3] = std::byte{pad};  // options (big-endian); the low two bits count the padding bytes
   std::memcpy(out + 4, fields, kFixed);
-  for (int i = 0; i < 4; ++i) out[4 + kFixed + i] = std::byte{static_cast<std::uint8_t>(payload_size >> (8 * i))};
+  for (int i = 0; i < 4; ++i)
+    out[4 + kFixed + i] = std::byte{static_cast<std::uint8_t>(payload_size >> (8 * i))};
   return size;
 }
 
@@ -138,6 +139,7 @@ struct EnvelopeSerdata {
   std::size_t offset;  // the sample's first byte in block
   std::uint32_t size;  // the sample's size, encapsulation header and padding included
   bool received;       // made by from_ser / from_ser_iov: nobody will send it again
+  bool inline_bytes;   // a small sample: in this allocation, after the struct (no block)
 };
 static_assert(std::is_standard_layout_v<EnvelopeSerdata>, "Cyclone sees the ddsi_serdata at offset 0");
 
@@ -179,9 +181,27 @@ ddsi_serdata* key_of(const ddsi_sertype* type) noexcept {
 // adopt the block (DdsTransport::adopt) with the payload as aligned as in a slot of its own.
 constexpr std::size_t kSampleOffset = kSlotHeadroom - kEnvelopePrefix;
 
-// A serdata owning a fresh block for `size` bytes at kSampleOffset (the padding to 4 zeroed).
+// Below Recycler::kMinKept a sample lives in its serdata's own allocation: one heap allocation
+// per sample, as with Cyclone's default serdata (a serdata and a block, two, cost a 64-byte
+// and a 4 KiB round trip several per cent).
+constexpr std::size_t kInlineMax = Recycler::kMinKept - 1;
+
+// A serdata owning `size` bytes at kSampleOffset of a fresh block, or inline for a small
+// sample (the padding to 4 zeroed either way).
 EnvelopeSerdata* make_sized(const ddsi_sertype* type, ddsi_serdata_kind kind, std::size_t size) noexcept {
   if (size > UINT32_MAX - 4) return nullptr;
+  if (padded(size) <= kInlineMax) {
+    void* memory = ::operator new(sizeof(EnvelopeSerdata) + padded(size), std::nothrow);
+    if (memory == nullptr) return nullptr;
+    auto* d = new (memory) EnvelopeSerdata{};
+    d->inline_bytes = true;
+    d->block = {reinterpret_cast<std::byte*>(d + 1), padded(size)};
+    d->size = static_cast<std::uint32_t>(size);
+    std::memset(d->block.data + size, 0, padded(size) - size);
+    ddsi_serdata_init(&d->c, type, kind);
+    d->c.hash = type->serdata_basehash;
+    return d;
+  }
   auto* d = new (std::nothrow) EnvelopeSerdata{};
   if (d == nullptr) return nullptr;
   Recycler* recycler = recycler_of(type);
@@ -203,6 +223,11 @@ EnvelopeSerdata* make_sized(const ddsi_sertype* type, ddsi_serdata_kind kind, st
 
 void serdata_free(ddsi_serdata* dc) {
   auto* d = from_c(dc);
+  if (d->inline_bytes) {
+    static_assert(std::is_trivially_destructible_v<EnvelopeSerdata>);
+    ::operator delete(d);
+    return;
+  }
   if (d->recycler != nullptr) {
     d->recycler->release(d->block);
     d->recycler->drop();
@@ -353,12 +378,12 @@ ddsi_serdata* serdata_from_iox(const ddsi_sertype*, ddsi_serdata_kind, void*, vo
 #endif
 
 const ddsi_serdata_ops kSerdataOps = {
-    serdata_eqkey,       serdata_get_size,     serdata_from_ser,  serdata_from_ser_iov,
-    serdata_from_keyhash, serdata_from_sample, serdata_to_ser,    serdata_to_ser_ref,
-    serdata_to_ser_unref, serdata_to_sample,   serdata_to_untyped, serdata_untyped_to_sample,
-    serdata_free,        serdata_print,        serdata_get_keyhash,
+    serdata_eqkey,        serdata_get_size,    serdata_from_ser,    serdata_from_ser_iov,
+    serdata_from_keyhash, serdata_from_sample, serdata_to_ser,      serdata_to_ser_ref,
+    serdata_to_ser_unref, serdata_to_sample,   serdata_to_untyped,  serdata_untyped_to_sample,
+    serdata_free,         serdata_print,       serdata_get_keyhash,
 #ifdef DDS_HAS_SHM
-    serdata_iox_size,    serdata_from_iox,
+    serdata_iox_size,     serdata_from_iox,
 #endif
 };
 
@@ -378,7 +403,8 @@ void sertype_zero_samples(const ddsi_sertype*, void* samples, size_t count) {
 void sertype_realloc_samples(void** ptrs, const ddsi_sertype*, void* old, size_t oldcount, size_t count) {
   constexpr std::size_t size = sizeof(icom_dds_Envelope2);
   auto* samples = static_cast<char*>(oldcount == count ? old : dds_realloc(old, size * count));
-  if (samples != nullptr && count > oldcount) std::memset(samples + size * oldcount, 0, size * (count - oldcount));
+  if (samples != nullptr && count > oldcount)
+    std::memset(samples + size * oldcount, 0, size * (count - oldcount));
   for (size_t i = 0; i < count; ++i) ptrs[i] = samples != nullptr ? samples + size * i : nullptr;
 }
 
@@ -405,7 +431,8 @@ uint32_t sertype_hash(const ddsi_sertype*) {
 }
 
 size_t sertype_serialized_size(const ddsi_sertype*, const void* sample) {
-  return padded(std::uint64_t{kEnvelopePrefix} + static_cast<const icom_dds_Envelope2*>(sample)->data._length);
+  return padded(std::uint64_t{kEnvelopePrefix} +
+                static_cast<const icom_dds_Envelope2*>(sample)->data._length);
 }
 
 bool sertype_serialize_into(const ddsi_sertype*, const void* sample, void* dst, size_t dst_size) {

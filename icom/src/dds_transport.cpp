@@ -187,7 +187,8 @@ std::shared_ptr<std::atomic<std::uint32_t>> DdsParticipant::readers(const std::s
   return domain_->readers(topic);
 }
 
-DdsParticipant::Topic DdsParticipant::topic(const std::string& name, const dds_topic_descriptor_t* descriptor) {
+DdsParticipant::Topic DdsParticipant::topic(const std::string& name,
+                                            const dds_topic_descriptor_t* descriptor) {
   std::lock_guard lock(mutex_);
   for (const auto& [known, topic] : topics_) {
     if (known == name) return topic;
@@ -648,8 +649,8 @@ Result<void> DdsTransport::write_serialised(const SlotView& slot, const Outgoing
   const auto length = static_cast<std::uint32_t>(message.size);
   const std::uint32_t size = dds::write_prefix(start, fields, length);
   std::memset(payload + length, 0, size - dds::kEnvelopePrefix - length);
-  ddsi_serdata* serdata = dds::make_serialised(write_type_, &recycler, block,
-                                               static_cast<std::size_t>(start - block.data), size);
+  ddsi_serdata* serdata =
+      dds::make_serialised(write_type_, &recycler, block, static_cast<std::size_t>(start - block.data), size);
   if (serdata == nullptr) return Result<void>(Errc::closed, options_.name);
   const dds_return_t written = dds_writecdr(writer_, serdata);  // takes our reference
   if (written == DDS_RETCODE_TIMEOUT) return Result<void>(Errc::timeout, options_.name);
@@ -817,11 +818,14 @@ Result<void> DdsTransport::send(SlotView& slot, const Outgoing& message, bool ow
       return {};
     }
   }
-  // Small messages are copied: a block per message would cost more than the copy.
+  // Small messages are copied: a block per message would cost more than the copy. So is a
+  // message that fills less than a quarter of its slot (a slot holds the topic's largest
+  // message): its block would stay in Cyclone's history until acknowledged, mostly empty.
   constexpr std::size_t kFromSlot = 16 * 1024;
-  auto written = options_.ros2                       ? write_ros_image(message)
-                 : own && message.size >= kFromSlot ? write_serialised(slot, message, target)
-                                                     : write_envelope(slot, message, target);
+  const bool from_slot = own && message.size >= kFromSlot && message.size >= slot.capacity / 4;
+  auto written = options_.ros2 ? write_ros_image(message)
+                 : from_slot   ? write_serialised(slot, message, target)
+                               : write_envelope(slot, message, target);
   if (!written) {
     if (written.error() == Errc::timeout) count(counters_.timeouts);
     return written;

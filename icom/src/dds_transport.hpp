@@ -209,7 +209,8 @@ class DdsTransport final : public TopicTransport {
   // serdata, and to the recycler with it); `message` points into that block, `size` bytes of
   // slot (a frame's header, written just before the payload, included). A slot with
   // data == nullptr when `source` is not ours alone; Errc::would_block when every slot is held.
-  Result<SlotView> adopt(std::uint32_t lane, ddsi_serdata* source, std::byte* message, std::size_t size) noexcept;
+  Result<SlotView> adopt(std::uint32_t lane, ddsi_serdata* source, std::byte* message,
+                         std::size_t size) noexcept;
   // Only the endpoint's one thread counts (endpoints are not thread-safe): a load and a store,
   // not a locked read-modify-write, five of which sat on every message's path.
   void count(std::atomic<std::uint64_t>& counter, std::uint64_t amount = 1) noexcept {

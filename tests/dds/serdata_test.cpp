@@ -31,7 +31,8 @@ namespace d = icom::internal::dds;
 
 // Sizes on both sides of the 16 KiB (zero-copy write) and 64 KiB (adoption, recycling)
 // thresholds, fragmented and not, in an order that makes blocks of one size serve another.
-const std::vector<std::size_t> kSizes = {100, 20000, 70000, 1500000, 65536, 3u << 20, 16384, 1500000, 9u << 20};
+const std::vector<std::size_t> kSizes = {100,      20000, 70000,   1500000, 65536,
+                                         3u << 20, 16384, 1500000, 9u << 20};
 
 icom::TopicOptions large_frames(const std::string& name) {
   auto options = topic(name);
@@ -127,7 +128,8 @@ TEST(DdsSerdata, RecyclerReusesLargeBlocksAndBoundsWhatItKeeps) {
   recycler->release(other);
 
   std::vector<d::Block> many;
-  for (std::size_t i = 0; i < d::Recycler::kMaxKeptBlocks + 8; ++i) many.push_back(recycler->acquire(1u << 17));
+  for (std::size_t i = 0; i < d::Recycler::kMaxKeptBlocks + 8; ++i)
+    many.push_back(recycler->acquire(1u << 17));
   for (const auto& block : many) recycler->release(block);
   EXPECT_LE(recycler->kept(), d::Recycler::kMaxKeptBlocks);
   recycler->retain();  // a second owner (as a serdata holding a block would be)
@@ -138,26 +140,32 @@ TEST(DdsSerdata, RecyclerReusesLargeBlocksAndBoundsWhatItKeeps) {
 
 // Two Domains of one process: Cyclone delivers the writer's own serdata to the reader (the
 // writer's history still holds it), so the reader copies it out, loan or not.
+// A loan goes out from its slot when it fills a quarter of it: two topics' `max_payload`s put
+// each size on both sides of that rule too.
 TEST(DdsSerdata, LoanedAndCopiedFramesArriveIntactAtEverySize) {
   const auto system = unique("serdata");
   auto a = make_domain(system);
   auto b = make_domain(system);
-  const auto options = large_frames("serdata/sizes");
-  auto sub = b.subscriber<icom::Frame>(options);
-  auto pub = a.publisher<icom::Frame>(options);
-  match(pub, {&sub});
-  std::uint64_t sequence = 0;
-  for (int round = 0; round < 2; ++round) {
-    for (const std::size_t size : kSizes) {
-      ++sequence;
-      const auto payload = pattern_bytes(size, static_cast<std::uint8_t>(sequence));
-      publish(pub, size, sequence, payload);
-      expect_frame(sub, size, sequence, payload);
-      publish(pub, size, ++sequence, payload);  // the other way (loan / copy) too
-      expect_frame(sub, size, sequence, payload);
+  for (const std::size_t max_payload : {std::size_t{10u << 20}, std::size_t{1600000}}) {
+    auto options = large_frames("serdata/sizes" + std::to_string(max_payload));
+    options.max_payload = max_payload;
+    auto sub = b.subscriber<icom::Frame>(options);
+    auto pub = a.publisher<icom::Frame>(options);
+    match(pub, {&sub});
+    std::uint64_t sequence = 0;
+    for (int round = 0; round < 2; ++round) {
+      for (const std::size_t size : kSizes) {
+        if (size > max_payload) continue;
+        ++sequence;
+        const auto payload = pattern_bytes(size, static_cast<std::uint8_t>(sequence));
+        publish(pub, size, sequence, payload);
+        expect_frame(sub, size, sequence, payload);
+        publish(pub, size, ++sequence, payload);  // the other way (loan / copy) too
+        expect_frame(sub, size, sequence, payload);
+      }
     }
+    EXPECT_EQ(sub.statistics().dropped, 0u);
   }
-  EXPECT_EQ(sub.statistics().dropped, 0u);
 }
 
 // Two icom readers of one topic in one process share each received sample: neither may take
@@ -224,8 +232,8 @@ TEST(DdsSerdata, PlainCycloneReaderReadsLoanedFrames) {
     dds_sample_info_t info{};
     ASSERT_TRUE(eventually([&] { return dds_take(reader, samples, &info, 1, 1) == 1; })) << i;
     const auto* sample = static_cast<const icom_dds_Envelope2*>(samples[0]);
-    d::Expectation expect{d::type_id("icom::Frame", 0, 0, true, static_cast<int>(icom::Pattern::pub_sub)), true,
-                          0, options.max_payload};
+    d::Expectation expect{d::type_id("icom::Frame", 0, 0, true, static_cast<int>(icom::Pattern::pub_sub)),
+                          true, 0, options.max_payload};
     // Its fields, as the decoder reads them from the bytes the plain reader re-serialises.
     std::vector<std::byte> cdr(4 + 100 + 4 + sample->data._length + 3);
     cdr[1] = std::byte{1};  // XCDR1 little-endian
@@ -245,12 +253,15 @@ TEST(DdsSerdata, PlainCycloneReaderReadsLoanedFrames) {
 }
 
 // A plain Cyclone writer's large envelopes reach icom: converted into icom's serdata (a
-// "received" one, so the one reader adopts its block), aligned and intact.
-TEST(DdsSerdata, PlainCycloneWritersLargeFramesReachIcom) {
+// "received" one). With one icom reader of the topic in the process the reader adopts its
+// block; with two, both share that one serdata and each must copy (were the first to take the
+// block, the second would find the sample empty).
+void plain_writer_to_icom(int readers) {
   const auto system = unique("serdata-plain-writer");
   auto a = make_domain(system);
   const auto options = large_frames("serdata/plainw");
-  auto sub = a.subscriber<icom::Frame>(options);
+  std::vector<icom::Subscriber<icom::Frame>> subs;
+  for (int i = 0; i < readers; ++i) subs.push_back(a.subscriber<icom::Frame>(options));
   const auto [participant, qos] = foreign_peer(system);
   ASSERT_GT(participant, 0);
   const dds_entity_t topic_handle =
@@ -263,30 +274,54 @@ TEST(DdsSerdata, PlainCycloneWritersLargeFramesReachIcom) {
   ASSERT_TRUE(eventually([&] {
     dds_publication_matched_status_t status{};
     dds_get_publication_matched_status(writer, &status);
-    return status.current_count > 0;
+    return status.current_count == static_cast<std::uint32_t>(readers);
   }));
   std::this_thread::sleep_for(100ms);
-  const std::uint64_t frame_type = d::type_id("icom::Frame", 0, 0, true, static_cast<int>(icom::Pattern::pub_sub));
+  const std::uint64_t frame_type =
+      d::type_id("icom::Frame", 0, 0, true, static_cast<int>(icom::Pattern::pub_sub));
+  // One frame `sequence` of `payload`, as the idlc type's plain writer sends it.
+  const auto write = [&](std::uint64_t sequence, const std::vector<std::byte>& payload) {
+    d::Envelope fields;
+    fields.type_id = frame_type;
+    fields.seq = sequence;
+    fields.flags = d::kFlagFrame;
+    fill(fields.header, payload.size(), sequence);
+    fields.header.payload_size = payload.size();
+    icom_dds_Envelope2 sample{};
+    d::encode_fixed(fields, sample.fields);
+    sample.data._buffer = reinterpret_cast<std::uint8_t*>(const_cast<std::byte*>(payload.data()));
+    sample.data._length = static_cast<std::uint32_t>(payload.size());
+    sample.data._maximum = sample.data._length;
+    return dds_write(writer, &sample);
+  };
   std::vector<icom::FrameSample> held;  // held, so that the next sample's block is another
   const std::vector<std::size_t> sizes = {70000, 1500000, 4u << 20};
   for (std::size_t i = 0; i < sizes.size(); ++i) {
     const auto payload = pattern_bytes(sizes[i], static_cast<std::uint8_t>(40 + i));
-    d::Envelope fields;
-    fields.type_id = frame_type;
-    fields.seq = i + 1;
-    fields.flags = d::kFlagFrame;
-    fill(fields.header, sizes[i], 40 + i);
-    fields.header.payload_size = sizes[i];
-    icom_dds_Envelope2 sample{};
-    d::encode_fixed(fields, sample.fields);
-    sample.data._buffer = reinterpret_cast<std::uint8_t*>(const_cast<std::byte*>(payload.data()));
-    sample.data._length = static_cast<std::uint32_t>(sizes[i]);
-    sample.data._maximum = sample.data._length;
-    ASSERT_EQ(dds_write(writer, &sample), 0);
-    expect_frame(sub, sizes[i], 40 + i, payload, &held);
+    ASSERT_EQ(write(40 + i, payload), 0);
+    for (auto& sub : subs) expect_frame(sub, sizes[i], 40 + i, payload, &held);
   }
-  EXPECT_EQ(sub.statistics().dropped, 0u);
+  // More frames than a reader has slots, each released before the next: an adopted slot goes
+  // back like any other.
+  held.clear();
+  for (std::uint64_t n = 0; n < 3 * (options.depth + options.max_held); ++n) {
+    const auto payload = pattern_bytes(70000, static_cast<std::uint8_t>(n));
+    ASSERT_EQ(write(100 + n, payload), 0);
+    for (auto& sub : subs) expect_frame(sub, 70000, 100 + n, payload);
+  }
+  for (auto& sub : subs) {
+    EXPECT_EQ(sub.statistics().dropped, 0u);
+    EXPECT_EQ(sub.statistics().would_block, 0u);
+  }
   dds_delete(participant);
+}
+
+TEST(DdsSerdata, PlainCycloneWritersLargeFramesReachIcom) {
+  plain_writer_to_icom(1);
+}
+
+TEST(DdsSerdata, PlainCycloneWritersLargeFramesReachTwoIcomReadersOfAProcess) {
+  plain_writer_to_icom(2);
 }
 
 }  // namespace
