@@ -599,21 +599,9 @@ TEST(DdsBadInput, MalformedSamplesFromTheNetworkAreRejected) {
   options.policy = icom::Policy::block;
   auto sub = domain.subscriber<icom::Frame>(options);
 
-  const auto [participant, qos] = foreign_peer(system);
+  const auto [participant, writer] = dds_test::foreign_envelope_endpoint(system, "icom/camera/bad", true);
   ASSERT_GT(participant, 0);
-  const dds_entity_t dds_topic =
-      dds_create_topic(participant, &icom_dds_Envelope2_desc, "icom/camera/bad", nullptr, nullptr);
-  ASSERT_GT(dds_topic, 0);
-  dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
-  const dds_entity_t writer = dds_create_writer(participant, dds_topic, qos, nullptr);
-  dds_delete_qos(qos);
-  ASSERT_GT(writer, 0);
-  ASSERT_TRUE(eventually([&] {
-    dds_publication_matched_status_t status{};
-    dds_get_publication_matched_status(writer, &status);
-    return status.current_count > 0;
-  }));
-  std::this_thread::sleep_for(100ms);
+  ASSERT_GT(writer, 0) << "no plain writer, or it did not match";
 
   namespace d = icom::internal::dds;
   const std::uint64_t frame_type =

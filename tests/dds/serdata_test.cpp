@@ -22,7 +22,6 @@ namespace {
 
 using namespace std::chrono_literals;
 using dds_test::eventually;
-using dds_test::foreign_peer;
 using dds_test::make_domain;
 using dds_test::pattern_bytes;
 using dds_test::topic;
@@ -208,20 +207,9 @@ TEST(DdsSerdata, PlainCycloneReaderReadsLoanedFrames) {
   auto a = make_domain(system);
   const auto options = large_frames("serdata/plain");
   auto pub = a.publisher<icom::Frame>(options);
-  const auto [participant, qos] = foreign_peer(system);
+  const auto [participant, reader] = dds_test::foreign_envelope_endpoint(system, "icom/serdata/plain", false);
   ASSERT_GT(participant, 0);
-  const dds_entity_t topic_handle =
-      dds_create_topic(participant, &icom_dds_Envelope2_desc, "icom/serdata/plain", nullptr, nullptr);
-  ASSERT_GT(topic_handle, 0);
-  dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
-  const dds_entity_t reader = dds_create_reader(participant, topic_handle, qos, nullptr);
-  dds_delete_qos(qos);
-  ASSERT_GT(reader, 0);
-  ASSERT_TRUE(eventually([&] {
-    dds_subscription_matched_status_t status{};
-    dds_get_subscription_matched_status(reader, &status);
-    return status.current_count > 0;
-  }));
+  ASSERT_GT(reader, 0) << "no plain reader, or it did not match";
   const std::vector<std::size_t> sizes = {20000, 1500000, 9u << 20};
   for (std::size_t i = 0; i < sizes.size(); ++i) {
     const auto payload = pattern_bytes(sizes[i], static_cast<std::uint8_t>(i + 1));
@@ -262,21 +250,10 @@ void plain_writer_to_icom(int readers) {
   const auto options = large_frames("serdata/plainw");
   std::vector<icom::Subscriber<icom::Frame>> subs;
   for (int i = 0; i < readers; ++i) subs.push_back(a.subscriber<icom::Frame>(options));
-  const auto [participant, qos] = foreign_peer(system);
+  const auto [participant, writer] = dds_test::foreign_envelope_endpoint(system, "icom/serdata/plainw", true,
+                                                                         static_cast<std::uint32_t>(readers));
   ASSERT_GT(participant, 0);
-  const dds_entity_t topic_handle =
-      dds_create_topic(participant, &icom_dds_Envelope2_desc, "icom/serdata/plainw", nullptr, nullptr);
-  ASSERT_GT(topic_handle, 0);
-  dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
-  const dds_entity_t writer = dds_create_writer(participant, topic_handle, qos, nullptr);
-  dds_delete_qos(qos);
-  ASSERT_GT(writer, 0);
-  ASSERT_TRUE(eventually([&] {
-    dds_publication_matched_status_t status{};
-    dds_get_publication_matched_status(writer, &status);
-    return status.current_count == static_cast<std::uint32_t>(readers);
-  }));
-  std::this_thread::sleep_for(100ms);
+  ASSERT_GT(writer, 0) << "no plain writer, or it did not match";
   const std::uint64_t frame_type =
       d::type_id("icom::Frame", 0, 0, true, static_cast<int>(icom::Pattern::pub_sub));
   // One frame `sequence` of `payload`, as the idlc type's plain writer sends it.
