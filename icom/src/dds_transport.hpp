@@ -8,11 +8,13 @@
 // Waiting: a DATA_AVAILABLE listener bumps a word the reader thread spins or sleeps on (one
 // futex wake, no lock shared with Cyclone's receive thread); see DdsTransport::receive. With
 // a handler (on_message) the listener itself takes, decodes and hands over every sample.
-// Copies: a published slot of 16 KiB or more is the serialised sample itself (icom's own
-// serdata, dds_serdata.hpp: no copy before the socket); smaller ones, copying publish() and
-// bridged slots are serialised once into a recycled block. The reader takes the received CDR
-// bytes (dds_takecdr: no Cyclone deserialisation; received into a recycled block) and
-// decodes them, validated, straight into the endpoint's slot: one copy.
+// Copies: a published slot of 16 KiB or more that fills a quarter of it is the serialised
+// sample itself (icom's own serdata, dds_serdata.hpp: no copy before the socket); other
+// loans, copying publish() and bridged slots are serialised once into a recycled block. The
+// reader takes the received CDR bytes (dds_takecdr: no Cyclone deserialisation; received into
+// a recycled block) and decodes them, validated; a frame of 64 KiB or more, received by the
+// topic's only icom reader in the process, becomes its slot (DdsTransport::adopt), the rest is
+// copied into the endpoint's slot.
 // Routing (PUSH-PULL, REQ-REP): see DdsRouter in dds_transport.cpp and docs/icom.md.
 
 #include <dds/dds.h>
