@@ -971,6 +971,13 @@ DdsTransport::Take DdsTransport::consume(ddsi_serdata* data, const dds_sample_in
     count(counters_.messages);
     count(counters_.bytes, out->size);
     count(counters_.skipped, out->skipped);
+    // Latency from the writer's DDS source timestamp (CLOCK_REALTIME, set by its dds_write):
+    // exact between the processes of one host, across hosts as good as their clocks agree; a
+    // sample stamped "later" than now (a clock ahead of ours) is not recorded.
+    if (options_.timestamps && info.source_timestamp > 0) {
+      const dds_time_t now = dds_time();
+      if (now >= info.source_timestamp) counters_.latency.record(now - info.source_timestamp);
+    }
     return Take::done;
   }
   if (out.error() == Errc::would_block) {

@@ -136,6 +136,49 @@ TEST(DdsPubSub, StructsBetweenParticipants) {
   EXPECT_EQ(pub.options().transport, icom::Transport::dds);
 }
 
+// Readers record the latency from the writer's source timestamp, handlers as receive(); a
+// reader with timestamps = false records none; writers none.
+TEST(DdsPubSub, ReadersRecordLatency) {
+  const auto system = unique("latency");
+  auto a = make_domain(system);
+  auto b = make_domain(system);
+  auto options = topic("robot/latency");
+  options.depth = 64;
+  options.policy = icom::Policy::block;
+  auto quiet_options = options;
+  quiet_options.timestamps = false;
+  auto taking = b.subscriber<Pose>(options);
+  auto handled = b.subscriber<Pose>(options);
+  auto quiet = b.subscriber<Pose>(quiet_options);
+  std::atomic<int> calls{0};
+  handled.on_message([&](const icom::Sample<Pose>&) { ++calls; });
+  auto pub = a.publisher<Pose>(options);
+  ASSERT_TRUE(eventually([&] {
+    EXPECT_TRUE(pub.publish(Pose{0, 0, 0, 0}));
+    return taking.receive(20ms).ok() && quiet.receive(20ms).ok() && calls.load() > 0;
+  }));
+  while (taking.receive(50ms)) {
+  }
+  for (std::uint64_t i = 0; i < 20; ++i) ASSERT_TRUE(pub.publish(Pose{0, 0, 0, 100 + i}));
+  for (int got = 0; got < 20;) {
+    auto sample = taking.receive(2s);
+    ASSERT_TRUE(sample) << sample.error().message();
+    if ((*sample)->n >= 100) ++got;
+  }
+  ASSERT_TRUE(eventually([&] { return calls.load() >= 21; }));
+  const auto took = taking.statistics();
+  EXPECT_GE(took.latency_count, 20u);
+  EXPECT_GT(took.latency_p50_ns, 0u);
+  EXPECT_LT(took.latency_p50_ns, 1'000'000'000u) << "one host: well under a second";
+  EXPECT_GE(took.latency_max_ns, took.latency_p99_ns);
+  EXPECT_GE(handled.statistics().latency_count, 20u);
+  while (quiet.receive(50ms)) {
+  }
+  EXPECT_EQ(quiet.statistics().latency_count, 0u);
+  EXPECT_GT(quiet.statistics().messages, 0u);
+  EXPECT_EQ(pub.statistics().latency_count, 0u);
+}
+
 TEST(DdsPubSub, FramesLargerThanADatagram) {
   const auto system = unique("frames");
   auto a = make_domain(system);

@@ -19,7 +19,10 @@ namespace icom {
 ///   where the writer or the reader has TopicOptions::timestamps off), as `latency_count` samples with
 ///   percentiles from a log-linear histogram (32 sub-buckets per power of two: within 1.6%
 ///   of the true value, exact below 32 ns; values from 2^36 ns, about 69 s, up count in the
-///   top bucket) and the exact maximum. Zero for writers and over DDS (no latency recorded).
+///   top bucket) and the exact maximum. Over DDS the same, measured from the writer's DDS
+///   source timestamp (CLOCK_REALTIME): exact within a host, across hosts as good as their
+///   clock synchronisation (samples that seem to come from the future are not recorded).
+///   Zero for writers.
 ///
 /// Thread-safety: a plain value.
 struct EndpointStatistics {
