@@ -12,6 +12,7 @@
 #include <set>
 #include <stdexcept>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "test_support.hpp"
@@ -23,6 +24,40 @@ using icom::Errc;
 using icom_test::Answer;
 using icom_test::Pose;
 using icom_test::Query;
+
+// Endpoints are move-only, as documented: a copy would share the transport's slots and, for a
+// reader, compete with its handler thread for the messages.
+template <class E>
+constexpr bool move_only = !std::is_copy_constructible_v<E> && !std::is_copy_assignable_v<E> &&
+                           std::is_nothrow_move_constructible_v<E> && std::is_nothrow_move_assignable_v<E>;
+static_assert(move_only<icom::Publisher<Pose>> && move_only<icom::Subscriber<Pose>>);
+static_assert(move_only<icom::Pusher<icom::Frame>> && move_only<icom::Puller<icom::Frame>>);
+static_assert(move_only<icom::Requester<Query, Answer>> && move_only<icom::Replier<Query, Answer>>);
+
+// A moved-to subscriber keeps the handler: the thread moves with it, and stops with it.
+TEST(Endpoints, AHandlerMovesWithItsSubscriber) {
+  icom::Domain domain{icom_test::unique_system("moved")};
+  icom::TopicOptions options{.name = "moved", .transport = icom::Transport::inproc};
+  options.policy = icom::Policy::block;
+  auto pub = domain.publisher<Pose>(options);
+  std::atomic<int> calls{0};
+  icom::Subscriber<Pose> moved;
+  {
+    auto sub = domain.subscriber<Pose>(options);
+    sub.on_message([&](const icom::Sample<Pose>&) { calls.fetch_add(1); });
+    moved = std::move(sub);
+    EXPECT_FALSE(sub);  // NOLINT(bugprone-use-after-move): empty once moved from, as documented
+  }
+  ASSERT_TRUE(pub.publish(Pose{0, 0, 0, 1}).ok());
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (calls.load() < 1 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(1ms);
+  EXPECT_EQ(calls.load(), 1);
+  EXPECT_EQ(moved.try_receive().error(), Errc::closed);  // the handler's
+  moved = icom::Subscriber<Pose>{};                      // the handler thread stops here
+  (void)pub.publish(Pose{0, 0, 0, 2});
+  std::this_thread::sleep_for(50ms);
+  EXPECT_EQ(calls.load(), 1);
+}
 
 class Patterns : public ::testing::TestWithParam<icom::Transport> {
  protected:

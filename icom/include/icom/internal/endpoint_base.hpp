@@ -26,9 +26,16 @@ class Domain;
 
 namespace icom::internal {
 
-/// Holds the transport and offers what every endpoint has.
+/// Holds the transport and offers what every endpoint has. Move-only, as the endpoint types
+/// document: one owner per endpoint (a copy would share its transport, its slots and, for a
+/// reader, compete with its handler thread for messages).
 class EndpointBase {
  public:
+  EndpointBase(const EndpointBase&) = delete;
+  EndpointBase& operator=(const EndpointBase&) = delete;
+  EndpointBase(EndpointBase&&) noexcept = default;
+  EndpointBase& operator=(EndpointBase&&) noexcept = default;
+
   /// Wakes this endpoint's blocked calls; they, and later ones, return Errc::stopped.
   void close() noexcept {
     if (transport_) transport_->close();
@@ -110,7 +117,7 @@ class WriterEndpoint : public EndpointBase {
 
 /// The thread behind on_message() where the transport has none of its own (inproc, shm): it
 /// receives and hands each message to the handler. Stopped (the transport closed, the thread
-/// joined) with the last endpoint copy that holds it.
+/// joined) with the endpoint that owns it.
 class HandlerThread {
  public:
   HandlerThread(std::shared_ptr<TopicTransport> transport, std::function<void(const SlotView&)> deliver)
@@ -177,7 +184,7 @@ class ReaderEndpoint : public EndpointBase {
   /// median, 26 ms mean); use `keep_latest` topics for what a handler publishes. It may
   /// publish, but must not publish to a topic this endpoint reads in this process, close or
   /// destroy this endpoint, or call on_message() again. The handler thread of inproc and shm
-  /// stops with the last copy of this endpoint.
+  /// stops with this endpoint (when it is destroyed, or assigned to).
   /// @param handler called once per message, never concurrently with itself.
   /// @throws Error on an empty endpoint, or when a handler is set already.
   void on_message(std::function<void(const Sample<T>&)> handler) {
@@ -195,7 +202,7 @@ class ReaderEndpoint : public EndpointBase {
     if (transport_->set_handler(std::move(deliver))) return;
     // inproc, shm: a thread of our own. It holds the transport: samples share its ownership.
     handler_thread_ =
-        std::make_shared<HandlerThread>(transport_, [transport = transport_, handler](const SlotView& slot) {
+        std::make_unique<HandlerThread>(transport_, [transport = transport_, handler](const SlotView& slot) {
           const Sample<T> sample(SampleHandle(transport, slot));
           handler(sample);
         });
@@ -212,7 +219,7 @@ class ReaderEndpoint : public EndpointBase {
     if (!slot) return Result<Sample<T>>(slot.error());
     return Sample<T>(SampleHandle(transport_, *slot));
   }
-  std::shared_ptr<HandlerThread> handler_thread_;  // on_message() on inproc and shm
+  std::unique_ptr<HandlerThread> handler_thread_;  // on_message() on inproc and shm
 };
 
 }  // namespace icom::internal
