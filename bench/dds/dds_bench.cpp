@@ -377,31 +377,38 @@ void pairs_row(std::size_t size, int slices, bool peer_over_icom, Icom&& icom, P
   std::fflush(stdout);
 }
 
+// One table of pairs_row()s, one per size: `sides` names the two median columns, `ratio` the
+// ratio's (icom / peer, or peer / icom with `peer_over_icom`).
+template <typename Icom, typename Peer>
+void pairs_table(const char* sides, const char* ratio, const std::vector<std::size_t>& sizes, int slices,
+                 bool peer_over_icom, Icom&& icom, Peer&& peer) {
+  std::printf(
+      "| size | pairs | %s | %s, median of the pairs' ratios | its range (min - max) | ratios in pair order "
+      "|\n",
+      sides, ratio);
+  std::printf("|---|---|---|---|---|---|---|\n");
+  for (const auto size : sizes)
+    pairs_row(
+        size, slices, peer_over_icom, [&] { return icom(size); }, [&] { return peer(size); });
+}
+
 // slices=N: icom and ddsperf (listener) round trips in turn, a ratio per pair; with
 // throughput=on then the throughputs in turn the same way.
 int sliced(const std::string& self, const std::string& ddsperf, const std::string& config, int id,
            const std::vector<std::size_t>& sizes, double seconds, int slices, bool throughput) {
-  std::printf(
-      "| size | pairs | icom rtt, median of the pairs' medians (us) | ddsperf listener rtt, same (us) | icom "
-      "/ "
-      "ddsperf listener, median of the pairs' ratios | its range (min - max) | ratios in pair order |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
-  for (const auto size : sizes) {
-    pairs_row(
-        size, slices, false, [&] { return icom_rtt(self, id, size, seconds).median_us; },
-        [&] { return ddsperf_rtt(ddsperf, config, id, size, seconds, "listener").median_us; });
-  }
+  pairs_table(
+      "icom rtt, median of the pairs' medians (us) | ddsperf listener rtt, same (us)",
+      "icom / ddsperf listener", sizes, slices, false,
+      [&](std::size_t size) { return icom_rtt(self, id, size, seconds).median_us; },
+      [&](std::size_t size) {
+        return ddsperf_rtt(ddsperf, config, id, size, seconds, "listener").median_us;
+      });
   if (!throughput) return 0;
-  std::printf(
-      "\n| size | pairs | icom MB/s, median of the pairs | ddsperf MB/s, same | ddsperf / icom, median of "
-      "the pairs' "
-      "ratios | its range (min - max) | ratios in pair order |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
-  for (const auto size : sizes) {
-    pairs_row(
-        size, slices, true, [&] { return icom_throughput(self, id, size, seconds).mb_per_s; },
-        [&] { return ddsperf_throughput(ddsperf, config, id, size, seconds).mb_per_s; });
-  }
+  std::printf("\n");
+  pairs_table(
+      "icom MB/s, median of the pairs | ddsperf MB/s, same", "ddsperf / icom", sizes, slices, true,
+      [&](std::size_t size) { return icom_throughput(self, id, size, seconds).mb_per_s; },
+      [&](std::size_t size) { return ddsperf_throughput(ddsperf, config, id, size, seconds).mb_per_s; });
   return 0;
 }
 

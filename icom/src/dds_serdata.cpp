@@ -123,6 +123,7 @@ std::uint32_t write_prefix(std::byte* out, const std::uint8_t* fields, std::uint
   std::memcpy(out + 4, fields, kFixed);
   for (int i = 0; i < 4; ++i)
     out[4 + kFixed + i] = std::byte{static_cast<std::uint8_t>(payload_size >> (8 * i))};
+  std::memset(out + kEnvelopePrefix + payload_size, 0, pad);
   return size;
 }
 
@@ -289,6 +290,13 @@ ddsi_serdata* serdata_from_keyhash(const ddsi_sertype* type, const ddsi_keyhash*
   return key_of(type);
 }
 
+// An envelope sample's serialised form at `out` (room for its padded size).
+void serialise(std::byte* out, const icom_dds_Envelope2& envelope) noexcept {
+  const std::uint32_t length = envelope.data._length;
+  write_prefix(out, envelope.fields, length);
+  if (length != 0) std::memcpy(out + kEnvelopePrefix, envelope.data._buffer, length);
+}
+
 ddsi_serdata* serdata_from_sample(const ddsi_sertype* type, ddsi_serdata_kind kind, const void* sample) {
   if (kind != SDK_DATA) return key_of(type);
   const auto* envelope = static_cast<const icom_dds_Envelope2*>(sample);
@@ -298,10 +306,7 @@ ddsi_serdata* serdata_from_sample(const ddsi_sertype* type, ddsi_serdata_kind ki
   if (unpadded > UINT32_MAX - 4) return nullptr;
   EnvelopeSerdata* d = make_sized(type, kind, padded(unpadded));
   if (d == nullptr) return nullptr;
-  std::byte* out = d->block.data + d->offset;
-  write_prefix(out, envelope->fields, length);
-  if (length != 0) std::memcpy(out + kEnvelopePrefix, envelope->data._buffer, length);
-  std::memset(out + unpadded, 0, d->size - unpadded);
+  serialise(d->block.data + d->offset, *envelope);
   return &d->c;
 }
 
@@ -440,10 +445,7 @@ bool sertype_serialize_into(const ddsi_sertype*, const void* sample, void* dst, 
   const std::uint32_t length = envelope->data._length;
   const std::uint32_t size = padded(std::uint64_t{kEnvelopePrefix} + length);
   if (dst_size < size || (length != 0 && envelope->data._buffer == nullptr)) return false;
-  auto* out = static_cast<std::byte*>(dst);
-  write_prefix(out, envelope->fields, length);
-  if (length != 0) std::memcpy(out + kEnvelopePrefix, envelope->data._buffer, length);
-  std::memset(out + kEnvelopePrefix + length, 0, size - kEnvelopePrefix - length);
+  serialise(static_cast<std::byte*>(dst), *envelope);
   return true;
 }
 

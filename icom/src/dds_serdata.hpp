@@ -105,8 +105,9 @@ bool serialised_bytes(const ddsi_serdata* d, std::span<const std::byte>& bytes) 
 bool exchange_block(ddsi_serdata* d, Block replacement, Block& taken, std::uint32_t max_refs) noexcept;
 
 // Writes the CDR prefix of an envelope of `payload_size` bytes with fixed block `fields` at
-// `out` (kEnvelopePrefix bytes) and returns the serialised size (prefix, payload, padding to
-// 4); the caller zeroes the padding after the payload.
+// `out` (kEnvelopePrefix bytes) and zeroes the padding after the payload (up to 3 bytes at
+// out + kEnvelopePrefix + payload_size); returns the serialised size (prefix, payload,
+// padding). The payload in between is the caller's.
 std::uint32_t write_prefix(std::byte* out, const std::uint8_t* fields, std::uint32_t payload_size) noexcept;
 
 }  // namespace icom::internal::dds

@@ -647,8 +647,7 @@ Result<void> DdsTransport::write_serialised(const SlotView& slot, const Outgoing
   auto* payload = const_cast<std::byte*>(message.data);
   std::byte* start = payload - dds::kEnvelopePrefix;
   const auto length = static_cast<std::uint32_t>(message.size);
-  const std::uint32_t size = dds::write_prefix(start, fields, length);
-  std::memset(payload + length, 0, size - dds::kEnvelopePrefix - length);
+  const std::uint32_t size = dds::write_prefix(start, fields, length);  // and the padding
   ddsi_serdata* serdata =
       dds::make_serialised(write_type_, &recycler, block, static_cast<std::size_t>(start - block.data), size);
   if (serdata == nullptr) return Result<void>(Errc::closed, options_.name);
