@@ -20,3 +20,17 @@ add_test(NAME docs_reference
           -P ${PROJECT_SOURCE_DIR}/cmake/CheckDocBlock.cmake)
 set_tests_properties(docs_reference PROPERTIES TIMEOUT 30 LABELS docs)
 add_subdirectory(dds)
+
+# The documentation's examples, run and compiled as a reader would (markers in the pages:
+# tests/docs/check_doc_examples.py), in a scratch folder with the shipped configs renamed per run.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+set(COMPAGE_DOC_PAGES README.md docs/getting-started.md docs/components.md docs/configuration.md
+    docs/icom.md docs/placement.md docs/stereo.md docs/benchmarks.md)
+add_test(NAME docs_examples
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_doc_examples.py
+          --source ${PROJECT_SOURCE_DIR} --build ${PROJECT_BINARY_DIR} --cxx ${CMAKE_CXX_COMPILER}
+          "--include=$<JOIN:$<TARGET_PROPERTY:compage,INTERFACE_INCLUDE_DIRECTORIES>;$<TARGET_PROPERTY:icom,INTERFACE_INCLUDE_DIRECTORIES>,;--include=>"
+          "--define=$<JOIN:$<TARGET_PROPERTY:spdlog::spdlog,INTERFACE_COMPILE_DEFINITIONS>,;--define=>"
+          ${COMPAGE_DOC_PAGES}
+  COMMAND_EXPAND_LISTS)
+set_tests_properties(docs_examples PROPERTIES TIMEOUT 600 LABELS docs)
