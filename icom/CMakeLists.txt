@@ -19,6 +19,7 @@ add_library(icom SHARED
   src/inproc_transport.cpp
   src/process_identity.cpp
   src/result.cpp
+  src/shm_directory.cpp
   src/shm_segment.cpp
   src/shm_transport.cpp
   src/topic_options.cpp

@@ -5,7 +5,7 @@
 //      begin -> every constructor done, every loop running, a pulse through every chain;
 //      stop request -> every instance destroyed. Floors: 50 threads started and joined.
 //  (b) 8 process groups with the real `compage run`: exec -> a pulse from every group at the
-//      probes of the main process; SIGTERM -> the launcher's exit, then /dev/shm checked.
+//      probes of the main process; SIGTERM -> the launcher's exit, then the shm directory checked.
 //      Floors: fork+exec+wait of /bin/true (once, 8 at once); references: `compage --help`,
 //      `compage validate` of the same file (once, 8 at once).
 //  (c) a group with `restart = always` killed with SIGKILL while it publishes: kill -> first
@@ -52,6 +52,7 @@
 #include "compage/config.hpp"
 #include "compage/registry.hpp"
 #include "compage/system.hpp"
+#include "icom/shm_names.hpp"
 #include "pulse.hpp"
 
 namespace fs = std::filesystem;
@@ -235,13 +236,7 @@ pid_t live_parent_of(pid_t pid) {
 }
 
 std::vector<std::string> segments_of(const std::string& system) {
-  const std::string prefix = fmt::format("icom.{}.{}.", ::geteuid(), system);
-  std::vector<std::string> out;
-  for (const auto& entry : fs::directory_iterator("/dev/shm")) {
-    const auto name = entry.path().filename().string();
-    if (name.rfind(prefix, 0) == 0) out.push_back(name);
-  }
-  return out;
+  return icom::shm_segments(compage::icom_domain_name(system));
 }
 
 /// CLOCK_REALTIME minus CLOCK_MONOTONIC now: turns the launcher's wall-clock log stamps into
@@ -718,7 +713,7 @@ void bench_groups(int reps, const Paths& paths) {
   row("reference: `compage validate` of the same file (exec, plugins, parse, exit; median of 3)", validate,
       "-");
   row("reference: 8 x `compage validate` started at once, until all exited", validate8, "-");
-  fmt::print("\nshm segments of the system left in /dev/shm after the launcher exited: {} (over {} runs)\n",
+  fmt::print("\nshm segments of the system left in the shm directory after the launcher exited: {} (over {} runs)\n",
              segments_left, reps);
 }
 

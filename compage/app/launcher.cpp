@@ -29,6 +29,7 @@
 #include "compage/error.hpp"
 #include "compage/system.hpp"
 #include "control.hpp"
+#include "icom/shm_names.hpp"
 #include "signal_waiter.hpp"
 
 namespace compage::cli {
@@ -36,15 +37,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
-
-// As icom names segments: /icom.<uid>.<system>.<topic>.<hash>, outside [A-Za-z0-9_-] -> '_'.
-std::string sanitise(std::string_view text, std::size_t limit) {
-  std::string out;
-  for (const char c : text.substr(0, std::min(limit, text.size()))) {
-    out += std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-' ? c : '_';
-  }
-  return out;
-}
 
 std::string signal_name(int sig) {
   const char* abbrev = sigabbrev_np(sig);
@@ -82,21 +74,12 @@ bool process_gone(pid_t pid) {
   return paren == nullptr || paren[1] == '\0' || paren[2] == 'Z' || paren[2] == 'X';
 }
 
-void unlink_segments(const std::vector<std::string>& prefixes) {
-  DIR* dir = ::opendir("/dev/shm");
-  if (dir == nullptr) return;
-  std::vector<std::string> doomed;
-  while (const dirent* entry = ::readdir(dir)) {
-    const std::string_view name(entry->d_name);
-    for (const auto& prefix : prefixes) {
-      if (name.substr(0, prefix.size()) == prefix) doomed.emplace_back(name);
-    }
-  }
-  ::closedir(dir);
-  for (const auto& name : doomed) ::shm_unlink(("/" + name).c_str());
+// Full paths (icom::shm_segment_path): a name that is not there any more is fine.
+void unlink_segments(const std::vector<std::string>& segments) {
+  for (const auto& path : segments) ::unlink(path.c_str());
 }
 
-[[noreturn]] void janitor_main(int fd, const std::vector<std::string>& prefixes) {
+[[noreturn]] void janitor_main(int fd, const std::vector<std::string>& segments) {
   std::set<pid_t> live;
   for (;;) {
     std::int32_t message = 0;
@@ -114,13 +97,13 @@ void unlink_segments(const std::vector<std::string>& prefixes) {
          std::any_of(live.begin(), live.end(), [](pid_t pid) { return !process_gone(pid); })) {
     std::this_thread::sleep_for(5ms);
   }
-  unlink_segments(prefixes);
+  unlink_segments(segments);
   ::_exit(0);
 }
 
 class Janitor {
  public:
-  explicit Janitor(const std::vector<std::string>& prefixes) {
+  explicit Janitor(const std::vector<std::string>& segments) {
     int fds[2];
     if (::pipe2(fds, O_CLOEXEC) != 0) throw Error(fmt::format("pipe: {}", std::strerror(errno)));
     const pid_t pid = ::fork();
@@ -133,7 +116,7 @@ class Janitor {
       pthread_sigmask(SIG_SETMASK, &none, nullptr);
       signal(SIGINT, SIG_IGN);
       signal(SIGTERM, SIG_IGN);
-      janitor_main(fds[0], prefixes);
+      janitor_main(fds[0], segments);
     }
     ::close(fds[0]);
     pid_ = pid;
@@ -196,32 +179,26 @@ std::string child_log_pattern(const std::string& group) {
   return "[%Y-%m-%d %H:%M:%S.%e] [" + group + "/%n] [%^%l%$] %v";
 }
 
-std::vector<std::string> owned_segment_prefixes(const SystemConfig& config) {
-  std::string system;
-  for (const char c : config.name) {
-    system += std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '.' || c == '_' || c == '-' ? c : '_';
-  }
-  if (system.empty()) system = "compage";
+std::vector<std::string> owned_segments(const SystemConfig& config) {
+  // icom owns the names (and the directory they are in): ask it, never rebuild them here.
+  const std::string system = icom_domain_name(config.name);
   std::vector<std::string> out;
   for (const auto& topic : config.topics) {
     if (topic.options.transport != icom::Transport::shm || topic.external || !topic.used_on(config.host)) continue;
-    out.push_back(fmt::format("icom.{}.{}.{}.", ::geteuid(), sanitise(system, 48), sanitise(topic.name, 96)));
+    out.push_back(icom::shm_segment_path(system, topic.name));
   }
   if (config.hosts.size() <= 1) {  // control endpoints are shm too (DDS with several hosts)
     std::vector<std::string> processes{""};
     for (const auto& p : config.processes) {
       if (p.host == config.host) processes.push_back(p.name);
     }
-    for (const auto& p : processes) {
-      out.push_back(fmt::format("icom.{}.{}.{}.", ::geteuid(), sanitise(system, 48),
-                                sanitise(control_topic(config.host, p), 96)));
-    }
+    for (const auto& p : processes) out.push_back(icom::shm_segment_path(system, control_topic(config.host, p)));
   }
   return out;
 }
 
 int run_launcher(const SystemConfig& config, const ChildCommand& child) {
-  Janitor janitor(owned_segment_prefixes(config));  // before any thread: it is forked
+  Janitor janitor(owned_segments(config));  // before any thread: it is forked
 
   auto sink = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
   sink->set_pattern(child_log_pattern("launcher"));

@@ -27,8 +27,8 @@ int run_launcher(const SystemConfig& config, const ChildCommand& child);
 /// The log pattern of a child: every line names the process group and the logger (instance).
 std::string child_log_pattern(const std::string& group);
 
-/// Shared-memory segment name prefixes (in /dev/shm) of the topics this system owns on its
-/// host: shm there, not external. Used to clean up after children that were killed.
-std::vector<std::string> owned_segment_prefixes(const SystemConfig& config);
+/// The shared-memory segments (full paths, icom::shm_segment_path) of the topics this system
+/// owns on its host: shm there, not external. Used to clean up after children that were killed.
+std::vector<std::string> owned_segments(const SystemConfig& config);
 
 }  // namespace compage::cli

@@ -21,7 +21,7 @@ constexpr std::uint32_t none = std::numeric_limits<std::uint32_t>::max();
 constexpr auto reap_interval = std::chrono::milliseconds(20);
 // Nobody holds the lock longer than a few hundred nanoseconds; a lock that stays taken this
 // long belongs to a stopped process or a scribbled-over segment.
-constexpr time_t lock_timeout_seconds = 2;
+constexpr auto lock_timeout = std::chrono::seconds(2);
 
 constexpr std::uint32_t state(SlotState value) noexcept {
   return static_cast<std::uint32_t>(value);
@@ -38,15 +38,16 @@ Clock::time_point slice_end() noexcept {
 
 class Channel::Guard {
  public:
-  explicit Guard(pthread_mutex_t* mutex) noexcept : mutex_(mutex) {}
-  Guard(Guard&& other) noexcept : mutex_(std::exchange(other.mutex_, nullptr)) {}
+  Guard(std::atomic<std::uint32_t>* word, FutexScope scope) noexcept : word_(word), scope_(scope) {}
+  Guard(Guard&& other) noexcept : word_(std::exchange(other.word_, nullptr)), scope_(other.scope_) {}
   Guard& operator=(Guard&&) = delete;
   ~Guard() {
-    if (mutex_) pthread_mutex_unlock(mutex_);
+    if (word_) unlock_word(*word_, scope_);
   }
 
  private:
-  pthread_mutex_t* mutex_;
+  std::atomic<std::uint32_t>* word_;
+  FutexScope scope_;
 };
 
 // ---- geometry -------------------------------------------------------------------------------
@@ -121,8 +122,7 @@ Geometry Channel::geometry_for(const TopicOptions& options, Pattern pattern, con
 
 // ---- creation and attachment ----------------------------------------------------------------
 
-std::uint32_t Channel::initialise(std::byte* base, const Geometry& geometry, const TopicSpec& spec, Role role,
-                                  bool cross_process) {
+std::uint32_t Channel::initialise(std::byte* base, const Geometry& geometry, const TopicSpec& spec, Role role) {
   auto* header = ::new (static_cast<void*>(base)) SegmentHeader{};
   header->version = layout_version;
   header->layout_hash = layout_hash;
@@ -138,15 +138,6 @@ std::uint32_t Channel::initialise(std::byte* base, const Geometry& geometry, con
   header->message_size[1] = geometry.message_size[1];
   header->identity_hash = fnv1a(spec.identity.data(), spec.identity.size());
   std::memcpy(header->identity, spec.identity.data(), std::min(spec.identity.size(), identity_capacity - 1));
-
-  pthread_mutexattr_t attributes;
-  pthread_mutexattr_init(&attributes);
-  pthread_mutexattr_setpshared(&attributes, cross_process ? PTHREAD_PROCESS_SHARED : PTHREAD_PROCESS_PRIVATE);
-  pthread_mutexattr_setrobust(&attributes, PTHREAD_MUTEX_ROBUST);
-  const int rc = pthread_mutex_init(&header->mutex, &attributes);
-  pthread_mutexattr_destroy(&attributes);
-  if (rc != 0)
-    throw Error("topic '" + spec.identity + "': cannot initialise the segment's mutex: " + std::strerror(rc));
 
   for (std::uint32_t p = 0; p < geometry.participant_capacity; ++p) {
     ::new (static_cast<void*>(base + geometry.participants_offset + p * sizeof(ParticipantRecord)))
@@ -217,9 +208,7 @@ Channel::Channel(std::byte* base, std::size_t size, std::string_view topic, std:
 Channel::AttachOutcome Channel::attach(const Geometry& wanted, const TopicSpec& spec, Role role,
                                        std::uint32_t& participant_index) {
   auto guard = lock();
-  if (!guard)
-    throw Error("topic '" + topic_ + "': cannot lock its segment (" +
-                std::string(to_string(guard.error().code())) + ")");
+  if (!guard) return AttachOutcome::unlockable;
   SegmentHeader& h = header();
   if (h.closing.load(std::memory_order_acquire) != 0) return AttachOutcome::retry;
   reap_locked();
@@ -277,22 +266,18 @@ Result<Channel::Guard> Channel::lock() noexcept {
   if (h.magic.load(std::memory_order_acquire) != segment_magic || h.version != layout_version) {
     return Result<Guard>(error(Errc::corrupt));
   }
-  int rc = pthread_mutex_trylock(&h.mutex);
-  if (rc == EBUSY) {
-    timespec deadline{};
-    clock_gettime(CLOCK_REALTIME, &deadline);  // timedlock's clock
-    deadline.tv_sec += lock_timeout_seconds;
-    rc = pthread_mutex_timedlock(&h.mutex, &deadline);
+  // In a segment the lock word is anybody's to scribble on: lock_word() takes any value in
+  // its stride (wait.hpp). On the heap (inproc) nobody else writes it.
+  switch (lock_word(h.lock, lock_timeout, cross_process_, futex_scope_)) {
+    case LockOutcome::acquired: break;
+    case LockOutcome::taken_over:
+      // Its holder died inside a critical section (or the word was scribbled over): what it
+      // protects may be half written.
+      repair_locked();
+      break;
+    case LockOutcome::timeout: return Result<Guard>(error(Errc::timeout));
   }
-  if (rc == EOWNERDEAD) {
-    // A participant died inside a critical section: its records may be half written.
-    repair_locked();
-    pthread_mutex_consistent(&h.mutex);
-    rc = 0;
-  }
-  if (rc == ETIMEDOUT) return Result<Guard>(error(Errc::timeout));
-  if (rc != 0) return Result<Guard>(error(Errc::corrupt));
-  return Guard(&h.mutex);
+  return Guard(&h.lock, futex_scope_);
 }
 
 void Channel::repair_locked() noexcept {
@@ -615,7 +600,7 @@ Result<void> Channel::publish_lock_free(std::uint32_t p, SlotView& view, bool st
   // readers cannot tell from a reader having been a moment faster.
   // PUB-SUB: a keep_latest subscriber only ever takes the newest message, so the older ones
   // matter only as slots for the next loan: the next loan pushes them out, in the critical
-  // section it takes anyway (one robust-mutex section per message instead of two, and none
+  // section it takes anyway (one locked section per message instead of two, and none
   // right after the publish, while readers take).
   if (geometry_.pattern != static_cast<std::uint32_t>(Pattern::pub_sub)) {
     if (auto guard = lock()) make_room_locked(lane, view, geometry_.depth);

@@ -4,18 +4,20 @@
 // shared-memory segment. A Channel object is one participant's process-local view.
 //
 // Writers (loan, publish, discard) and every reclamation (freeing slots, reaping the dead,
-// REQ-REP) work under the segment's robust, process-shared mutex; the critical sections are
-// a few loads and stores (no allocation, no syscall), and a participant killed inside one is
-// repaired by the next locker (EOWNERDEAD). Waiting happens outside the lock, on futex words
-// that writers bump.
+// REQ-REP) work under the segment's lock, a futex word holding the holder's thread id (no
+// pthread mutex: its state in memory others can write could abort us, glibc asserts on it);
+// the critical sections are a few loads and stores (no allocation, no syscall), and a lock
+// whose holder is not a live thread (killed inside one, or a scribbled word) is taken over
+// and what it protects repaired by the next locker. Waiting happens outside the lock, on
+// futex words that writers bump.
 //
-// Readers of PUB-SUB and PUSH-PULL take and release without the mutex (the latency-critical
+// Readers of PUB-SUB and PUSH-PULL take and release without the lock (the latency-critical
 // path: no lock line bouncing between writer and reader, no lock-holder preemption):
 //  - take: find a queued slot, announce the hold in our own hold cell (seq_cst RMW), then
 //    re-check that the slot is still queued with the sequence we chose; else undo. A PULL
 //    then claims it exactly once with a CAS queued -> retired.
 //  - a slot leaves `queued` only by a store of `retired` (or that CAS), and is freed only
-//    by whoever, after that, sums its hold column and finds 0 (always under the mutex).
+//    by whoever, after that, sums its hold column and finds 0 (always under the lock).
 //  Both sides being seq_cst (Dekker), either the reader's re-check sees the slot retired
 //  (and undoes), or the freer's sum sees the reader's hold (and leaves the slot retired for
 //  the last holder to free). A hold cell is one word owned by one participant, so whatever
@@ -23,14 +25,14 @@
 // The shared words involved (slot state and sequence, hold cells, cursors) are accessed only
 // through std::atomic_ref.
 //
-// keep_latest writers of PUB-SUB and PUSH-PULL publish without the mutex too: the slot is
+// keep_latest writers of PUB-SUB and PUSH-PULL publish without the lock too: the slot is
 // theirs (loaned, owner recorded under the lock at loan), the sequence comes from a
 // fetch_add, and the slot goes loaned -> queued by one release store, so whatever instant
 // the writer dies at, the slot is either its loan (reclaimed by whoever reaps it) or an
 // ordinary queued message. The push-out of the oldest message (and every reclamation) still
-// happens under the mutex: PUSH-PULL right after the publish, readers already woken; PUB-SUB
+// happens under the lock: PUSH-PULL right after the publish, readers already woken; PUB-SUB
 // in the next loan's critical section (a keep_latest subscriber only takes the newest, so the
-// older ones are only slots to reuse). Policy::block and REQ-REP publish under the mutex
+// older ones are only slots to reuse). Policy::block and REQ-REP publish under the lock
 // (room and order must be decided atomically there).
 //
 // The lane's head (the slot of the newest publish and the sequence counter, on the cache line
@@ -77,14 +79,14 @@ class __attribute__((visibility("hidden"))) Channel {
     joined,     // `participant` is ours
     retry,      // the segment is being unlinked: open the name again
     abandoned,  // every participant was dead: we marked it closing; unlink it and retry
+    unlockable, // its lock stayed held by a live thread (a stopped process, or a scribble)
   };
 
   // The shape a topic with these options and types needs. @throws Error when out of bounds.
   static Geometry geometry_for(const TopicOptions& options, Pattern pattern, const TopicSpec& spec);
   // Lays out a fresh, zeroed block and joins the creator as participant 0. The block is not
-  // ready (magic unset) until publish_ready(). @throws Error if the mutex cannot be set up.
-  static std::uint32_t initialise(std::byte* base, const Geometry& geometry, const TopicSpec& spec, Role role,
-                                  bool cross_process);
+  // ready (magic unset) until publish_ready().
+  static std::uint32_t initialise(std::byte* base, const Geometry& geometry, const TopicSpec& spec, Role role);
   static void publish_ready(std::byte* base) noexcept;
   enum class Readiness { initialising, ready, corrupt };
   static Readiness readiness(const std::byte* base) noexcept;

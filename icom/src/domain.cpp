@@ -7,6 +7,7 @@
 #include "dds_transport.hpp"
 #include "icom/error.hpp"
 #include "inproc_transport.hpp"
+#include "icom/shm_names.hpp"
 #include "shm_transport.hpp"
 
 namespace icom {
@@ -177,7 +178,7 @@ bool Domain::is_shut_down() const noexcept {
 }
 
 std::string Domain::segment_name(std::string_view topic) const {
-  return internal::ShmTransport::segment_name(state_->system(), topic);
+  return shm_segment_path(state_->system(), topic);
 }
 
 std::shared_ptr<internal::TopicTransport> Domain::open(TopicOptions options, Pattern pattern,

@@ -13,7 +13,7 @@ std::shared_ptr<InprocTransport> InprocTransport::open(InprocRegistry& registry,
     std::shared_ptr<ChannelMemory> memory = registry.topics[options.name].lock();
     if (!memory) {
       memory = std::make_shared<HeapMemory>(geometry.total_size);
-      const std::uint32_t participant = Channel::initialise(memory->base(), geometry, spec, role, false);
+      const std::uint32_t participant = Channel::initialise(memory->base(), geometry, spec, role);
       Channel::publish_ready(memory->base());
       registry.topics[options.name] = memory;
       return std::make_shared<InprocTransport>(memory, options, participant);

@@ -17,6 +17,9 @@
 // lane's `published` word (polled by readers) and `released` word (polled by writers) sit
 // on separate cache lines.
 //
+// Layout 4: the lock is a futex word holding its holder's thread id (wait.hpp), not a robust
+// pthread mutex, whose state glibc trusts (a scribbled one aborted every process).
+//
 // Layout 3 (lock-free keep_latest publish, see channel.hpp): a lane's first cache line also
 // carries the head (the slot of the newest publish, and the sequence counter), so a polling
 // subscriber finds the newest message without scanning the slot table, and of the lane
@@ -24,8 +27,6 @@
 // (sequence drawn, `published` bumped) close together. (Measured: a head on a line of its own, which spinning
 // readers poll instead, costs more: a read-modify-write of a line a reader spins on is what
 // is expensive, and the head needs one to stay monotonic with several lock-free writers.)
-
-#include <pthread.h>
 
 #include <atomic>
 #include <cstddef>
@@ -35,7 +36,7 @@
 namespace icom::internal {
 
 inline constexpr std::uint64_t segment_magic = 0x314745534d4f4349ULL;  // "ICOMSEG1"
-inline constexpr std::uint32_t layout_version = 3;
+inline constexpr std::uint32_t layout_version = 4;
 inline constexpr std::size_t identity_capacity = 128;
 inline constexpr std::uint32_t max_lanes = 2;
 inline constexpr std::size_t cache_line = 64;
@@ -77,7 +78,11 @@ struct alignas(cache_line) SegmentHeader {
   std::atomic<std::uint32_t> closing;  // set (under the lock) by whoever unlinks the segment
   std::uint32_t participants_used;    // highest participant index joined + 1; under the lock, clamped on use
   std::uint64_t incarnations;          // participants ever joined; under the lock
-  pthread_mutex_t mutex;               // robust, process-shared
+  // The lock (futex word, see lock_word() in wait.hpp): 0 free, else the holder's thread id
+  // (| lock_waiters_bit while others sleep). Until layout 3 a robust pthread mutex, whose
+  // scribbled state made glibc abort every locker.
+  std::atomic<std::uint32_t> lock;
+  std::uint32_t lock_reserved;
 };
 
 struct alignas(cache_line) ParticipantRecord {
@@ -124,7 +129,7 @@ struct alignas(cache_line) SlotHeader {
 
 inline constexpr std::uint32_t layout_hash =
     static_cast<std::uint32_t>(sizeof(SegmentHeader) * 1000003u + sizeof(ParticipantRecord) * 10007u +
-                               sizeof(LaneHeader) * 101u + sizeof(SlotHeader) + (sizeof(pthread_mutex_t) << 20));
+                               sizeof(LaneHeader) * 101u + sizeof(SlotHeader));
 
 // The shape of a topic, process-local. derive() computes the offsets.
 struct Geometry {

@@ -1,6 +1,6 @@
 #pragma once
-// ShmTransport: topics between processes of one host, through one POSIX shared-memory
-// segment per topic. No daemon: the first endpoint creates the segment, the others attach,
+// ShmTransport: topics between processes of one host, through one shared-memory segment
+// (a file in the user's segment directory, see icom/shm_names.hpp) per topic. No daemon: the first endpoint creates the segment, the others attach,
 // the last one to leave removes it; a segment whose participants all died is replaced.
 
 #include <memory>
@@ -16,8 +16,8 @@ class __attribute__((visibility("hidden"))) ShmTransport final : public ChannelT
   // Attaches to (or creates) the segment of `options.name` in `system`. @throws Error.
   static std::shared_ptr<ShmTransport> open(std::string_view system, const TopicOptions& options, Pattern pattern,
                                             Role role, const TopicSpec& spec);
-  // "/icom.<uid>.<system>.<topic>.<hash>": characters outside [A-Za-z0-9_-] become '_',
-  // long parts are cut, and the hash of the exact names keeps cut or mapped names apart.
+  // The segment's file name in the user's segment directory (segment_file_name(), see
+  // icom/shm_names.hpp).
   static std::string segment_name(std::string_view system, std::string_view topic);
 
   ShmTransport(std::shared_ptr<ChannelMemory> memory, TopicOptions options, std::uint32_t participant)

@@ -16,7 +16,7 @@ add_executable(icom_test_peer test_peer.cpp)
 target_link_libraries(icom_test_peer PRIVATE icom::icom)
 compage_target_warnings(icom_test_peer)
 
-add_executable(icom_integration_tests multiprocess_test.cpp corruption_test.cpp)
+add_executable(icom_integration_tests multiprocess_test.cpp corruption_test.cpp squat_test.cpp)
 target_link_libraries(icom_integration_tests PRIVATE icom::icom GTest::gtest_main)
 target_compile_definitions(icom_integration_tests PRIVATE ICOM_TEST_PEER="$<TARGET_FILE:icom_test_peer>")
 # The corruption tests scribble over segments: they need to know the private layout.

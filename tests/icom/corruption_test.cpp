@@ -7,24 +7,28 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cstddef>
 #include <cstring>
 #include <random>
 
 #include "layout.hpp"  // white-box: where to scribble
+#include "peer_process.hpp"
 #include "test_support.hpp"
 
 namespace {
 
 using namespace std::chrono_literals;
 using icom::Errc;
+using icom_test::PeerProcess;
 using icom_test::Pose;
 namespace layout = icom::internal;
 
 // A second, independent mapping of a topic's segment: the scribbler's view.
 class Scribbler {
  public:
-  explicit Scribbler(const std::string& name) : name_(name) {
-    const int fd = ::shm_open(name.c_str(), O_RDWR, 0);
+  // `remove`: unlink the segment when done (false: leave it to icom, as a crash would).
+  explicit Scribbler(const std::string& name, bool remove = true) : name_(name), remove_(remove) {
+    const int fd = ::open(name.c_str(), O_RDWR | O_CLOEXEC);
     EXPECT_GE(fd, 0) << name;
     struct stat info {};
     ::fstat(fd, &info);
@@ -34,7 +38,7 @@ class Scribbler {
   }
   ~Scribbler() {
     ::munmap(base_, size_);
-    ::shm_unlink(name_.c_str());  // a corrupted segment is never unlinked by its users
+    if (remove_) ::unlink(name_.c_str());  // a corrupted segment is never unlinked by its users
   }
   layout::SegmentHeader& header() { return *reinterpret_cast<layout::SegmentHeader*>(base_); }
   layout::Geometry geometry() {
@@ -60,6 +64,7 @@ class Scribbler {
 
  private:
   std::string name_;
+  bool remove_;
   std::byte* base_ = nullptr;
   std::size_t size_ = 0;
 };
@@ -85,6 +90,60 @@ TEST_F(Corruption, BadMagicStopsEndpointsAndRefusesAttach) {
   } catch (const icom::Error& error) {
     EXPECT_NE(std::string(error.what()).find("magic"), std::string::npos) << error.what();
   }
+}
+
+// A corrupt segment whose processes are all gone is replaced like a stale one (issue 14:
+// every later start failed with "bad magic" until someone removed the file by hand).
+// Whether anyone uses it is the kernel's word (a flock each attached process holds), not
+// the scribbled header's.
+TEST_F(Corruption, CorruptSegmentOfADeadRunIsReplaced) {
+  for (const std::string& scribble : {std::string("magic"), std::string("geometry"), std::string("version")}) {
+    const std::string name = "dead-" + scribble;
+    PeerProcess writer({"publish", "system=" + domain.system(), "topic=" + name, "count=1", "delay_ms=100000"});
+    ASSERT_TRUE(writer.expect("done"));
+    writer.kill9();
+    {
+      Scribbler scribbler(domain.segment_name(name), false);
+      if (scribble == "magic") scribbler.header().magic.store(0x0123456789abcdefULL);
+      if (scribble == "geometry") scribbler.header().slot_count = 1'000'000;
+      if (scribble == "version") scribbler.header().version = 77;
+    }
+    {
+      auto sub = domain.subscriber<Pose>(topic(name));
+      auto pub = domain.publisher<Pose>(topic(name));
+      ASSERT_TRUE(pub.publish(Pose{0, 0, 0, 5}).ok()) << scribble;
+      EXPECT_EQ(sub.receive(1s).value()->id, 5u) << scribble;
+    }
+    EXPECT_FALSE(icom_test::segment_exists(domain, name)) << scribble;
+  }
+}
+
+// One that a live process still uses is refused with the file and the command that removes it.
+TEST_F(Corruption, CorruptSegmentInUseNamesTheFileAndHowToRemoveIt) {
+  PeerProcess writer({"publish", "system=" + domain.system(), "topic=live", "count=1", "delay_ms=100000"});
+  ASSERT_TRUE(writer.expect("done"));
+  const std::string path = domain.segment_name("live");
+  Scribbler scribbler(path);
+  auto refused = [&](const std::string& why) {
+    try {
+      (void)domain.subscriber<Pose>(topic("live"));
+      return std::string("attached");
+    } catch (const icom::Error& error) {
+      const std::string message = error.what();
+      if (message.find("rm '" + path + "'") == std::string::npos || message.find(why) == std::string::npos)
+        return message;
+      return std::string();
+    }
+  };
+  const std::uint32_t slots = scribbler.header().slot_count;
+  scribbler.header().magic.store(0x0123456789abcdefULL);
+  EXPECT_EQ(refused("bad magic"), "");
+  scribbler.header().magic.store(layout::segment_magic);
+  scribbler.header().slot_count = 1'000'000;
+  EXPECT_EQ(refused("out of range"), "");
+  scribbler.header().slot_count = slots;
+  EXPECT_NO_THROW((void)domain.subscriber<Pose>(topic("live")));  // repaired by hand: attaches again
+  writer.kill9();
 }
 
 TEST_F(Corruption, ScribbledGeometryIsRefusedAtAttachAndIgnoredByAttachedEndpoints) {
@@ -138,7 +197,7 @@ TEST_F(Corruption, ScribbledFrameHeaderGivesCorrupt) {
 }
 
 TEST_F(Corruption, RandomScribblesNeverCrash) {
-  // Everything after the mutex: participant table, hold matrix, lanes and slots.
+  // Everything after the header: participant table, hold matrix, lanes and slots.
   auto pub = domain.publisher<Pose>(topic("fuzz"));
   auto sub = domain.subscriber<Pose>(topic("fuzz"));
   Scribbler scribbler(domain.segment_name("fuzz"));
@@ -148,13 +207,66 @@ TEST_F(Corruption, RandomScribblesNeverCrash) {
     const std::size_t at = begin + random() % (scribbler.size() - begin - 8);
     const std::uint64_t junk = random();
     std::memcpy(scribbler.base() + at, &junk, 1 + random() % 8);
-    (void)pub.publish(Pose{});
+    // Each call either works or says the segment is corrupt (try_receive: or that nothing
+    // is there, Errc::timeout); none crashes, hangs or reads outside the segment.
+    if (auto sent = pub.publish(Pose{}); !sent) {
+      EXPECT_EQ(sent.error().code(), Errc::corrupt) << "round " << round << ": " << sent.error().message();
+    }
     if (auto sample = sub.try_receive()) {
       volatile std::uint64_t id = sample.value()->id;
       (void)id;
+    } else {
+      EXPECT_TRUE(sample.error().code() == Errc::corrupt || sample.error().code() == Errc::timeout)
+          << "round " << round << ": " << sample.error().message();
     }
   }
-  SUCCEED();
+}
+
+// What a stray write (or another process) puts over the segment's lock may not kill anyone:
+// the 20 bytes of issue 14 (plausible robust-mutex state: held by a thread that does not
+// exist, with waiters; glibc aborted every process on it), then random garbage, over the
+// lock of a segment shared with a live second process. Every call returns a result, and
+// the second process carries on (a lock held by a dead thread is taken over).
+TEST_F(Corruption, ScribbledLockNeverKillsAttachedProcesses) {
+  const std::size_t lock_offset = offsetof(layout::SegmentHeader, lock);
+  PeerProcess writer({"publish", "system=" + domain.system(), "topic=lock", "count=3000", "interval_us=500"});
+  ASSERT_TRUE(writer.expect("ready"));
+  auto options = topic("lock");  // the peer's shape: keep_latest, depth 2
+  auto sub = domain.subscriber<Pose>(options);
+  auto pub = domain.publisher<Pose>(options);
+  ASSERT_TRUE(sub.receive(5s)) << "the peer publishes";
+  Scribbler scribbler(domain.segment_name("lock"));
+  const std::int32_t mutex_state[5] = {0x3ffffff0, 0, 0x3ffffff0, 1, 48};
+  static_assert(sizeof(layout::SegmentHeader) >= offsetof(layout::SegmentHeader, lock) + sizeof mutex_state);
+  std::memcpy(scribbler.base() + lock_offset, mutex_state, sizeof mutex_state);
+  auto acceptable = [](icom::Errc code) {
+    return code == Errc::timeout || code == Errc::corrupt;
+  };
+  for (int i = 0; i < 20; ++i) {
+    if (auto sent = pub.publish(Pose{}); !sent) {
+      EXPECT_TRUE(acceptable(sent.error().code())) << sent.error().message();
+    }
+    if (auto got = sub.receive(20ms); !got) {
+      EXPECT_TRUE(acceptable(got.error().code())) << got.error().message();
+    }
+  }
+  // Taken over: the lock works again for everyone.
+  EXPECT_TRUE(pub.publish(Pose{0, 0, 0, 7}).ok());
+  std::mt19937_64 random(4242);
+  for (int round = 0; round < 100; ++round) {
+    const std::uint64_t junk[3] = {random(), random(), random()};
+    std::memcpy(scribbler.base() + lock_offset, junk, 1 + random() % 20);
+    if (auto sent = pub.publish(Pose{}); !sent) {
+      EXPECT_TRUE(acceptable(sent.error().code())) << sent.error().message();
+    }
+    if (auto got = sub.try_receive(); !got) {
+      EXPECT_TRUE(acceptable(got.error().code())) << got.error().message();
+    }
+  }
+  // The peer was neither killed nor stopped by it: it finishes its run (0) or reports an
+  // error (3), never a signal.
+  const int status = writer.wait(60s);
+  EXPECT_TRUE(status == 0 || status == 3) << "peer exit status " << status;
 }
 
 }  // namespace

@@ -233,7 +233,7 @@ TEST(FastPathHead, ScribbledHeadFallsBackToTheScan) {
   auto pub = domain.publisher<Pose>(options);
   auto sub = domain.subscriber<Pose>(options);
   const std::string name = domain.segment_name("head");
-  const int fd = ::shm_open(name.c_str(), O_RDWR, 0);
+  const int fd = ::open(name.c_str(), O_RDWR | O_CLOEXEC);
   ASSERT_GE(fd, 0);
   struct stat info {};
   ::fstat(fd, &info);

@@ -15,6 +15,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "icom/shm_names.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -515,9 +516,13 @@ TEST(Shm, LastEndpointRemovesTheSegment) {
 TEST(Shm, SegmentNameIsScopedAndSanitised) {
   icom::Domain domain("my system");
   const std::string name = domain.segment_name("stereo/raw frames");
-  EXPECT_EQ(name.rfind("/icom." + std::to_string(::geteuid()) + ".my_system.stereo_raw_frames.", 0), 0u) << name;
+  const std::string prefix = icom::shm_directory() + "/icom." + std::to_string(::geteuid()) + ".my_system.";
+  EXPECT_EQ(name.rfind(prefix, 0), 0u) << name;
+  EXPECT_NE(name.find(".stereo_raw_frames."), std::string::npos) << name;
+  EXPECT_EQ(name, icom::shm_segment_path("my system", "stereo/raw frames"));
+  EXPECT_NE(icom::shm_segment_path("my.system", "stereo/raw frames"), name);  // sanitised alike, hashed apart
   EXPECT_NE(domain.segment_name("a/b"), domain.segment_name("a_b"));
-  EXPECT_LT(domain.segment_name(std::string(200, 'x')).size(), 200u);
+  EXPECT_LT(domain.segment_name(std::string(200, 'x')).size(), icom::shm_directory().size() + 200u);
 }
 
 }  // namespace

@@ -17,9 +17,9 @@ inline std::string unique_system(const std::string& label) {
   return "t" + std::to_string(::getpid()) + "-" + std::to_string(counter.fetch_add(1)) + "-" + label;
 }
 
-// True while the topic's segment exists in /dev/shm.
+// True while the topic's segment exists (in icom::shm_directory()).
 inline bool segment_exists(const icom::Domain& domain, const std::string& topic) {
-  return std::filesystem::exists("/dev/shm" + domain.segment_name(topic));
+  return std::filesystem::exists(domain.segment_name(topic));
 }
 
 struct Pose {

@@ -24,8 +24,8 @@ class DomainState;
 }
 
 /// @brief The transports of one system: the registry of its in-process topics and the scope
-/// of its shared-memory segments (`/icom.<uid>.<system>.<topic>...`), so two systems in one
-/// process, or on one host, never see each other's topics.
+/// of its shared-memory segments (`icom.<uid>.<system>...`, see icom/shm_names.hpp), so two
+/// systems in one process, or on one host, never see each other's topics.
 ///
 /// compage creates one Domain per running system. Endpoints keep what they need alive, so
 /// they may outlive the Domain object; destroying or shutting down the Domain stops them.
@@ -99,7 +99,7 @@ class Domain {
   void shutdown() noexcept;
   bool is_shut_down() const noexcept;
 
-  /// @brief The POSIX shared-memory name a topic of this domain uses (for tools and tests).
+  /// @brief The file (full path, see icom/shm_names.hpp) of a topic's shm segment, for tools.
   std::string segment_name(std::string_view topic) const;
 
  private:

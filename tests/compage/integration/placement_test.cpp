@@ -16,6 +16,7 @@
 
 #include "compage/config.hpp"
 #include "compage/system.hpp"
+#include "icom/shm_names.hpp"
 #include "test_support.hpp"
 
 extern char** environ;
@@ -63,7 +64,7 @@ std::size_t count_of(const fs::path& file, const std::string& word) {
 
 std::vector<std::string> segments_of(const std::string& system) {
   std::vector<std::string> out;
-  for (const auto& entry : fs::directory_iterator("/dev/shm")) {
+  for (const auto& entry : fs::directory_iterator(icom::shm_directory())) {
     if (entry.path().filename().string().find(system) != std::string::npos) out.push_back(entry.path().string());
   }
   return out;
@@ -152,7 +153,7 @@ TEST(Supervision, LauncherKilledLeavesNoProcessAndNoSegment) {
   EXPECT_FALSE(fs::exists("/proc/" + std::to_string(prod)));
   EXPECT_FALSE(fs::exists("/proc/" + std::to_string(cons)));
   EXPECT_TRUE(compage_test::eventually([&] { return segments_of(system).empty(); }, 10s))
-      << "left in /dev/shm: " << testing::PrintToString(segments_of(system));
+      << "left in " << icom::shm_directory() << ": " << testing::PrintToString(segments_of(system));
 }
 
 TEST(Supervision, CrashesAreIsolatedAndMaxRestartsKeepsAGroupDown) {

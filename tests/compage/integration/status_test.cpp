@@ -2,7 +2,7 @@
 // and the main process), asked over their control endpoints (REQ-REP over shm); the JSON
 // document checked against the known system, a restart counted, malformed requests answered
 // with errors, and a system that is not running reported as such without leaving anything in
-// /dev/shm.
+// the shm directory (icom::shm_directory()).
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -13,6 +13,7 @@
 
 #include "compage/config.hpp"
 #include "control.hpp"
+#include "icom/shm_names.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -145,7 +146,7 @@ TEST(Status, WatchRefreshesUntilInterruptedAndTheControlSegmentIsOwnerOnly) {
   std::vector<fs::path> control;
   ASSERT_TRUE(compage_test::eventually([&] {
     control.clear();
-    for (const auto& entry : fs::directory_iterator("/dev/shm")) {
+    for (const auto& entry : fs::directory_iterator(icom::shm_directory())) {
       const auto name = entry.path().filename().string();
       if (name.find(system) != std::string::npos && name.find("compage_control") != std::string::npos) {
         control.push_back(entry.path());
@@ -224,7 +225,7 @@ TEST(Status, ASystemThatIsNotRunning) {
   EXPECT_EQ(out.code, 1) << out.text;
   EXPECT_THAT(out.text, HasSubstr("not reachable: no reply within 200 ms"));
   EXPECT_THAT(out.text, HasSubstr("system '" + system + "' is not running"));
-  for (const auto& entry : fs::directory_iterator("/dev/shm")) {
+  for (const auto& entry : fs::directory_iterator(icom::shm_directory())) {
     EXPECT_EQ(entry.path().filename().string().find(system), std::string::npos) << entry.path();
   }
   const auto bad = run_cli({"status", ini.string(), "--timeout", "soon", "-P", plugins}, dir / "bad.txt");
