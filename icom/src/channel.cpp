@@ -365,6 +365,19 @@ bool Channel::drop_participant_locked(std::uint32_t p) noexcept {
   return true;
 }
 
+std::uint32_t Channel::count_role(Role role) noexcept {
+  auto guard = lock();
+  if (!guard) return 0;
+  std::uint32_t count = 0;
+  for (std::uint32_t p = 0; p < geometry_.participant_capacity; ++p) {
+    const ParticipantRecord& record = participant(p);
+    if (record.state == static_cast<std::uint32_t>(ParticipantState::active) &&
+        record.role == static_cast<std::uint32_t>(role))
+      ++count;
+  }
+  return count;
+}
+
 std::uint32_t Channel::active_count_locked() const noexcept {
   std::uint32_t count = 0;
   for (std::uint32_t p = 0; p < geometry_.participant_capacity; ++p) {

@@ -98,6 +98,9 @@ class __attribute__((visibility("hidden"))) Channel {
   AttachOutcome attach(const Geometry& wanted, const TopicSpec& spec, Role role, std::uint32_t& participant);
   // Leaves; true when it was the last participant (the segment is then marked closing).
   bool leave(std::uint32_t participant) noexcept;
+  // The active participants of that role (a writer's readers: Pusher::wait_for_readers); 0
+  // when the lock cannot be taken.
+  std::uint32_t count_role(Role role) noexcept;
 
   Result<SlotView> loan(std::uint32_t participant, Lane lane, std::size_t size,
                         const WaitContext& wait) noexcept;

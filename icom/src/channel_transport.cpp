@@ -95,4 +95,11 @@ EndpointStatistics ChannelTransport::statistics() const noexcept {
   return counters_.snapshot();
 }
 
+std::size_t ChannelTransport::readers() noexcept {
+  const auto pattern = options_.pattern;
+  if (pattern == Pattern::pub_sub) return channel_.count_role(Role::subscriber);
+  if (pattern == Pattern::push_pull) return channel_.count_role(Role::puller);
+  return 0;
+}
+
 }  // namespace icom::internal

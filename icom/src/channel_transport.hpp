@@ -33,6 +33,7 @@ class __attribute__((visibility("hidden"))) ChannelTransport : public TopicTrans
   void close() noexcept override;
   bool closed() const noexcept override { return closed_.load(std::memory_order_acquire); }
   EndpointStatistics statistics() const noexcept override;
+  std::size_t readers() noexcept override;
 
  private:
   WaitContext wait_until(Clock::time_point deadline) const noexcept {

@@ -305,18 +305,23 @@ DecodeError decode_ros_image(std::span<const std::byte> cdr, std::size_t max_pay
     return DecodeError::truncated;
   }
   if (!in.at_end()) return DecodeError::trailing;
+  if (const auto checked = check_ros_image(image, max_payload); checked != DecodeError::ok) return checked;
+  out = image;
+  return DecodeError::ok;
+}
+
+DecodeError check_ros_image(const RosImage& image, std::size_t max_payload) noexcept {
   if (image.data_size > max_payload) return DecodeError::too_large;
   if (image.is_bigendian > 1 || image.width > kMaxDimension || image.height > kMaxDimension ||
       image.nanosec >= 1000000000u) {
     return DecodeError::bad_dimensions;
   }
-  // ROS: data holds `height` rows of `step` bytes.
+  // ROS: data holds `height` rows of `step` bytes, nothing before, between or after them.
   if (static_cast<std::uint64_t>(image.step) * image.height != image.data_size)
     return DecodeError::bad_dimensions;
   const std::uint64_t bpp = bytes_per_pixel(from_ros_encoding(image.encoding));
   if (static_cast<std::uint64_t>(image.width) * bpp > image.step && image.height != 0)
     return DecodeError::bad_dimensions;
-  out = image;
   return DecodeError::ok;
 }
 

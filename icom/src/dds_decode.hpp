@@ -82,6 +82,10 @@ struct RosImage {
 DecodeError decode_envelope(std::span<const std::byte> cdr, const Expectation& expect,
                             Envelope& out) noexcept;
 DecodeError decode_ros_image(std::span<const std::byte> cdr, std::size_t max_payload, RosImage& out) noexcept;
+// The checks decode_ros_image() makes of a parsed image (the writer makes them before sending):
+// data within max_payload, is_bigendian 0 or 1, dimensions within kMaxDimension, nanosec below
+// 1e9, `step * height == data_size` exactly and `step >= width * bytes per pixel`.
+DecodeError check_ros_image(const RosImage& image, std::size_t max_payload) noexcept;
 
 // A frame header against its payload: dimensions within kMaxDimension, a known pixel format,
 // stride * height within the payload, stride >= width * bytes per pixel. Used on both ends.

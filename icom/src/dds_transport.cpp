@@ -1,15 +1,24 @@
 #include "dds_transport.hpp"
 
+#include <arpa/inet.h>
 #include <dds/ddsi/ddsi_serdata.h>
+#include <dirent.h>
+#include <ifaddrs.h>
+#include <net/if.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <map>
 #include <random>
+#include <set>
 #include <thread>
 
 #include "icom/error.hpp"
@@ -19,6 +28,153 @@
 #include "wait.hpp"
 
 namespace icom::internal {
+
+// ---- samples Cyclone could not deserialise ----------------------------------------------------------
+
+// A sample that Cyclone itself cannot deserialise (its default serdata normalises the CDR of
+// the ROS 2 image type on receipt: a bad string or sequence length) never reaches a reader, so
+// the reader's decoder cannot count it. Cyclone says so only in a warning ("data(application,
+// ...): GUID #SEQ: deserialization TOPIC/TYPE failed (...)", q_receive.c), so icom installs
+// Cyclone's log sink (once per process, with the first participant), counts those per domain
+// and DDS topic, and every icom reader of that topic adds the count since its creation to its
+// `dropped`. Every line still goes to standard error, as with Cyclone's default sink.
+class Undecodable {
+ public:
+  static Undecodable& instance() {
+    static auto* made = new Undecodable;  // never destroyed: Cyclone may log until exit
+    return *made;
+  }
+  void install() {
+    std::call_once(installed_, [] { dds_set_log_sink(&Undecodable::sink, nullptr); });
+  }
+  std::shared_ptr<std::atomic<std::uint64_t>> counter(std::uint32_t domain, const std::string& topic) {
+    std::lock_guard lock(mutex_);
+    auto& count = counters_[{domain, topic}];
+    if (!count) count = std::make_shared<std::atomic<std::uint64_t>>(0);
+    return count;
+  }
+
+ private:
+  static void sink(void*, const dds_log_data_t* data) {
+    (void)std::fwrite(data->message - data->hdrsize, 1, data->hdrsize + data->size + 1, stderr);
+    (void)std::fflush(stderr);
+    if ((data->priority & DDS_LC_WARNING) == 0) return;
+    const std::string_view text(data->message, data->size);
+    constexpr std::string_view kBefore = ": deserialization ", kAfter = " failed (";
+    const auto begin = text.find(kBefore);
+    const auto end = text.rfind(kAfter);
+    if (text.find("data(application") == std::string_view::npos || begin == std::string_view::npos ||
+        end == std::string_view::npos || end < begin + kBefore.size())
+      return;
+    const auto topic_and_type = text.substr(begin + kBefore.size(), end - begin - kBefore.size());
+    const auto slash = topic_and_type.rfind('/');  // type names have no '/', topic names may
+    if (slash == std::string_view::npos) return;
+    // The domain id: Cyclone 0.10.2 leaves data->domid 0, its header says "<time> [<id>] <thread>:".
+    const std::string_view header(data->message - data->hdrsize, data->hdrsize);
+    const auto open = header.find('['), close = header.find(']');
+    if (open == std::string_view::npos || close == std::string_view::npos || close <= open + 1) return;
+    std::uint32_t domain = 0;
+    for (const char c : header.substr(open + 1, close - open - 1)) {
+      if (c < '0' || c > '9' || domain > 100000) return;
+      domain = domain * 10 + static_cast<std::uint32_t>(c - '0');
+    }
+    try {
+      instance().count(domain, std::string(topic_and_type.substr(0, slash)));
+    } catch (...) {
+    }
+  }
+  void count(std::uint32_t domain, const std::string& topic) {
+    std::lock_guard lock(mutex_);
+    const auto found = counters_.find({domain, topic});
+    if (found != counters_.end()) found->second->fetch_add(1, std::memory_order_relaxed);
+  }
+  std::once_flag installed_;
+  std::mutex mutex_;
+  std::map<std::pair<std::uint32_t, std::string>, std::shared_ptr<std::atomic<std::uint64_t>>> counters_;
+};
+
+// ---- unicast receive sockets on the configured interface only ------------------------------------
+
+// Cyclone 0.10 binds its unicast receive sockets to INADDR_ANY whatever the interfaces of the
+// configuration (ddsi_udp.c: DDSI_TRAN_QOS_RECV_UC is always bind_to_any; no configuration
+// option changes it in 0.10, nor in later releases): with the loopback-only default anyone on
+// any network of the host could still send into them. So icom binds those sockets to the
+// configured interface's device (SO_BINDTODEVICE, unprivileged since Linux 5.7) once Cyclone
+// has made them: a datagram arriving on any other interface is not delivered to them. The
+// sockets are the UDP/IPv4 ones that appeared in this process while Cyclone created the domain,
+// bound to INADDR_ANY without SO_REUSEADDR (multicast receive sockets have it and stay as they
+// are). Only with one interface (a device can be only one) and a configuration icom generated.
+
+namespace {
+
+// The IPv4 UDP sockets of this process.
+std::set<int> udp_sockets() {
+  std::set<int> found;
+  DIR* dir = ::opendir("/proc/self/fd");
+  if (dir == nullptr) return found;
+  while (const dirent* entry = ::readdir(dir)) {
+    char* end = nullptr;
+    const long fd = std::strtol(entry->d_name, &end, 10);
+    if (end == entry->d_name || *end != '\0' || fd == ::dirfd(dir)) continue;
+    struct stat info {};
+    if (::fstat(static_cast<int>(fd), &info) != 0 || !S_ISSOCK(info.st_mode)) continue;
+    int type = 0, family = 0;
+    socklen_t size = sizeof type;
+    const int sock = static_cast<int>(fd);
+    if (::getsockopt(sock, SOL_SOCKET, SO_TYPE, &type, &size) != 0 || type != SOCK_DGRAM) continue;
+    size = sizeof family;
+    if (::getsockopt(sock, SOL_SOCKET, SO_DOMAIN, &family, &size) != 0 || family != AF_INET) continue;
+    found.insert(sock);
+  }
+  ::closedir(dir);
+  return found;
+}
+
+// The device of an interface as the configuration names it (a name, or an IPv4 address);
+// empty for an IPv6 address or an address of no interface here.
+std::string device_of(const std::string& interface) {
+  if (interface.find(':') != std::string::npos) return {};
+  in_addr address{};
+  if (::inet_pton(AF_INET, interface.c_str(), &address) != 1) return interface;
+  std::string device;
+  ifaddrs* list = nullptr;
+  if (::getifaddrs(&list) != 0) return device;
+  for (const ifaddrs* i = list; i != nullptr; i = i->ifa_next) {
+    if (i->ifa_addr == nullptr || i->ifa_addr->sa_family != AF_INET) continue;
+    if (reinterpret_cast<const sockaddr_in*>(i->ifa_addr)->sin_addr.s_addr == address.s_addr) {
+      device = i->ifa_name;
+      break;
+    }
+  }
+  ::freeifaddrs(list);
+  return device;
+}
+
+// Binds the unicast receive sockets among the UDP sockets not in `before` to `device`; an
+// error names the socket and the reason.
+void bind_receive_sockets(const std::set<int>& before, const std::string& device, std::uint32_t domain) {
+  for (const int fd : udp_sockets()) {
+    if (before.count(fd) != 0) continue;
+    sockaddr_in bound{};
+    socklen_t size = sizeof bound;
+    if (::getsockname(fd, reinterpret_cast<sockaddr*>(&bound), &size) != 0 || bound.sin_family != AF_INET ||
+        bound.sin_addr.s_addr != htonl(INADDR_ANY) || bound.sin_port == 0)
+      continue;
+    int reuse = 0;
+    size = sizeof reuse;
+    if (::getsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &reuse, &size) != 0 || reuse != 0) continue;
+    const auto length = static_cast<socklen_t>(device.size());
+    if (::setsockopt(fd, SOL_SOCKET, SO_BINDTODEVICE, device.c_str(), length) != 0) {
+      const int code = errno;
+      std::fprintf(stderr,
+                   "icom dds: domain %u: could not bind the receive socket on port %u to interface '%s' "
+                   "(%s); it receives from every interface\n",
+                   domain, ntohs(bound.sin_port), device.c_str(), std::strerror(code));
+    }
+  }
+}
+
+}  // namespace
 
 // ---- Cyclone domains: one per domain id and process ---------------------------------------------
 
@@ -36,7 +192,10 @@ class CycloneDomain {
   std::uint32_t id() const noexcept { return id_; }
   const std::string& config() const noexcept { return config_; }
 
-  static std::shared_ptr<CycloneDomain> get(std::uint32_t id, const std::string& config) {
+  // `device`: the one interface of a configuration icom generated, whose device the unicast
+  // receive sockets are bound to (bind_receive_sockets); empty: left as Cyclone makes them.
+  static std::shared_ptr<CycloneDomain> get(std::uint32_t id, const std::string& config,
+                                            const std::string& device) {
     static std::mutex mutex;
     static std::map<std::uint32_t, std::weak_ptr<CycloneDomain>> domains;
     std::lock_guard lock(mutex);
@@ -51,11 +210,13 @@ class CycloneDomain {
     }
     dds_entity_t handle = 0;
     if (!config.empty()) {
+      const std::set<int> before = device.empty() ? std::set<int>{} : udp_sockets();
       handle = dds_create_domain(id, config.c_str());
       if (handle < 0) {
         throw Error("dds: cannot create Cyclone domain " + std::to_string(id) + " (" +
                     dds_strretcode(handle) + "); configuration: " + config);
       }
+      if (!device.empty()) bind_receive_sockets(before, device, id);
     }
     auto created = std::make_shared<CycloneDomain>(id, handle, config);
     domains[id] = created;
@@ -157,7 +318,13 @@ constexpr auto kSpinBudget = std::chrono::microseconds(50);
 std::shared_ptr<DdsParticipant> DdsParticipant::create(const std::string& system,
                                                        const DdsSettings& settings) {
   const std::uint32_t id = dds_domain_id(settings);
-  auto domain = CycloneDomain::get(id, cyclone_config(settings));
+  Undecodable::instance().install();
+  const std::string config = cyclone_config(settings);
+  // A configuration icom generated (not DdsSettings::config) with one interface: its device.
+  std::string device;
+  if (settings.config.empty() && !config.empty() && settings.interfaces.size() <= 1)
+    device = settings.interfaces.empty() ? std::string("lo") : device_of(settings.interfaces.front());
+  auto domain = CycloneDomain::get(id, config, device);
   const dds_entity_t participant = dds_create_participant(id, nullptr, nullptr);
   if (participant < 0) {
     throw Error("dds: cannot create a participant in domain " + std::to_string(id) + " (" +
@@ -293,6 +460,14 @@ bool DdsRouter::has(std::uint64_t id) noexcept {
                      [&](const Peer& peer) { return peer.id == id && now - peer.since >= grace_; });
 }
 
+std::size_t DdsRouter::eligible() noexcept {
+  refresh();
+  const auto now = Clock::now();
+  return static_cast<std::size_t>(std::count_if(peers_.begin(), peers_.end(), [&](const Peer& peer) {
+    return peer.id != 0 && now - peer.since >= grace_;
+  }));
+}
+
 // ---- transport --------------------------------------------------------------------------------------
 
 std::shared_ptr<DdsTransport> DdsTransport::open(std::shared_ptr<DdsParticipant> participant,
@@ -414,6 +589,8 @@ dds_entity_t DdsTransport::make_reader(const std::string& topic, std::uint32_t l
   read_lane_ = lane;
   readers_on_topic_ = participant_->readers(topic);
   readers_on_topic_->fetch_add(1, std::memory_order_acq_rel);
+  undecodable_ = Undecodable::instance().counter(participant_->domain_id(), topic);
+  undecodable_base_ = undecodable_->load(std::memory_order_relaxed);
   return reader;
 }
 
@@ -693,6 +870,32 @@ Result<void> DdsTransport::write_ros_image(const Outgoing& message) noexcept {
   image.encoding = encoding_text;
   image.is_bigendian = 0;
   image.step = header.stride != 0 ? header.stride : header.width * dds::bytes_per_pixel(header.pixel_format);
+  // What every ROS reader would refuse is refused here (icom's own: dds::decode_ros_image): a
+  // ROS image's data is exactly `height` rows of `step` bytes, so a frame whose payload holds
+  // more than its image (a header before the rows, other images after them) cannot be sent as
+  // one; a ROS consumer would see the rows shifted.
+  dds::RosImage view;
+  view.sec = image.header.stamp.sec;
+  view.nanosec = image.header.stamp.nanosec;
+  view.height = image.height;
+  view.width = image.width;
+  view.encoding = encoding;
+  view.step = image.step;
+  view.data_size = message.size;
+  if (dds::check_ros_image(view, options_.max_payload) != dds::DecodeError::ok ||
+      stamp / 1000000000 > INT32_MAX || stamp / 1000000000 < INT32_MIN) {
+    if (participant_->next_log()) {
+      try {
+        participant_->emit("topic '" + options_.name + "' (ros2): not sent, not a valid sensor_msgs/Image: " +
+                           "step " + std::to_string(view.step) + " x height " + std::to_string(view.height) +
+                           " = " + std::to_string(std::uint64_t{view.step} * view.height) + " B, data " +
+                           std::to_string(view.data_size) + " B (" + std::string(encoding) + ", width " +
+                           std::to_string(view.width) + ")");
+      } catch (...) {
+      }
+    }
+    return Result<void>(Errc::type_mismatch, options_.name);
+  }
   image.data._buffer = reinterpret_cast<std::uint8_t*>(const_cast<std::byte*>(message.data));
   image.data._length = static_cast<std::uint32_t>(message.size);
   image.data._maximum = image.data._length;
@@ -832,6 +1035,14 @@ Result<void> DdsTransport::send(SlotView& slot, const Outgoing& message, bool ow
   count(counters_.messages);
   count(counters_.bytes, slot.size);
   return written;
+}
+
+std::size_t DdsTransport::readers() noexcept {
+  if (writer_ == 0 || role_ != Role::writer || closed()) return 0;
+  if (routed_) return router_.eligible();
+  dds_publication_matched_status_t matched{};
+  if (dds_get_publication_matched_status(writer_, &matched) < 0) return 0;
+  return matched.current_count;
 }
 
 void DdsTransport::withdraw(std::uint64_t) noexcept {
@@ -1045,7 +1256,9 @@ void DdsTransport::close() noexcept {
 }
 
 EndpointStatistics DdsTransport::statistics() const noexcept {
-  return counters_.snapshot();
+  EndpointStatistics snapshot = counters_.snapshot();
+  if (undecodable_) snapshot.dropped += undecodable_->load(std::memory_order_relaxed) - undecodable_base_;
+  return snapshot;
 }
 
 }  // namespace icom::internal

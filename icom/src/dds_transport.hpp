@@ -91,6 +91,8 @@ class DdsRouter {
   std::uint64_t pick() noexcept;
   // Whether reader `id` is matched and eligible.
   bool has(std::uint64_t id) noexcept;
+  // How many matched readers are eligible now.
+  std::size_t eligible() noexcept;
 
  private:
   struct Peer {
@@ -138,6 +140,8 @@ class DdsTransport final : public TopicTransport {
   void close() noexcept override;
   bool closed() const noexcept override { return closed_.load(std::memory_order_acquire); }
   EndpointStatistics statistics() const noexcept override;
+  // Writers: the eligible readers of a routed writer (DdsRouter), else the matched readers.
+  std::size_t readers() noexcept override;
 
   // Bridging (TopicOptions::bridge_dds): writes the message in `slot`, a slot of another
   // transport that stays the caller's, exactly as publish() would write one of ours: the
@@ -232,6 +236,10 @@ class DdsTransport final : public TopicTransport {
   const ddsi_sertype* write_type_ = nullptr;  // the writer's envelope sertype (nullptr: ros2)
   dds_entity_t reader_ = 0;  // the lane we read
   std::shared_ptr<std::atomic<std::uint32_t>> readers_on_topic_;  // icom readers of reader_'s topic here
+  // Samples of reader_'s topic that Cyclone could not deserialise (counted from its log, see
+  // Undecodable in dds_transport.cpp); those since undecodable_base_ are in our `dropped`.
+  std::shared_ptr<std::atomic<std::uint64_t>> undecodable_;
+  std::uint64_t undecodable_base_ = 0;
   std::uint32_t write_lane_ = 0;
   std::uint32_t read_lane_ = 0;
   // Arrivals: bumped by the reader's DATA_AVAILABLE listener in Cyclone's receive thread, and

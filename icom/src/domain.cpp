@@ -45,6 +45,8 @@ class BridgedWriter final : public TopicTransport {
   }
   bool closed() const noexcept override { return local_->closed(); }
   EndpointStatistics statistics() const noexcept override { return local_->statistics(); }
+  // The local leg's readers and the DDS leg's (a DDS subscriber of another process).
+  std::size_t readers() noexcept override { return local_->readers() + dds_->readers(); }
 
  private:
   std::shared_ptr<TopicTransport> local_;

@@ -27,7 +27,8 @@ gtest_discover_tests(dds_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 1
 
 # The other process of the multi-process, namespace and interop tests.
 add_executable(dds_test_peer dds_test_peer.cpp)
-target_link_libraries(dds_test_peer PRIVATE icom::icom)
+target_include_directories(dds_test_peer PRIVATE $<TARGET_PROPERTY:icom_dds_types,INTERFACE_INCLUDE_DIRECTORIES>)
+target_link_libraries(dds_test_peer PRIVATE icom::icom CycloneDDS::ddsc)
 compage_target_warnings(dds_test_peer)
 
 # ROS 2 interop with an independent client: PyPI cyclonedds in a venv of the build tree,
@@ -40,6 +41,16 @@ add_test(NAME dds_ros2_interop
                  ${DDS_PYTHON_VENV} ${CMAKE_CURRENT_SOURCE_DIR}/ros2_interop_test.py $<TARGET_FILE:dds_test_peer>)
 set_tests_properties(dds_ros2_interop PROPERTIES FIXTURES_REQUIRED dds_python TIMEOUT 120 SKIP_RETURN_CODE 77
                      LABELS "dds;ros2")
+# The stereo pipeline's results on a ros2 topic (compage + the stereo plugin), read by the same
+# independent client: one valid sensor_msgs/Image per message, wall-clock stamps.
+if(TARGET stereo AND TARGET compage_cli)
+  add_test(NAME dds_ros2_stereo_results
+           COMMAND sh -c "[ -x \"$0/bin/python3\" ] || { echo 'SKIP: no venv with PyPI cyclonedds'; exit 77; }; exec \"$0/bin/python3\" \"$1\" \"$2\" \"$3\""
+                   ${DDS_PYTHON_VENV} ${CMAKE_CURRENT_SOURCE_DIR}/ros2_stereo_results_test.py $<TARGET_FILE:compage_cli>
+                   $<TARGET_FILE_DIR:stereo>)
+  set_tests_properties(dds_ros2_stereo_results PROPERTIES FIXTURES_REQUIRED dds_python TIMEOUT 120
+                       SKIP_RETURN_CODE 77 LABELS "dds;ros2")
+endif()
 
 # Multi-process tests: real processes over loopback, and two network namespaces + veth.
 add_executable(dds_integration_tests multiprocess_test.cpp)

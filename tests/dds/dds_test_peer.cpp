@@ -1,10 +1,13 @@
 // The other process of the DDS multi-process, namespace and ROS 2 tests. Usage:
 //   dds_test_peer MODE domain=N system=S [iface=IF peer=ADDR] [key=value ...]
 // MODE: server (replier on `rpc` + frame subscriber on `video`), client (frame publisher +
-// requester), push (count=N items on `jobs`), pull (prints every item it gets),
+// requester), push (count=N items on `jobs`, after waiting for pullers=P), pull (prints every
+// item it gets),
 // ros-pub (frames on `topic` marked ros2, for an independent ROS 2 / Python reader),
 // sub (a `dds` subscriber of `topic`, kind=item|frame, policy block: prints "item ID" or
-// "frame SEQ SIZE ok|bad", bad when the payload is not bridge_payload(SEQ)).
+// "frame SEQ SIZE ok|bad", bad when the payload is not bridge_payload(SEQ)), ros-garbage
+// (count=N samples on `rt/<topic>` that no sensor_msgs/Image deserialiser accepts, written
+// with Cyclone directly once a reader matched: prints "wrote N").
 // Lines on stdout say what happened; the tests read them.
 
 #include <unistd.h>
@@ -18,7 +21,10 @@
 #include <thread>
 #include <vector>
 
+#include <dds/dds.h>
 #include <icom/icom.hpp>
+
+#include "icom_dds.h"
 
 struct Query {
   std::int64_t a, b;
@@ -126,6 +132,15 @@ int main(int argc, char** argv) {
     jobs.block_timeout = 10s;
     auto pusher = domain.pusher<Item>(jobs);
     const std::uint64_t count = std::stoull(get("count", "100"));
+    // pullers=N: first wait until N pullers are matched (else the first ones get everything).
+    if (const auto pullers = std::stoul(get("pullers", "0")); pullers != 0) {
+      if (auto matched = pusher.wait_for_readers(pullers, 30s); !matched) {
+        say("error waiting for " + std::to_string(pullers) + " pullers (" + std::to_string(pusher.readers()) +
+            "): " + matched.error().message());
+        return 1;
+      }
+      say("matched " + std::to_string(pusher.readers()));
+    }
     for (std::uint64_t i = 1; i <= count; ++i) {
       auto pushed = pusher.publish(Item{i});
       if (!pushed) {
@@ -199,6 +214,55 @@ int main(int argc, char** argv) {
       (void)pub.publish(header, payload);
       std::this_thread::sleep_for(50ms);
     }
+    return 0;
+  }
+  if (mode == "ros-garbage") {
+    // icom_dds::Envelope2's layout under the ROS image's type name (types carry no type
+    // information: Cyclone matches by name), its first bytes read as the stamp and a frame_id
+    // string of 2^31 bytes: the reader's Cyclone refuses to deserialise it.
+    dds_topic_descriptor_t descriptor = icom_dds_Envelope2_desc;
+    descriptor.m_typename = "sensor_msgs::msg::dds_::Image_";
+    const auto domain_id = static_cast<dds_domainid_t>(std::stoul(get("domain", "0")));
+    // icom's configuration (loopback, static peers), so that the test's icom reader meets it.
+    const std::string config = icom::cyclone_config(settings);
+    const dds_entity_t cyclone = config.empty() ? 0 : dds_create_domain(domain_id, config.c_str());
+    const dds_entity_t participant = dds_create_participant(domain_id, nullptr, nullptr);
+    const std::string name = "rt/" + get("topic", "camera/image");
+    const dds_entity_t topic = dds_create_topic(participant, &descriptor, name.c_str(), nullptr, nullptr);
+    dds_qos_t* qos = dds_create_qos();
+    dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+    dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
+    const dds_entity_t writer = dds_create_writer(participant, topic, qos, nullptr);
+    dds_delete_qos(qos);
+    if (participant < 0 || topic < 0 || writer < 0) {
+      say("error creating the writer");
+      return 1;
+    }
+    dds_publication_matched_status_t matched{};
+    for (int i = 0; i < 2000 && matched.current_count == 0 && !stop; ++i) {
+      dds_get_publication_matched_status(writer, &matched);
+      std::this_thread::sleep_for(5ms);
+    }
+    if (matched.current_count == 0) {
+      say("error: no reader matched");
+      return 1;
+    }
+    std::this_thread::sleep_for(200ms);  // the reader has matched us too
+    icom_dds_Envelope2 sample{};
+    sample.fields[11] = 0x7f;  // frame_id's length (bytes 8..11, little-endian): 0x7f000000
+    const auto count = std::stoul(get("count", "4"));
+    for (unsigned long i = 0; i < count; ++i) {
+      sample.fields[0] = static_cast<std::uint8_t>(i);
+      if (dds_write(writer, &sample) != 0) {
+        say("error writing");
+        return 1;
+      }
+    }
+    dds_wait_for_acks(writer, DDS_SECS(5));
+    say("wrote " + std::to_string(count));
+    while (!stop) std::this_thread::sleep_for(50ms);
+    dds_delete(participant);
+    if (cyclone > 0) dds_delete(cyclone);
     return 0;
   }
   std::fprintf(stderr, "unknown mode %s\n", mode.c_str());

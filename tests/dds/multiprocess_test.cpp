@@ -82,14 +82,21 @@ TEST(DdsProcesses, FramesAndRequestsSurviveAServerRestart) {
   kill_and_resume({}, {}, {domain_arg(), system}, {domain_arg(), system, "bytes=1500000"});
 }
 
+// The pusher waits until it has matched both pullers (Pusher::wait_for_readers): a pusher
+// gives every message to a puller it has matched already, so one that started pushing before
+// it discovered the second puller (a loaded machine) gave everything to the first. The second
+// puller starts only after the pusher, so without the wait it would get nothing.
 TEST(DdsProcesses, PushPullExactlyOnceAcrossProcesses) {
   const std::string system = "system=" + dds_test::unique("jobs");
   PeerProcess a({"pull", domain_arg(), system});
-  PeerProcess b({"pull", domain_arg(), system});
   ASSERT_TRUE(expect_lines(a, "ready", 1, 10s));
-  ASSERT_TRUE(expect_lines(b, "ready", 1, 10s));
   constexpr int kItems = 400;
-  PeerProcess pusher({"push", domain_arg(), system, "count=" + std::to_string(kItems), "linger_ms=3000"});
+  PeerProcess pusher(
+      {"push", domain_arg(), system, "count=" + std::to_string(kItems), "pullers=2", "linger_ms=3000"});
+  std::this_thread::sleep_for(300ms);  // the pusher is up and has matched `a` by now, mostly
+  PeerProcess b({"pull", domain_arg(), system});
+  ASSERT_TRUE(expect_lines(b, "ready", 1, 10s));
+  ASSERT_TRUE(expect_lines(pusher, "matched 2", 1, 30s)) << "the pusher never matched both pullers";
   std::map<int, int> seen;
   int from[2] = {0, 0};
   PeerProcess* pullers[2] = {&a, &b};
@@ -113,6 +120,29 @@ TEST(DdsProcesses, PushPullExactlyOnceAcrossProcesses) {
   EXPECT_GT(from[0], 0);
   EXPECT_GT(from[1], 0);
   EXPECT_EQ(pusher.wait(20s), 0);
+}
+
+// Samples that Cyclone itself cannot deserialise (here a sensor_msgs/Image whose frame_id
+// length runs past the sample, from another process) never reach the reader's decoder: they
+// are counted in the reader's `dropped` all the same (from Cyclone's warning about them).
+TEST(DdsProcesses, SamplesCycloneCannotDeserialiseCountAsDropped) {
+  const std::string system = dds_test::unique("garbage");
+  icom::Domain domain(system, icom::Transport::dds, dds_test::settings());
+  icom::TopicOptions options;
+  options.name = "garbage/image" + std::to_string(::getpid());
+  options.transport = icom::Transport::dds;
+  options.ros2 = true;
+  options.max_payload = 1u << 20;
+  auto sub = domain.subscriber<icom::Frame>(options);
+  auto other = domain.subscriber<icom::Frame>(options);  // each reader of the topic counts them
+  PeerProcess garbage({"ros-garbage", domain_arg(), "topic=" + options.name, "count=4"});
+  ASSERT_TRUE(expect_lines(garbage, "wrote 4", 1, 20s));
+  EXPECT_TRUE(dds_test::eventually([&] { return sub.statistics().dropped >= 4; }));
+  EXPECT_EQ(sub.statistics().dropped, 4u);
+  EXPECT_EQ(other.statistics().dropped, 4u);
+  EXPECT_FALSE(sub.receive(100ms));
+  auto late = domain.subscriber<icom::Frame>(options);  // counts only what came after it
+  EXPECT_EQ(late.statistics().dropped, 0u);
 }
 
 // Large frames over the network (not Cyclone's local delivery): published by loan (sent from

@@ -4,9 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include <arpa/inet.h>
 #include <dds/dds.h>
+#include <net/if.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <atomic>
 #include <cstdlib>
 #include <map>
@@ -73,6 +78,79 @@ TEST(DdsOptions, TopicKeys) {
   EXPECT_THROW(icom::set_option(options, "durability", "persistent"), icom::Error);
   EXPECT_THROW(icom::set_option(options, "dds_type", "std_msgs/String"), icom::Error);
   EXPECT_NE(std::string(icom::option_keys()).find("durability"), std::string::npos);
+}
+
+// The UDP sockets of this process, as the kernel sees them: address, port and the device a
+// socket is bound to ("" for none), for every IPv4 and IPv6 UDP socket.
+struct UdpSocket {
+  std::string address;
+  unsigned port = 0;
+  std::string device;
+};
+std::vector<UdpSocket> udp_sockets_of_this_process() {
+  std::vector<UdpSocket> found;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/fd")) {
+    const int fd = std::atoi(entry.path().filename().c_str());
+    int type = 0;
+    socklen_t size = sizeof type;
+    if (::getsockopt(fd, SOL_SOCKET, SO_TYPE, &type, &size) != 0 || type != SOCK_DGRAM) continue;
+    sockaddr_storage bound{};
+    size = sizeof bound;
+    if (::getsockname(fd, reinterpret_cast<sockaddr*>(&bound), &size) != 0) continue;
+    UdpSocket found_socket;
+    char text[INET6_ADDRSTRLEN] = {};
+    if (bound.ss_family == AF_INET) {
+      const auto& v4 = reinterpret_cast<const sockaddr_in&>(bound);
+      ::inet_ntop(AF_INET, &v4.sin_addr, text, sizeof text);
+      found_socket.port = ntohs(v4.sin_port);
+    } else if (bound.ss_family == AF_INET6) {
+      const auto& v6 = reinterpret_cast<const sockaddr_in6&>(bound);
+      ::inet_ntop(AF_INET6, &v6.sin6_addr, text, sizeof text);
+      found_socket.port = ntohs(v6.sin6_port);
+    } else {
+      continue;
+    }
+    found_socket.address = text;
+    char device[IFNAMSIZ + 1] = {};
+    size = IFNAMSIZ;
+    if (::getsockopt(fd, SOL_SOCKET, SO_BINDTODEVICE, device, &size) == 0) found_socket.device = device;
+    found.push_back(found_socket);
+  }
+  return found;
+}
+
+// "Loopback only" holds for receiving too: Cyclone 0.10 binds its unicast receive sockets to
+// 0.0.0.0 whatever its interfaces, so icom binds them to the interface's device; no socket of
+// the process receives from another interface (bound to a loopback address, or to device lo).
+TEST(DdsOptions, ReceiveSocketsOnlyOnTheConfiguredInterface) {
+  const char* saved = std::getenv("CYCLONEDDS_URI");
+  const std::string saved_value = saved ? saved : "";
+  ::unsetenv("CYCLONEDDS_URI");
+  auto check = [](const std::string& what) {
+    const auto sockets = udp_sockets_of_this_process();
+    std::size_t listening = 0;
+    for (const auto& s : sockets) {
+      const bool any = s.address == "0.0.0.0" || s.address == "::";
+      if (any) ++listening;
+      EXPECT_TRUE(!any || s.device == "lo")
+          << what << ": UDP socket " << s.address << ":" << s.port << " receives from every interface";
+      EXPECT_TRUE(any || s.address.rfind("127.", 0) == 0 || s.address == "::1") << s.address << ":" << s.port;
+    }
+    EXPECT_GE(listening, 1u) << what << ": Cyclone's unicast receive sockets not found";
+  };
+  {
+    auto domain = make_domain(unique("sockets"));  // icom's default configuration
+    auto sub = domain.subscriber<Item>(topic("sockets"));
+    check("default configuration");
+  }
+  {
+    auto settings = dds_test::settings((dds_test::domain_id() + 1) % 233);
+    icom::set_dds_option(settings, "interfaces", "127.0.0.1");  // an address names the device too
+    icom::Domain domain(unique("sockets"), icom::Transport::dds, settings);
+    auto sub = domain.subscriber<Item>(topic("sockets"));
+    check("interfaces = 127.0.0.1");
+  }
+  if (saved) ::setenv("CYCLONEDDS_URI", saved_value.c_str(), 1);
 }
 
 TEST(DdsOptions, DefaultConfigurationIsLoopbackWithoutMulticast) {
@@ -563,6 +641,8 @@ TEST(DdsPushPull, EachItemReachesExactlyOnePuller) {
   };
   std::thread ta(work, std::ref(puller_a), 0);
   std::thread tb(work, std::ref(puller_b), 1);
+  // Else, on a loaded machine, the pusher may match one puller before the other and give it all.
+  ASSERT_TRUE(pusher.wait_for_readers(2, 10s)) << pusher.readers();
   for (std::uint64_t i = 1; i <= kItems; ++i) {
     auto pushed = pusher.publish(Item{i});
     ASSERT_TRUE(pushed) << pushed.error().message();
@@ -579,6 +659,41 @@ TEST(DdsPushPull, EachItemReachesExactlyOnePuller) {
   EXPECT_EQ(seen.size(), kItems);
   EXPECT_GT(per[0].load(), 0);
   EXPECT_GT(per[1].load(), 0);
+}
+
+// A pusher counts the pullers it routes to (icom pullers of its type, matched for
+// match_grace); a publisher counts its matched readers. wait_for_readers() waits for them.
+TEST(DdsPushPull, WritersWaitForTheirReaders) {
+  const auto system = unique("waiting");
+  auto source = make_domain(system);
+  auto worker = make_domain(system);
+  auto options = topic("jobs");
+  options.policy = icom::Policy::block;
+  auto pusher = source.pusher<Item>(options);
+  auto publisher = source.publisher<Item>(topic("news"));
+  EXPECT_EQ(pusher.readers(), 0u);
+  const auto start = std::chrono::steady_clock::now();
+  auto none = pusher.wait_for_readers(1, 100ms);
+  ASSERT_FALSE(none);
+  EXPECT_EQ(none.error().code(), icom::Errc::timeout);
+  EXPECT_GE(std::chrono::steady_clock::now() - start, 100ms);
+  auto stranger = make_domain(system);
+  auto other_type = stranger.puller<Pose>(topic("jobs"));  // matched by DDS, never routed to
+  auto puller_a = worker.puller<Item>(options);
+  auto puller_b = worker.puller<Item>(options);
+  auto subscriber = worker.subscriber<Item>(topic("news"));
+  ASSERT_TRUE(pusher.wait_for_readers(2, 10s)) << pusher.readers();
+  ASSERT_TRUE(publisher.wait_for_readers(1, 10s));
+  std::this_thread::sleep_for(300ms);  // the other type's reader would have matched by now
+  EXPECT_EQ(pusher.readers(), 2u);
+  EXPECT_EQ(publisher.readers(), 1u);
+  {
+    auto items = worker.puller<Item>(options);
+    ASSERT_TRUE(pusher.wait_for_readers(3, 10s));
+  }
+  EXPECT_TRUE(dds_test::eventually([&] { return pusher.readers() == 2; }));  // one left
+  pusher.close();
+  EXPECT_EQ(pusher.wait_for_readers(1, 1s).error().code(), icom::Errc::stopped);
 }
 
 TEST(DdsPushPull, KeepLatestWithoutPullerDropsAndCounts) {
@@ -621,6 +736,54 @@ TEST(DdsRos2, FramesAsSensorMsgsImage) {
   EXPECT_EQ(std::memcmp(sample->payload().data(), payload.data(), payload.size()), 0);
   // A struct topic cannot be marked ros2.
   EXPECT_THROW((void)a.publisher<Pose>(options), icom::Error);
+}
+
+// A ROS 2 image's data is exactly `height` rows of `step` bytes: a frame whose payload holds
+// more (a header before the rows, other images after them) is no sensor_msgs/Image that any
+// reader would take (icom's refuses it, a ROS node would see the rows shifted), so the writer
+// refuses it (Errc::type_mismatch) and says why; the valid one after it arrives.
+TEST(DdsRos2, WriterRefusesImagesEveryReaderWouldRefuse) {
+  const auto system = unique("ros");
+  std::mutex mutex;
+  std::vector<std::string> logged;
+  auto settings = dds_test::settings();
+  settings.log = [&](std::string_view line) {
+    std::lock_guard lock(mutex);
+    logged.emplace_back(line);
+  };
+  icom::Domain a(system, icom::Transport::dds, settings);
+  auto b = make_domain(system);
+  auto options = topic("camera/strict");
+  options.ros2 = true;
+  options.depth = 4;
+  auto sub = b.subscriber<icom::Frame>(options);
+  auto pub = a.publisher<icom::Frame>(options);
+  icom::FrameHeader header{};
+  header.width = 8;
+  header.height = 6;
+  header.stride = 16;
+  header.pixel_format = icom::PixelFormat::gray16;
+  const auto image = pattern_bytes(16 * 6, 3);
+  const auto more = pattern_bytes(256 + 16 * 6 + 8 * 6, 4);  // a header, the rows, more rows
+  auto refused = pub.publish(header, more);
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code(), icom::Errc::type_mismatch);
+  {
+    std::lock_guard lock(mutex);
+    ASSERT_EQ(logged.size(), 1u);
+    EXPECT_NE(logged[0].find("'camera/strict'"), std::string::npos) << logged[0];
+    EXPECT_NE(logged[0].find("step 16 x height 6 = 96 B, data 400 B"), std::string::npos) << logged[0];
+  }
+  ASSERT_TRUE(eventually([&] {
+    EXPECT_TRUE(pub.publish(header, image));
+    return sub.receive(20ms).ok();
+  }));
+  EXPECT_FALSE(pub.publish(header, more));
+  ASSERT_TRUE(pub.publish(header, image));
+  auto sample = sub.receive(2s);
+  ASSERT_TRUE(sample) << sample.error().message();
+  EXPECT_EQ(sample->payload().size(), image.size());
+  EXPECT_EQ(sub.statistics().dropped, 0u);  // nothing invalid went out
 }
 
 // Samples that a broken or hostile peer puts on the wire: written with Cyclone directly onto

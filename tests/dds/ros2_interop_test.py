@@ -53,16 +53,19 @@ class Image_(IdlStruct, typename="sensor_msgs::msg::dds_::Image_"):
     data: sequence[uint8]
 
 
+# The same loopback-only discovery as icom's default (no multicast, static peer).
+LOOPBACK_ONLY = (
+    '<CycloneDDS><Domain Id="any"><General><Interfaces><NetworkInterface name="lo"/></Interfaces>'
+    "<AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
+    '<Peers><Peer Address="127.0.0.1"/></Peers><MaxAutoParticipantIndex>31</MaxAutoParticipantIndex>'
+    "</Discovery></Domain></CycloneDDS>")
+
+
 def main():
     peer = sys.argv[1]
     domain_id = os.getpid() % 233 if sys.argv[2] == "auto" else int(sys.argv[2])
     topic_name = f"interop/cam{os.getpid()}"
-    # The same loopback-only discovery as icom's default (no multicast, static peer).
-    os.environ["CYCLONEDDS_URI"] = (
-        '<CycloneDDS><Domain Id="any"><General><Interfaces><NetworkInterface name="lo"/></Interfaces>'
-        "<AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
-        '<Peers><Peer Address="127.0.0.1"/></Peers><MaxAutoParticipantIndex>31</MaxAutoParticipantIndex>'
-        "</Discovery></Domain></CycloneDDS>")
+    os.environ["CYCLONEDDS_URI"] = LOOPBACK_ONLY
     participant = DomainParticipant(domain_id)
     topic = Topic(participant, "rt/" + topic_name, Image_)
     reader = DataReader(participant, topic, qos=Qos(Policy.Reliability.Reliable(duration(seconds=1)),

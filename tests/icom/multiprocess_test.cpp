@@ -85,12 +85,16 @@ TEST_F(MultiProcess, PubSubToAnotherProcess) {
   EXPECT_EQ(subscriber.wait(), 0);
 }
 
+// The pullers share one queue: whoever takes first gets the item. Each takes at most one per
+// 2 ms, so one alone needs 400 ms for all 200: the other, even on a loaded machine, is
+// scheduled long before (with 200 us a descheduled puller could miss the whole run).
 TEST_F(MultiProcess, PushPullSharesWorkAcrossProcesses) {
   auto pusher = domain.pusher<Pose>(topic("work"));
-  PeerProcess a(peer("pull", "work", {"policy=block", "depth=4", "interval_us=200", "idle_ms=1500"}));
-  PeerProcess b(peer("pull", "work", {"policy=block", "depth=4", "interval_us=200", "idle_ms=1500"}));
+  PeerProcess a(peer("pull", "work", {"policy=block", "depth=4", "interval_us=2000", "idle_ms=3000"}));
+  PeerProcess b(peer("pull", "work", {"policy=block", "depth=4", "interval_us=2000", "idle_ms=3000"}));
   ASSERT_TRUE(a.expect("ready"));
   ASSERT_TRUE(b.expect("ready"));
+  ASSERT_TRUE(pusher.wait_for_readers(2, 10s)) << pusher.readers();
   for (std::uint64_t i = 1; i <= 200; ++i) ASSERT_TRUE(pusher.publish(Pose{0, 0, 0, i}).ok());
   std::multiset<std::uint64_t> all;
   std::size_t per_peer[2] = {0, 0};
@@ -109,6 +113,42 @@ TEST_F(MultiProcess, PushPullSharesWorkAcrossProcesses) {
   EXPECT_GT(per_peer[1], 0u);
   EXPECT_EQ(a.wait(), 0);
   EXPECT_EQ(b.wait(), 0);
+}
+
+// Writer::readers() counts the readers attached to the channel, in this process and others,
+// and wait_for_readers() waits for them (or times out); a reader that leaves is uncounted.
+TEST_F(MultiProcess, WritersWaitForReadersOfOtherProcesses) {
+  auto pusher = domain.pusher<Pose>(topic("wait-pull"));
+  auto publisher = domain.publisher<Pose>(topic("wait-sub"));
+  EXPECT_EQ(pusher.readers(), 0u);
+  const auto start = std::chrono::steady_clock::now();
+  auto none = pusher.wait_for_readers(1, 50ms);
+  ASSERT_FALSE(none);
+  EXPECT_EQ(none.error().code(), Errc::timeout);
+  EXPECT_GE(std::chrono::steady_clock::now() - start, 50ms);
+  {
+    PeerProcess puller(peer("pull", "wait-pull", {"policy=block", "depth=4", "idle_ms=100000"}));
+    PeerProcess subscriber(peer("subscribe", "wait-sub", {"count=1", "policy=block", "depth=4"}));
+    ASSERT_TRUE(pusher.wait_for_readers(1, 10s));
+    ASSERT_TRUE(publisher.wait_for_readers(1, 10s));
+    EXPECT_EQ(pusher.readers(), 1u);
+    EXPECT_EQ(publisher.readers(), 1u);
+    auto local = domain.puller<Pose>(topic("wait-pull"));
+    EXPECT_EQ(pusher.readers(), 2u);
+    EXPECT_EQ(publisher.readers(), 1u);  // pullers are not subscribers
+    ASSERT_TRUE(publisher.publish(Pose{0, 0, 0, 1}).ok());
+    EXPECT_EQ(subscriber.wait(), 0);
+    EXPECT_EQ(publisher.readers(), 0u);  // it left
+  }
+  // Inproc counts alike.
+  icom::Domain local_domain(icom_test::unique_system("mp-inproc"), icom::Transport::inproc);
+  auto inproc_pusher = local_domain.pusher<Pose>({.name = "w", .transport = icom::Transport::inproc});
+  EXPECT_EQ(inproc_pusher.readers(), 0u);
+  auto inproc_puller = local_domain.puller<Pose>({.name = "w", .transport = icom::Transport::inproc});
+  ASSERT_TRUE(inproc_pusher.wait_for_readers(1, 1s));
+  EXPECT_EQ(inproc_pusher.readers(), 1u);
+  inproc_pusher.close();
+  EXPECT_EQ(inproc_pusher.wait_for_readers(1, 1s).error().code(), Errc::stopped);
 }
 
 TEST_F(MultiProcess, RequestReplyAcrossProcessesWithSeveralRequesters) {

@@ -36,7 +36,8 @@ class Transfer : public compage::Component {
             .range(1, 256),
         Parameter::duration("reorder_timeout", std::chrono::milliseconds(500),
                             "how long a missing frame is waited for before it is given up").min(0),
-        Parameter::boolean("forward", true, "publish the ordered results on out.results"),
+        Parameter::boolean("forward", true,
+                           "publish the ordered results on out.results (a ros2 topic: the disparity alone, mono16)"),
         Parameter::string("calibration", "", "reprojection Q from this calibration file (default: the frame's, else focal_px/baseline)"),
         Parameter::real("focal_px", 1000, "focal length in pixels without a calibration").min(1e-6),
         Parameter::real("baseline", 0.1, "baseline without a calibration (unit of the point cloud)").min(1e-9),
@@ -58,6 +59,7 @@ class Transfer : public compage::Component {
         every_(param<std::uint64_t>("every")),
         expect_(param<std::uint64_t>("expect")),
         forward_(param<bool>("forward")),
+        ros2_(out_.options().ros2),
         focal_px_(param<double>("focal_px")),
         baseline_(param<double>("baseline")),
         max_depth_(param<double>("max_depth")),
@@ -116,10 +118,24 @@ class Transfer : public compage::Component {
  private:
   using Clock = std::chrono::steady_clock;
 
-  static std::int64_t monotonic_ns() {
+  static std::int64_t clock_ns(clockid_t clock) {
     timespec ts{};
-    ::clock_gettime(CLOCK_MONOTONIC, &ts);
+    ::clock_gettime(clock, &ts);
     return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+  }
+  static std::int64_t monotonic_ns() { return clock_ns(CLOCK_MONOTONIC); }
+
+  // A ROS 2 image topic carries one image per message, as ROS 2 tools read it: the disparity
+  // rows alone (mono16, KITTI scale d * 256, 0 = invalid; no result header, no left rows),
+  // stamped with the acquisition time on the wall clock (CLOCK_REALTIME, what ROS 2 stamps
+  // mean), not CLOCK_MONOTONIC, which is the time since boot.
+  icom::Result<void> publish_ros_image(const icom::FrameHeader& h, const ResultLayout<const std::byte>& layout) {
+    icom::FrameHeader image = h;
+    image.stride = h.width * 2;
+    image.pixel_format = icom::PixelFormat::gray16;
+    image.timestamp_ns = clock_ns(CLOCK_REALTIME) - (monotonic_ns() - h.timestamp_ns);
+    const auto* rows = reinterpret_cast<const std::byte*>(layout.disparity());
+    return out_.publish(image, std::span<const std::byte>(rows, std::size_t{image.stride} * h.height));
   }
 
   void deliver(const icom::FrameSample& sample) {
@@ -152,7 +168,7 @@ class Transfer : public compage::Component {
     }
     log().debug("frame {} from replica {}: latency {:.2f} ms", h.sequence, info.replica, static_cast<double>(latency) / 1e6);
     if (forward_) {
-      if (auto published = out_.publish(h, sample.payload()); !published) {
+      if (auto published = ros2_ ? publish_ros_image(h, *layout) : out_.publish(h, sample.payload()); !published) {
         log().warn("frame {} not forwarded: {}", h.sequence, published.error().message());
       }
     }
@@ -241,6 +257,7 @@ class Transfer : public compage::Component {
   std::uint64_t every_;
   std::uint64_t expect_;
   bool forward_;
+  bool ros2_;  // out.results is a ROS 2 image topic (ros2 = true)
   double focal_px_, baseline_, max_depth_, color_max_;
   bool have_q_file_ = false;
   Eigen::Matrix4d q_file_ = Eigen::Matrix4d::Zero();

@@ -98,6 +98,24 @@ class WriterEndpoint : public EndpointBase {
     if (payload.size() > max_frame_payload()) return Result<void>(Errc::too_large, topic());
     return transport_->publish_copy(Lane::primary, &header, payload.data(), payload.size());
   }
+  /// @brief The readers this writer reaches now: the subscribers (Publisher) or pullers
+  /// (Pusher) attached to the topic (inproc, shm) or matched (DDS; a Pusher counts only the
+  /// pullers it routes to, matched for `match_grace`).
+  std::size_t readers() const noexcept { return transport_ ? transport_->readers() : 0; }
+  /// @brief Waits until the writer reaches at least `count` readers (see readers()), for a
+  /// writer whose first messages must reach them all: over DDS discovery takes a while, and a
+  /// Pusher gives every message to a puller it has matched already. Errc::timeout when fewer
+  /// are there after `timeout`, Errc::stopped once the endpoint is closed.
+  Result<void> wait_for_readers(std::size_t count, std::chrono::milliseconds timeout) noexcept {
+    if (!transport_) return Result<void>(Errc::closed);
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    for (;;) {
+      if (transport_->closed()) return Result<void>(Errc::stopped, topic());
+      if (transport_->readers() >= count) return {};
+      if (std::chrono::steady_clock::now() >= deadline) return Result<void>(Errc::timeout, topic());
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  }
 
  protected:
   using EndpointBase::EndpointBase;

@@ -115,6 +115,11 @@ class TopicTransport {
     if (size != 0) std::memcpy(slot->data + header_size, data, size);
     return publish(*slot);
   }
+  /// A writer's readers now: the endpoints its messages can reach (inproc, shm: the readers
+  /// attached to the channel; DDS PUB-SUB: the matched readers; DDS PUSH-PULL: the icom
+  /// pullers it routes to, matched for match_grace). 0 for readers. Called by the owning
+  /// endpoint's thread (WriterEndpoint::wait_for_readers).
+  virtual std::size_t readers() noexcept { return 0; }
 };
 
 /// @brief Publish-to-receive latencies of one endpoint: a log-linear histogram in fixed
