@@ -48,7 +48,8 @@ struct PluginOptions {
     app.add_option("-P,--plugin-path", paths,
                    "directory to search for plugins first (repeatable); then COMPAGE_PLUGIN_PATH, "
                    "then the lib/compage folder next to this program, then the install prefix")
-        ->allow_extra_args(false);
+        ->allow_extra_args(false)
+        ->check(CLI::ExistingDirectory);  // a typo or a plugin file given here is an error
   }
   std::vector<fs::path> search_path() const {
     std::vector<fs::path> extra(paths.begin(), paths.end());

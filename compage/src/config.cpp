@@ -1,5 +1,6 @@
 #include "compage/config.hpp"
 
+#include <arpa/inet.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -44,6 +45,35 @@ bool is_topic_name(std::string_view name) {
   return std::all_of(name.begin(), name.end(), [](char c) {
     return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-' || c == '/' || c == '.';
   });
+}
+
+// Why `text` is not an address a host can be reached at, "" when it is one. Only literal
+// IPv4 addresses: the peers go into icom's Cyclone DDS configuration, which speaks UDP over
+// IPv4, and a host name would be resolved (or fail to) only when the system starts.
+std::string not_an_ipv4_address(const std::string& text) {
+  in_addr v4{};
+  if (::inet_pton(AF_INET, text.c_str(), &v4) == 1) return {};
+  in6_addr v6{};
+  if (::inet_pton(AF_INET6, text.c_str(), &v6) == 1) {
+    return "is an IPv6 address; DDS between hosts runs over IPv4 here: give the host's IPv4 address";
+  }
+  return "is not an IPv4 address (four numbers 0-255, e.g. 10.0.0.2; host names are not accepted)";
+}
+
+// Interface names as Linux allows them (at most 15 characters, no '/' or blanks), or addresses.
+std::string not_an_interface(const std::string& text) {
+  if (!text.empty() &&
+      (std::isdigit(static_cast<unsigned char>(text.front())) != 0 || text.find(':') != std::string::npos)) {
+    if (const auto why = not_an_ipv4_address(text); !why.empty()) return why;
+    return {};
+  }
+  if (text.empty() || text.size() > 15) return "is not a network interface name (1 to 15 characters)";
+  for (const char c : text) {
+    if (std::isalnum(static_cast<unsigned char>(c)) == 0 && c != '.' && c != '-' && c != '_') {
+      return fmt::format("is not a network interface name (character '{}')", c);
+    }
+  }
+  return {};
 }
 
 icom::Pattern pattern_of(PortKind kind) {
@@ -243,8 +273,21 @@ class Validator {
       if (s.key == "address") {
         host.address = std::string(detail::trim(std::get<std::string>(*value)));
         host_address_lines_[name] = where(s);
+        if (const auto why = not_an_ipv4_address(host.address); !host.address.empty() && !why.empty()) {
+          error(fmt::format("{}: [{}] address: '{}' {}", where(s), section.name, host.address, why));
+          host.address.clear();  // reported: not "needs address" again
+          host_address_refused_.insert(name);
+        }
       }
-      if (s.key == "interfaces") host.interfaces = std::get<StringList>(*value);
+      if (s.key == "interfaces") {
+        for (const auto& item : std::get<StringList>(*value)) {
+          if (const auto why = not_an_interface(item); !why.empty()) {
+            error(fmt::format("{}: [{}] interfaces: '{}' {}", where(s), section.name, item, why));
+          } else {
+            host.interfaces.push_back(item);
+          }
+        }
+      }
     }
     config.hosts.push_back(std::move(host));
   }
@@ -254,6 +297,7 @@ class Validator {
     if (config.hosts.size() > 1) {
       std::map<std::string, std::string> by_address;
       for (const auto& host : config.hosts) {
+        if (host.address.empty() && host_address_refused_.count(host.name) != 0) continue;
         if (host.address.empty()) {
           error(fmt::format("{}: [host:{}] needs address = IP (how the other {} host{} reach it over DDS)",
                             host.origin.describe(), host.name, config.hosts.size() - 1,
@@ -424,6 +468,12 @@ class Validator {
         continue;
       }
       try {
+        // The key alone, on the defaults, first: a value out of range is reported at its own
+        // line (TopicOptions::validate() in check_topics() only knows the section).
+        icom::TopicOptions alone;
+        alone.name = name;
+        icom::set_option(alone, s.key, s.value);
+        alone.validate();
         icom::set_option(topic.config.options, s.key, s.value);
         if (s.key == "transport") topic.transport_line = s.line;
         if (s.key == "policy") topic.policy_line = s.line;
@@ -624,9 +674,19 @@ class Validator {
     }
     const ComponentInfo* info = registry_.find(type);
     if (info == nullptr) {
-      std::string message = fmt::format("{}: [{}] unknown component '{}'{}", where(section), section.name, type,
-                                        detail::did_you_mean(type, registry_.names()));
+      auto candidates = registry_.names();
+      for (const char* kind : {"topic", "process", "host"}) candidates.emplace_back(kind);
+      std::string message = fmt::format("{}: [{}] unknown component '{}'{}", where(section), section.name,
+                                        type, detail::did_you_mean(type, candidates));
       if (registry_.names().empty()) message += "; no plugins were found (see `compage list`, --plugin-path)";
+      if (const auto searched = registry_.search_path(); !searched.empty()) {
+        std::vector<std::string> dirs;
+        for (const auto& dir : searched) dirs.push_back(dir.string());
+        message += fmt::format(
+            "\n  note: plugin path searched: {}; add the folder of its plugin with -P DIR or "
+            "COMPAGE_PLUGIN_PATH",
+            detail::join(dirs, ", "));
+      }
       for (const auto& failure : registry_.failures()) {
         message += fmt::format("\n  note: a plugin failed to load: {}", failure.message);
       }
@@ -699,7 +759,10 @@ class Validator {
         ok = false;
         continue;
       }
-      if (s.key == "enabled") enabled = std::get<bool>(*v);
+      if (s.key == "enabled") {
+        enabled = std::get<bool>(*v);
+        if (!enabled) disabled_lines_.push_back(where(s));
+      }
       if (s.key == "replicas") replicas = std::get<std::int64_t>(*v);
       if (s.key == "cpu") {
         for (auto c : std::get<IntegerList>(*v)) {
@@ -942,8 +1005,10 @@ class Validator {
       if (section.name.rfind("host:", 0) == 0) continue;  // read first
       const auto colon = section.name.find(':');
       if (colon == std::string::npos || colon == 0) {
-        error(fmt::format("{}: unknown section [{}]: expected [system], [dds] or [component:instance]{}",
-                          where(section), section.name, detail::did_you_mean(section.name, {"system", "dds"})));
+        error(
+            fmt::format("{}: unknown section [{}]: expected [system], [dds], [topic:NAME], [process:NAME], "
+                        "[host:NAME] or [component:instance]{}",
+                        where(section), section.name, detail::did_you_mean(section.name, {"system", "dds"})));
         continue;
       }
       if (section.name.rfind("topic:", 0) != 0) read_instance(section, config);
@@ -951,8 +1016,36 @@ class Validator {
     build_processes(config);
     check_topics(config);
     resolve_dds(config);
+    if (errors_.empty()) check_something_runs(config);
     if (!errors_.empty()) throw Error(detail::join(errors_, "\n"));
     return config;
+  }
+
+  // What `compage run` refuses is refused here too, so that `validate` says it first: a
+  // system without an enabled instance, and a host on which no enabled instance runs.
+  void check_something_runs(const SystemConfig& config) {
+    if (config.instances.empty()) {
+      if (instance_lines_.empty()) {
+        error(
+            fmt::format("{}: no instance to run: the file has no [component:instance] section "
+                        "(`compage list` shows the components, `compage config NAME` prints one)",
+                        file_));
+      } else {
+        error(fmt::format("{}: no enabled instance to run: every instance has enabled = false ({})", file_,
+                          detail::join(disabled_lines_, ", ")));
+      }
+      return;
+    }
+    for (const auto& host : config.hosts) {
+      const bool used = std::any_of(config.instances.begin(), config.instances.end(),
+                                    [&](const InstanceConfig& i) { return i.host == host.name; });
+      if (!used) {
+        error(
+            fmt::format("{}: [host:{}] no enabled instance runs on this host (`compage run --host {}` would "
+                        "have nothing to start); place one with host = {} or remove the section",
+                        host.origin.describe(), host.name, host.name, host.name));
+      }
+    }
   }
 
  private:
@@ -961,6 +1054,8 @@ class Validator {
   std::vector<std::string> errors_;
   std::map<std::string, int> instance_lines_;
   std::map<std::string, std::string> host_address_lines_;
+  std::set<std::string> host_address_refused_;  // hosts whose address was refused (reported)
+  std::vector<std::string> disabled_lines_;     // "file:line" of each enabled = false
   std::string system_failure_ = "stop";
 
   std::map<std::string, Group> groups_;            // by `process =` value
@@ -1036,12 +1131,14 @@ const Schema& process_schema() { return restart_parameters(); }
 
 const Schema& host_schema() {
   static const Schema schema{
-      Parameter::string("address", "",
-                        "IP address the other hosts reach this one at (a DDS static peer); required with two or "
-                        "more hosts"),
-      Parameter::strings("interfaces", {},
-                         "network interfaces (names or addresses) DDS uses on this host; empty = the one with "
-                         "address"),
+      Parameter::string(
+          "address", "",
+          "IPv4 address the other hosts reach this one at (a DDS static peer; not a host name); "
+          "required with two or more hosts"),
+      Parameter::strings(
+          "interfaces", {},
+          "network interfaces (names or addresses) DDS uses on this host; empty = the one with "
+          "address"),
   };
   return schema;
 }

@@ -68,7 +68,11 @@ bool parse_boolean(std::string_view text) {
 
 std::string parse_string(std::string_view text) {
   text = trim(text);
-  if (text.size() >= 2 && text.front() == '"' && text.back() == '"') {
+  if (!text.empty() && text.front() == '"') {
+    if (text.size() < 2 || text.back() != '"') {
+      throw Error(
+          fmt::format("{} has an unterminated quote (close it with \" at the end of the value)", text));
+    }
     text = text.substr(1, text.size() - 2);
   }
   return std::string(text);
@@ -166,8 +170,7 @@ std::string format_string(const std::string& s) {
   // Quoted when reading it back would otherwise trim it or strip quotes of its own.
   const auto is_space = [](char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; };
   const bool needs_quotes = s.empty() || is_space(s.front()) || is_space(s.back()) ||
-                            s.find(';') != std::string::npos || s.find('#') == 0 ||
-                            (s.size() >= 2 && s.front() == '"' && s.back() == '"');
+                            s.find(';') != std::string::npos || s.find('#') == 0 || s.front() == '"';
   return needs_quotes ? "\"" + s + "\"" : s;
 }
 

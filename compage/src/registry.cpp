@@ -223,6 +223,7 @@ ScanReport ComponentRegistry::scan(const std::vector<fs::path>& directories) {
   ScanReport report;
   load_all(plugin_files(directories), report);
   failures_ = report.failures;
+  searched_ = directories;
   return report;
 }
 
@@ -259,6 +260,7 @@ ScanReport ComponentRegistry::index(const std::vector<fs::path>& directories) {
   eager.erase(std::unique(eager.begin(), eager.end()), eager.end());
   load_all(eager, report);
   failures_ = report.failures;
+  searched_ = directories;
   return report;
 }
 
@@ -312,6 +314,11 @@ std::vector<std::string> ComponentRegistry::names() const {
 std::vector<PluginFailure> ComponentRegistry::failures() const {
   const std::scoped_lock lock(mutex_);
   return failures_;
+}
+
+std::vector<fs::path> ComponentRegistry::search_path() const {
+  const std::scoped_lock lock(mutex_);
+  return searched_;
 }
 
 }  // namespace compage

@@ -79,6 +79,9 @@ std::uint32_t parse_count(std::string_view text, const char* key) {
   const std::string_view value = trim(text);
   std::uint32_t number = 0;
   const auto [end, error] = std::from_chars(value.data(), value.data() + value.size(), number);
+  if (error == std::errc::result_out_of_range) {
+    throw Error(std::string(key) + " '" + std::string(value) + "' is too large");
+  }
   if (error != std::errc{} || end != value.data() + value.size()) {
     throw Error("bad " + std::string(key) + " '" + std::string(text) + "' (a whole number)");
   }
@@ -308,7 +311,10 @@ std::string_view dds_option_keys() noexcept {
 void set_dds_option(DdsSettings& settings, std::string_view key, std::string_view value) {
   try {
     if (key == "domain_id") {
-      settings.domain_id = static_cast<int>(parse_count(value, "domain_id"));
+      // Range-checked before the cast: 4294967295 must not wrap to -1 ("unset").
+      const std::uint32_t id = parse_count(value, "domain_id");
+      if (id > 232) throw Error("dds: domain_id " + std::to_string(id) + " is outside 0 ... 232");
+      settings.domain_id = static_cast<int>(id);
     } else if (key == "interfaces")
       settings.interfaces = parse_list(value);
     else if (key == "peers")

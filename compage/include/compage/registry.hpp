@@ -82,6 +82,9 @@ class ComponentRegistry {
   std::vector<std::string> names() const;
   /// Failures of the last scan (to explain an unknown component).
   std::vector<PluginFailure> failures() const;
+  /// The directories the last scan() or index() searched (to explain an unknown component);
+  /// empty when plugins were only load()ed by file.
+  std::vector<std::filesystem::path> search_path() const;
 
   /// Called by compage_register_component(); public for that reason only.
   void add(const compage_component_descriptor* descriptor);
@@ -93,6 +96,7 @@ class ComponentRegistry {
   std::vector<std::filesystem::path> loaded_files_;
   std::map<std::filesystem::path, std::string> refused_;  // opened, but refused: why
   mutable std::vector<PluginFailure> failures_;
+  std::vector<std::filesystem::path> searched_;
   std::map<std::string, std::filesystem::path, std::less<>> indexed_;  // not loaded yet: name -> file
   void load_indexed(std::string_view name);
   const ComponentInfo* find_loaded(std::string_view name) const;

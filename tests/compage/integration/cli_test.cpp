@@ -375,4 +375,59 @@ TEST_F(CliTest, RunOfABadOrEmptySystemExitsTwo) {
   EXPECT_THAT(u.err, HasSubstr(unknown.string() + ":1: [test_counter:c] unknown component 'test_counter'"));
 }
 
+// `validate` refuses what `run` refuses, with the same message: a file with nothing to run.
+TEST_F(CliTest, ValidateRefusesWhatRunRefuses) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"", "no instance to run"},
+      {"  \n\t\n", "no instance to run"},
+      {"; only a comment\n[system]\nname = x\n", "no instance to run"},
+      {"[test_worker:a]\nenabled = false\n[test_worker:b]\nenabled = off\n",
+       "no enabled instance to run: every instance has enabled = false"},
+  };
+  int n = 0;
+  for (const auto& [text, what] : cases) {
+    const auto file = system_file("nothing" + std::to_string(++n) + ".ini", text);
+    const auto v = run({"validate", file.string(), "--plugin-path", good});
+    const auto r = run({"run", file.string(), "--plugin-path", good, "--duration", "1s"});
+    EXPECT_EQ(v.exit_code, 2) << v;
+    EXPECT_EQ(r.exit_code, 2) << r;
+    EXPECT_THAT(v.err, HasSubstr(file.string() + ": " + what)) << v;
+    EXPECT_EQ(v.err, r.err);
+    EXPECT_THAT(v.out, Not(HasSubstr("ok"))) << v;
+  }
+}
+
+// Without -P, an unknown component's error says where compage looked and how to add a folder.
+TEST_F(CliTest, UnknownComponentListsThePluginPathSearched) {
+  const auto file = system_file("unknown.ini", "[test_counter:c]\nrate_hz = 1\n");
+  const auto r = run({"validate", file.string()});
+  EXPECT_EQ(r.exit_code, 2) << r;
+  const auto exe_dir = fs::path(COMPAGE_TEST_CLI).parent_path();
+  EXPECT_THAT(r.err, HasSubstr("note: plugin path searched: ")) << r;
+  EXPECT_THAT(r.err, HasSubstr((exe_dir / ".." / "lib" / "compage").lexically_normal().string())) << r;
+  EXPECT_THAT(r.err, HasSubstr("add the folder of its plugin with -P DIR or COMPAGE_PLUGIN_PATH")) << r;
+  const auto with = run({"validate", file.string(), "-P", dir.path().string()});
+  EXPECT_THAT(with.err, HasSubstr("note: plugin path searched: " + dir.path().string() + ", ")) << with;
+}
+
+// -P naming a folder that does not exist, or a file, is a bad command line, not an empty folder.
+TEST_F(CliTest, PluginPathMustBeAnExistingFolder) {
+  const auto file = system_file("good.ini", "[test_worker:w]\n");
+  const std::string missing = (dir / "no-such-folder").string();
+  for (const auto& command : {"validate", "run", "list"}) {
+    std::vector<std::string> args = {command};
+    if (std::string(command) != "list") args.push_back(file.string());
+    args.insert(args.end(), {"-P", good, "-P", missing});
+    const auto r = run(args);
+    EXPECT_EQ(r.exit_code, 2) << command << "\n" << r;
+    EXPECT_THAT(r.err, HasSubstr("--plugin-path: Directory does not exist: " + missing)) << r;
+  }
+  const auto r = run({"validate", file.string(), "-P", COMPAGE_TEST_GOOD_PLUGIN});
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_THAT(r.err, HasSubstr(std::string("--plugin-path: Directory is actually a file: ") +
+                               COMPAGE_TEST_GOOD_PLUGIN))
+      << r;
+  EXPECT_EQ(run({"validate", file.string(), "-P", good}).exit_code, 0);
+}
+
 }  // namespace

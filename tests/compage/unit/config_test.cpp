@@ -141,9 +141,31 @@ TEST_F(Config, DefaultsOfASystem) {
   EXPECT_EQ(w.replicas, 1u);
 }
 
-TEST_F(Config, EmptyFileIsASystemWithoutInstances) {
-  EXPECT_TRUE(parse("").instances.empty());
-  EXPECT_TRUE(parse(lines({"; nothing here", "[system]"})).instances.empty());
+// `compage run` refuses a system with nothing to start: validation says so first.
+TEST_F(Config, ASystemWithNothingToRunIsRefused) {
+  const std::string none =
+      "sys.ini: no instance to run: the file has no [component:instance] section (`compage list` shows the "
+      "components, `compage config NAME` prints one)";
+  EXPECT_EQ(error_of(""), none);
+  EXPECT_EQ(error_of(" \n\t\n\n"), none);
+  EXPECT_EQ(error_of(lines({"; nothing here", "[system]"})), none);
+  EXPECT_EQ(error_of(lines({"[test_worker:a]", "enabled = false", "[test_worker:b]", "enabled = no"})),
+            "sys.ini: no enabled instance to run: every instance has enabled = false (sys.ini:2, sys.ini:4)");
+  EXPECT_EQ(error_of(lines({"[test_worker:a]"}), {"a.enabled=false"}),
+            "sys.ini: no enabled instance to run: every instance has enabled = false (command line (--set "
+            "a.enabled=false))");
+  // Other errors are not followed by this one.
+  EXPECT_EQ(error_of(lines({"[test_worker:a]", "iterations = x"})),
+            "sys.ini:2: [test_worker:a] iterations: 'x' is not an integer");
+  EXPECT_EQ(parse(lines({"[test_worker:a]", "enabled = false", "[test_worker:b]"})).instances.size(), 1u);
+}
+
+TEST_F(Config, AnUnterminatedQuoteIsRefused) {
+  EXPECT_EQ(error_of(lines({"[system]", "name = \"demo", "[test_worker:w]"})),
+            "sys.ini:2: [system] name: \"demo has an unterminated quote (close it with \" at the end of the "
+            "value)");
+  EXPECT_EQ(only_instance(parse(lines({"[system]", "name = \"demo\"", "[test_worker:w]"}))).name, "w");
+  EXPECT_EQ(parse(lines({"[system]", "name = \"demo\"", "[test_worker:w]"})).name, "demo");
 }
 
 TEST_F(Config, SystemSectionAfterTheInstancesStillSetsTheirDefaults) {
@@ -221,11 +243,17 @@ TEST_F(Config, ReplicasOutOfRange) {
 // ---- every class of bad configuration -----------------------------------------------------
 
 TEST_F(Config, UnknownSection) {
-  EXPECT_EQ(error_of(lines({"[system]", "[bogus]"})),
-            "sys.ini:2: unknown section [bogus]: expected [system], [dds] or [component:instance]");
+  const std::string expected =
+      "expected [system], [dds], [topic:NAME], [process:NAME], [host:NAME] or [component:instance]";
+  EXPECT_EQ(error_of(lines({"[system]", "[bogus]"})), "sys.ini:2: unknown section [bogus]: " + expected);
   EXPECT_EQ(error_of(lines({"[sytem]"})),
-            "sys.ini:1: unknown section [sytem]: expected [system], [dds] or [component:instance] (did you mean 'system'?)");
-  EXPECT_EQ(error_of(lines({"[:x]"})), "sys.ini:1: unknown section [:x]: expected [system], [dds] or [component:instance]");
+            "sys.ini:1: unknown section [sytem]: " + expected + " (did you mean 'system'?)");
+  EXPECT_EQ(error_of(lines({"[:x]"})), "sys.ini:1: unknown section [:x]: " + expected);
+  // A misspelt section kind reads as a component: the suggestion names the kind.
+  EXPECT_EQ(error_of(lines({"[topc:x]"})),
+            "sys.ini:1: [topc:x] unknown component 'topc' (did you mean 'topic'?)");
+  EXPECT_EQ(error_of(lines({"[hots:x]"})),
+            "sys.ini:1: [hots:x] unknown component 'hots' (did you mean 'host'?)");
 }
 
 TEST_F(Config, UnknownComponentWithASuggestion) {
@@ -458,7 +486,10 @@ TEST_F(Config, BinaryFile) {
 
 TEST_F(Config, EmptyFileOnDisk) {
   const auto file = dir.write("empty.ini", "");
-  EXPECT_TRUE(compage::load_system_config(file, registry).instances.empty());
+  EXPECT_EQ(error_message([&] { (void)compage::load_system_config(file, registry); }),
+            file.string() +
+                ": no instance to run: the file has no [component:instance] section (`compage list` "
+                "shows the components, `compage config NAME` prints one)");
 }
 
 // Reading a file without permission. Root reads anything, so as root the check runs in a

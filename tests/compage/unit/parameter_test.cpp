@@ -128,8 +128,18 @@ TEST(ParameterString, QuotesAreRemovedAndKeepSpaces) {
   EXPECT_EQ(parsed<std::string>(p, "\"\""), "");
   EXPECT_EQ(parsed<std::string>(p, ""), "");
   EXPECT_EQ(parsed<std::string>(p, "two words"), "two words");
-  EXPECT_EQ(parsed<std::string>(p, "\"unterminated"), "\"unterminated");
-  EXPECT_EQ(parsed<std::string>(p, "\""), "\"");
+  EXPECT_EQ(parsed<std::string>(p, "say \"hi\""), "say \"hi\"");  // a quote inside is kept
+}
+
+TEST(ParameterString, AnUnterminatedQuoteIsRefused) {
+  const auto p = Parameter::string("s", "", "");
+  EXPECT_EQ(error_message([&] { (void)p.parse("\"demo"); }),
+            "\"demo has an unterminated quote (close it with \" at the end of the value)");
+  EXPECT_THAT(error_message([&] { (void)p.parse("  \"  "); }), HasSubstr("unterminated quote"));
+  const auto list = Parameter::strings("l", {}, "");
+  EXPECT_EQ(
+      error_message([&] { (void)list.parse("a, \"b"); }),
+      "element 2 of the list: \"b has an unterminated quote (close it with \" at the end of the value)");
 }
 
 // ---- durations --------------------------------------------------------------------------
@@ -331,6 +341,7 @@ TEST(FormatValue, ParseOfFormatGivesTheValueBack) {
       {Parameter::string("s", "", ""), std::string("a;b")},
       {Parameter::string("s", "", ""), std::string("#hash")},
       {Parameter::string("s", "", ""), std::string("\"quoted\"")},
+      {Parameter::string("s", "", ""), std::string("\"half")},
       {Parameter::string("s", "", ""), std::string("\ttab")},
       {Parameter::duration("d", 0s, ""), Duration(0)},
       {Parameter::duration("d", 0s, ""), Duration(1)},

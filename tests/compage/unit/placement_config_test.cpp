@@ -56,6 +56,51 @@ TEST(DdsSection, BadValueNamesTheKey) {
   EXPECT_THAT(message, HasSubstr("place.ini:3: [dds] domain_id:"));
 }
 
+// Integers are range-checked before they are narrowed: 4294967295 used to become -1, "unset",
+// and the default domain was used without a word.
+TEST(DdsSection, DomainIdOutOfRangeIsRefusedNotWrapped) {
+  for (const char* id : {"4294967295", "2147483648", "233"}) {
+    EXPECT_THAT(parse_error(std::string("[dds]\ndomain_id = ") + id + "\n" + pair),
+                HasSubstr(std::string("place.ini:2: [dds] domain_id: dds key 'domain_id': dds: domain_id ") +
+                          id + " is outside 0 ... 232"))
+        << id;
+  }
+  EXPECT_THAT(
+      parse_error("[dds]\ndomain_id = 4294967296\n" + pair),
+      HasSubstr("place.ini:2: [dds] domain_id: dds key 'domain_id': domain_id '4294967296' is too large"));
+  EXPECT_THAT(parse_error("[dds]\ndomain_id = -1\n" + pair), HasSubstr("place.ini:2: [dds] domain_id:"));
+  EXPECT_EQ(parse("[dds]\ndomain_id = 232\n" + pair).dds.domain_id, 232);
+  EXPECT_EQ(parse("[dds]\ndomain_id = 0\n" + pair).dds.domain_id, 0);
+}
+
+// A range error of a topic key names the key's line, not the [topic:] header.
+TEST(TopicSection, RangeErrorsNameTheKeysLine) {
+  const struct {
+    const char* line;
+    const char* what;
+  } cases[] = {
+      {"depth = 0", "depth 0 is outside 1 ... 1024"},
+      {"depth = 5000", "depth 5000 is outside 1 ... 1024"},
+      {"max_held = 0", "max_held 0 is outside 1 ... 1024"},
+      {"max_endpoints = 1", "max_endpoints 1 is outside 2 ... 1024"},
+      {"max_payload = 64GiB", "max_payload above 32 GiB"},
+      {"depth = 4294967296", "depth '4294967296' is too large"},
+  };
+  for (const auto& c : cases) {
+    const auto message = parse_error(pair + "[topic:numbers]\nexternal = false\n" + c.line + "\n");
+    const std::string key(c.line, std::string_view(c.line).find(' '));
+    EXPECT_THAT(message, HasSubstr("place.ini:7: [topic:numbers] " + key + ": topic 'numbers'")) << c.line;
+    EXPECT_THAT(message, HasSubstr(c.what)) << c.line;
+    EXPECT_THAT(message, Not(HasSubstr("place.ini:5"))) << message;  // the header, once
+  }
+  // Both keys are reported, each at its line, and a good key after a bad one is kept.
+  const auto both = parse_error(pair + "[topic:numbers]\ndepth = 0\nmax_held = 2000\n");
+  EXPECT_THAT(both, HasSubstr("place.ini:6: [topic:numbers] depth:"));
+  EXPECT_THAT(both, HasSubstr("place.ini:7: [topic:numbers] max_held:"));
+  EXPECT_EQ(parse(pair + "[topic:numbers]\ndepth = 1024\nmax_held = 8\n").topic("numbers")->options.depth,
+            1024U);
+}
+
 TEST(Placement, AutoIsInprocInOneProcessAndShmAcrossProcesses) {
   EXPECT_EQ(parse(pair).topic("numbers")->options.transport, icom::Transport::inproc);
   EXPECT_EQ(parse("[number_source:src]\nout.out = numbers\nprocess = a\n[number_sink:sink]\nin.in = numbers\nprocess = a\n")
@@ -242,6 +287,42 @@ TEST(Hosts, ImpossibleHostPlacements) {
   EXPECT_THAT(error_message([&] { (void)parse_for(two_hosts, "bsae"); }),
               HasSubstr("--host bsae: place.ini has no [host:bsae] (did you mean 'base'?); its hosts: robot, base"));
   EXPECT_THAT(error_message([&] { (void)parse_for(pair, "a"); }), HasSubstr("--host a: place.ini declares no hosts"));
+}
+
+// An address that is not an IPv4 address is refused at its line; before, `validate` accepted
+// it and `compage run` failed inside Cyclone DDS naming an instance's line.
+TEST(Hosts, AnAddressMustBeAnIpv4Address) {
+  for (const char* bad : {"not-an-ip", "10.77.0", "999.300.1.1", "10.0.0.1.5", "robot.local", "010.0.0.1"}) {
+    const auto message = parse_error(std::string("[host:a]\naddress = ") + bad +
+                                     "\n[host:b]\naddress = 10.0.0.2\n" + pair + "host = b\n");
+    EXPECT_THAT(message,
+                HasSubstr(std::string("place.ini:2: [host:a] address: '") + bad +
+                          "' is not an IPv4 address (four numbers 0-255, e.g. 10.0.0.2; host names are not "
+                          "accepted)"))
+        << bad;
+    EXPECT_THAT(message, Not(HasSubstr("needs address"))) << message;
+  }
+  EXPECT_THAT(parse_error("[host:a]\naddress = fe80::1\n" + pair),
+              HasSubstr("place.ini:2: [host:a] address: 'fe80::1' is an IPv6 address"));
+  EXPECT_THAT(parse_error("[host:a]\naddress = 10.0.0.1\ninterfaces = eth0, 10.0.0.256\n" + pair),
+              HasSubstr("place.ini:3: [host:a] interfaces: '10.0.0.256' is not an IPv4 address"));
+  EXPECT_THAT(
+      parse_error("[host:a]\naddress = 10.0.0.1\ninterfaces = a/b\n" + pair),
+      HasSubstr("place.ini:3: [host:a] interfaces: 'a/b' is not a network interface name (character '/')"));
+  const auto good = parse("[host:a]\naddress = 192.168.1.20\ninterfaces = enp3s0, 192.168.1.20\n" + pair);
+  EXPECT_EQ(good.hosts.at(0).address, "192.168.1.20");
+  EXPECT_EQ(good.hosts.at(0).interfaces, (std::vector<std::string>{"enp3s0", "192.168.1.20"}));
+}
+
+// `compage run --host b` refuses a host with nothing to start; validation says so first.
+TEST(Hosts, AHostWithoutEnabledInstancesIsRefused) {
+  EXPECT_EQ(parse_error("[host:a]\naddress = 10.0.0.1\n[host:b]\naddress = 10.0.0.2\n" + pair),
+            "place.ini:3: [host:b] no enabled instance runs on this host (`compage run --host b` would have "
+            "nothing "
+            "to start); place one with host = b or remove the section");
+  EXPECT_THAT(parse_error("[host:a]\naddress = 10.0.0.1\n[host:b]\naddress = 10.0.0.2\n" + pair +
+                          "host = b\nenabled = false\n"),
+              HasSubstr("place.ini:3: [host:b] no enabled instance runs on this host"));
 }
 
 }  // namespace hosts
