@@ -36,10 +36,19 @@ quiet install "$cmake" --install "$build_dir" --prefix "$prefix"
 test -x "$prefix/bin/compage" || fail "no $prefix/bin/compage"
 test -f "$prefix/include/compage/component.hpp" || fail "headers not installed"
 
-step "configure and build the consumer against the installed package"
+step "configure and build the consumer against the installed package (no CMAKE_BUILD_TYPE)"
+# Without a build type CMake compiles with no optimisation; find_package(compage) defaults it.
 quiet configure "$cmake" -S "$project_dir" -B "$work/build" -G "$generator" \
   -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_CXX_FLAGS="$cxx_flags" \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo
+  -DCMAKE_EXPORT_COMPILE_COMMANDS=ON
+grep -q '^CMAKE_BUILD_TYPE:STRING=RelWithDebInfo$' "$work/build/CMakeCache.txt" \
+  || { grep CMAKE_BUILD_TYPE "$work/build/CMakeCache.txt" >&2; fail "the default build type is not RelWithDebInfo"; }
+grep 'hello.cpp' "$work/build/compile_commands.json" | grep -q -- '-O2' \
+  || { cat "$work/build/compile_commands.json" >&2; fail "hello.cpp is not compiled with -O2 by default"; }
+# An explicit build type is the project's to choose.
+quiet configure-debug "$cmake" -S "$project_dir" -B "$work/build-debug" -G "$generator" \
+  -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE=Debug
+grep -q '^CMAKE_BUILD_TYPE:STRING=Debug$' "$work/build-debug/CMakeCache.txt" || fail "CMAKE_BUILD_TYPE=Debug was overridden"
 quiet build "$cmake" --build "$work/build"
 quiet install-consumer "$cmake" --install "$work/build" --prefix "$prefix"
 plugin=$(find "$prefix" -name hello.so -path '*/compage/*' | head -n 1)
