@@ -25,7 +25,8 @@ set_target_properties(compage PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${
 compage_target_warnings(compage)
 
 # The command-line tool.
-add_executable(compage_cli app/main.cpp app/control.cpp app/graph.cpp app/launcher.cpp app/signal_waiter.cpp)
+add_executable(compage_cli app/main.cpp app/control.cpp app/graph.cpp app/launcher.cpp app/run_lock.cpp
+  app/signal_waiter.cpp)
 set_target_properties(compage_cli PROPERTIES OUTPUT_NAME compage EXPORT_NAME cli)
 target_link_libraries(compage_cli PRIVATE compage::compage CLI11::CLI11 nlohmann_json::nlohmann_json)
 

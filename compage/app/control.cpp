@@ -5,12 +5,15 @@
 #include <algorithm>
 #include <cstring>
 #include <future>
+#include <map>
 #include <random>
 #include <set>
 
 #include <fmt/format.h>
 
 #include <icom/error.hpp>
+
+#include "run_lock.hpp"
 
 namespace compage::cli {
 namespace {
@@ -67,10 +70,23 @@ json loop_json(const LoopStatistics& s) {
 
 }  // namespace
 
-std::string control_topic(const std::string& host, const std::string& process) {
+namespace {
+std::atomic<pid_t> this_launcher{0};
+}  // namespace
+
+void set_control_launcher(pid_t launcher) noexcept {
+  this_launcher.store(launcher);
+}
+pid_t control_launcher() noexcept {
+  return this_launcher.load();
+}
+
+std::string control_topic(const std::string& host, const std::string& process, pid_t launcher) {
   std::string name = process_label(process);
   std::replace(name.begin(), name.end(), '#', '.');  // process names never hold '.'
-  return fmt::format("compage.control/{}/{}", host.empty() ? std::string("local") : host, name);
+  std::string topic = fmt::format("compage.control/{}/{}", host.empty() ? std::string("local") : host, name);
+  if (launcher > 0) topic += fmt::format("/{}", launcher);
+  return topic;
 }
 
 icom::TopicOptions control_options(const SystemConfig& config, const std::string& topic) {
@@ -110,6 +126,7 @@ json ControlServer::render() {
            {"host", config_.host},
            {"process", process_label(process_)},
            {"pid", ::getpid()},
+           {"launcher", control_launcher()},
            {"uptime_s", std::chrono::duration<double>(Clock::now() - started_).count()}};
   json instances = json::array();
   if (report_.system != nullptr) {
@@ -219,15 +236,17 @@ namespace {
 struct Target {
   std::string host;
   std::string process;  // "" = main
+  pid_t launcher = 0;   // the run's launcher; 0 in a multi-host system
 };
 
 // One process's document, or why there is none.
 json ask(icom::Domain& domain, const SystemConfig& config, const Target& target,
          std::chrono::milliseconds timeout) {
   json out{{"host", target.host}, {"process", process_label(target.process)}, {"reachable", false}};
+  if (target.launcher > 0) out["launcher"] = target.launcher;
   try {
     auto requester = domain.requester<ControlRequest, ControlReply>(
-        control_options(config, control_topic(target.host, target.process)));
+        control_options(config, control_topic(target.host, target.process, target.launcher)));
     ControlRequest request;
     request.token = std::random_device{}() | (std::uint64_t{std::random_device{}()} << 32);
     std::string text;
@@ -261,6 +280,10 @@ json ask(icom::Domain& domain, const SystemConfig& config, const Target& target,
     }
     doc["reachable"] = true;
     doc["host"] = target.host;
+    if (target.launcher > 0 && doc.value("launcher", 0) != target.launcher) {
+      out["error"] = fmt::format("a reply from another run (launcher {})", doc.value("launcher", 0));
+      return out;
+    }
     return doc;
   } catch (const icom::Error& e) {
     out["error"] = e.what();
@@ -284,25 +307,90 @@ double number(const json& object, const char* key) {
 }  // namespace
 
 json query_status(const SystemConfig& config, std::chrono::milliseconds timeout) {
-  std::vector<Target> targets;
-  std::vector<std::string> hosts;
-  if (config.hosts.empty()) hosts.emplace_back();
-  for (const auto& h : config.hosts) hosts.push_back(h.name);
-  for (const auto& host : hosts) {
-    targets.push_back({host, ""});
-    for (const auto& p : config.processes) {
-      if (p.host == host) targets.push_back({host, p.name});
+  icom::Domain domain(icom_domain_name(config.name), icom::Transport::shm, config.dds);
+  const auto ask_all = [&](const std::vector<Target>& targets) {
+    std::vector<std::future<json>> answers;
+    for (const auto& target : targets) {
+      answers.push_back(
+          std::async(std::launch::async, [&, target] { return ask(domain, config, target, timeout); }));
+    }
+    std::vector<json> out;
+    for (auto& a : answers) out.push_back(a.get());
+    return out;
+  };
+  std::set<std::string> wanted;  // the instances of this .ini
+  for (const auto& i : config.instances) wanted.insert(i.name);
+
+  json processes = json::array();
+  if (config.hosts.size() <= 1) {
+    // One host: every run of the system there has a launcher in its lock file; its control
+    // topics carry that pid. Ask each launcher, keep the runs of this .ini's instances (a
+    // launcher that does not answer is kept: it says why), then ask their process groups.
+    std::vector<Target> launchers;
+    const std::string host = config.hosts.empty() ? std::string() : config.hosts.front().name;
+    for (const pid_t pid : running_launchers(config.name)) launchers.push_back({host, "", pid});
+    if (launchers.empty()) {
+      processes.push_back(
+          {{"host", host},
+           {"process", "main"},
+           {"reachable", false},
+           {"error", fmt::format("not running: no launcher of system '{}' on this host", config.name)}});
+    }
+    std::vector<Target> groups;
+    for (auto& doc : ask_all(launchers)) {
+      const pid_t pid = doc.value("launcher", 0);
+      bool mine = !doc.value("reachable", false);
+      std::vector<std::string> group_names;
+      for (const auto& i : doc.value("instances", json::array()))
+        mine = mine || (i.is_object() && wanted.count(i.value("name", "")) > 0);
+      for (const auto& g : doc.value("groups", json::array())) {
+        group_names.push_back(g.value("name", ""));
+        for (const auto& i : g.value("instances", json::array())) {
+          mine = mine || (i.is_string() && wanted.count(i.get<std::string>()) > 0);
+        }
+      }
+      if (!doc.value("reachable", false)) {
+        for (const auto& p : config.processes) group_names.push_back(p.name);
+      }
+      if (!mine) continue;
+      for (const auto& g : group_names) {
+        if (!g.empty()) groups.push_back({host, g, pid});
+      }
+      processes.push_back(std::move(doc));
+    }
+    for (auto& doc : ask_all(groups)) processes.push_back(std::move(doc));
+  } else {
+    std::vector<Target> targets;
+    for (const auto& h : config.hosts) {
+      targets.push_back({h.name, ""});
+      for (const auto& p : config.processes) {
+        if (p.host == h.name) targets.push_back({h.name, p.name});
+      }
+    }
+    for (auto& doc : ask_all(targets)) processes.push_back(std::move(doc));
+  }
+
+  // Which document answers for which instance: a reachable process that reports it, else
+  // the (unreachable) process the .ini places it in.
+  std::map<std::string, const json*> doc_of;
+  std::map<std::string, const json*> group_of;  // the launcher's entry of its process group
+  static const json none = json::array();
+  const auto array_at = [](const json& object, const char* key) -> const json& {
+    const auto it = object.find(key);
+    return it != object.end() && it->is_array() ? *it : none;
+  };
+  for (const auto& p : processes) {
+    if (!p.value("reachable", false)) continue;
+    for (const auto& i : array_at(p, "instances")) {
+      if (i.is_object()) doc_of.emplace(i.value("name", ""), &p);
+    }
+    for (const auto& g : array_at(p, "groups")) {
+      if (!g.is_object()) continue;
+      for (const auto& i : array_at(g, "instances")) {
+        if (i.is_string()) group_of.emplace(i.get<std::string>(), &g);
+      }
     }
   }
-  icom::Domain domain(icom_domain_name(config.name), icom::Transport::shm, config.dds);
-  std::vector<std::future<json>> answers;
-  for (const auto& target : targets) {
-    answers.push_back(
-        std::async(std::launch::async, [&, target] { return ask(domain, config, target, timeout); }));
-  }
-  json processes = json::array();
-  for (auto& a : answers) processes.push_back(a.get());
-
   const auto process_doc = [&](const std::string& host, const std::string& process) -> const json* {
     for (const auto& p : processes) {
       if (p.value("host", std::string()) == host &&
@@ -317,11 +405,10 @@ json query_status(const SystemConfig& config, std::chrono::milliseconds timeout)
              {"component", i.component},
              {"host", i.host},
              {"process", process_label(i.process)}};
-    const json* doc = process_doc(i.host, i.process);
-    const json* launcher = process_doc(i.host, "");
-    const json* group = launcher != nullptr && launcher->contains("groups")
-                            ? find_named((*launcher)["groups"], i.process)
-                            : nullptr;
+    const auto found = doc_of.find(i.name);
+    const json* doc = found != doc_of.end() ? found->second : process_doc(i.host, i.process);
+    const auto g = group_of.find(i.name);
+    const json* group = g != group_of.end() ? g->second : nullptr;
     out["restarts"] = group != nullptr ? group->value("restarts", 0) : 0;
     if (doc != nullptr && doc->value("reachable", false)) {
       out["pid"] = doc->value("pid", 0);
@@ -363,6 +450,13 @@ json query_status(const SystemConfig& config, std::chrono::milliseconds timeout)
     std::uint64_t timeouts = 0;
     double latency_p50 = -1;
     double latency_p99 = -1;
+    // A writer outside the system (an external topic): the readers' counts stand in, the
+    // busiest subscriber's (each sees every message) or every puller's together.
+    bool writer_seen = false;
+    double reader_rate = 0;
+    double reader_bytes_rate = 0;
+    std::uint64_t reader_messages = 0;
+    const bool each_reader_sees_all = pattern == icom::Pattern::pub_sub;
     for (const auto& i : instances) {
       if (!i.contains("ports")) continue;
       for (const auto& p : i["ports"]) {
@@ -370,17 +464,29 @@ json query_status(const SystemConfig& config, std::chrono::milliseconds timeout)
         const std::string kind = p.value("kind", std::string());
         const bool writer = kind == "publisher" || kind == "pusher" || kind == "requester";
         if (writer) {
+          writer_seen = true;
           rate += number(p, "messages_per_s");
           bytes_rate += number(p, "bytes_per_s");
           messages += p.value("messages", std::uint64_t{0});
           dropped += p.value("dropped", std::uint64_t{0});
         } else {
           skipped += p.value("skipped", std::uint64_t{0});
+          const auto m = p.value("messages", std::uint64_t{0});
+          reader_rate = each_reader_sees_all ? std::max(reader_rate, number(p, "messages_per_s"))
+                                             : reader_rate + number(p, "messages_per_s");
+          reader_bytes_rate = each_reader_sees_all ? std::max(reader_bytes_rate, number(p, "bytes_per_s"))
+                                                   : reader_bytes_rate + number(p, "bytes_per_s");
+          reader_messages = each_reader_sees_all ? std::max(reader_messages, m) : reader_messages + m;
           if (p.contains("latency_p50_us")) latency_p50 = std::max(latency_p50, number(p, "latency_p50_us"));
           if (p.contains("latency_p99_us")) latency_p99 = std::max(latency_p99, number(p, "latency_p99_us"));
         }
         timeouts += p.value("timeouts", std::uint64_t{0});
       }
+    }
+    if (!writer_seen) {
+      rate = reader_rate;
+      bytes_rate = reader_bytes_rate;
+      messages = reader_messages;
     }
     out["messages"] = messages;
     out["messages_per_s"] = rate;

@@ -5,6 +5,7 @@
 // user and system) or, in a multi-host system, over DDS. `compage status` asks each of them
 // and shows the whole system.
 
+#include <sys/types.h>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -55,8 +56,18 @@ ICOM_MESSAGE(compage::cli::ControlReply, "compage.ControlReply");
 
 namespace compage::cli {
 
-/// The control topic of process `process` ("" = the main process) on `host`.
-std::string control_topic(const std::string& host, const std::string& process);
+/// Which run this process belongs to: the pid of its launcher (itself, or the launcher of
+/// its process group); 0 in a multi-host system, whose control topics are DDS and carry no
+/// pid (one run per system and host, see run_lock.hpp). Set once, before any control topic
+/// is named.
+void set_control_launcher(pid_t launcher) noexcept;
+pid_t control_launcher() noexcept;
+
+/// The control topic of process `process` ("" = the main process) on `host` of the run of
+/// launcher `launcher`: `compage.control/<host>/<process>/<pid>` (without `/<pid>` for 0).
+/// Each run of a system has its own, so two runs that join never answer for each other.
+std::string control_topic(const std::string& host, const std::string& process,
+                          pid_t launcher = control_launcher());
 /// The icom options of control topics of `config` (shm, or dds with hosts).
 icom::TopicOptions control_options(const SystemConfig& config, const std::string& topic);
 
@@ -100,6 +111,8 @@ class ControlServer {
 };
 
 /// The document of one whole system: every host's processes asked (in parallel), merged.
+/// On one host, the runs are those the system's lock file lists (running_launchers()); of
+/// those, the runs of `config`'s instances (a .ini that joins another shows its own run).
 /// Processes that do not answer are listed with "reachable": false and the reason.
 nlohmann::json query_status(const SystemConfig& config, std::chrono::milliseconds timeout);
 

@@ -29,6 +29,8 @@
 #include "compage/error.hpp"
 #include "compage/system.hpp"
 #include "control.hpp"
+#include "restart.hpp"
+#include "run_lock.hpp"
 #include "signal_waiter.hpp"
 
 namespace compage::cli {
@@ -96,7 +98,8 @@ void unlink_segments(const std::vector<std::string>& prefixes) {
   for (const auto& name : doomed) ::shm_unlink(("/" + name).c_str());
 }
 
-[[noreturn]] void janitor_main(int fd, const std::vector<std::string>& prefixes) {
+[[noreturn]] void janitor_main(int fd, const std::vector<std::string>& prefixes, int lock_fd,
+                               const char* lock_path) {
   std::set<pid_t> live;
   for (;;) {
     std::int32_t message = 0;
@@ -115,16 +118,57 @@ void unlink_segments(const std::vector<std::string>& prefixes) {
     std::this_thread::sleep_for(5ms);
   }
   unlink_segments(prefixes);
+  release_run_lock(lock_fd, lock_path);  // last: no new run starts before the segments are gone
   ::_exit(0);
 }
 
 class Janitor {
  public:
-  explicit Janitor(const std::vector<std::string>& prefixes) {
+  Janitor(std::vector<std::string> prefixes, const RunLock* lock)
+      : prefixes_(std::move(prefixes)),
+        lock_fd_(lock != nullptr ? lock->fd() : -1),
+        lock_path_(lock != nullptr ? lock->path() : std::string()) {
+    start();
+  }
+  ~Janitor() {
+    if (fd_ >= 0) ::close(fd_);  // EOF: it cleans up what is left and exits
+    int status = 0;
+    while (pid_ > 0 && ::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+    }
+  }
+  Janitor(const Janitor&) = delete;
+  Janitor& operator=(const Janitor&) = delete;
+  void started(pid_t pid) { send(pid); }
+  void reaped(pid_t pid) { send(-pid); }
+  pid_t pid() const noexcept { return pid_; }
+
+  /// If the janitor died (it is in a process group of its own, so a stray kill reaches it
+  /// alone): how it ended, and it is reaped. Then restart() starts another.
+  std::optional<int> ended() {
+    int status = 0;
+    if (pid_ <= 0 || ::waitpid(pid_, &status, WNOHANG) != pid_) return std::nullopt;
+    pid_ = -1;
+    return status;
+  }
+  /// A new janitor, told of the children `live`. Forked from a process with threads: the
+  /// child only reads a pipe, sleeps and unlinks (malloc is fork-safe in glibc).
+  void restart(const std::vector<pid_t>& live) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+    start();
+    for (const pid_t p : live) started(p);
+  }
+
+ private:
+  void start() {
     int fds[2];
     if (::pipe2(fds, O_CLOEXEC) != 0) throw Error(fmt::format("pipe: {}", std::strerror(errno)));
     const pid_t pid = ::fork();
-    if (pid < 0) throw Error(fmt::format("fork: {}", std::strerror(errno)));
+    if (pid < 0) {
+      ::close(fds[0]);
+      ::close(fds[1]);
+      throw Error(fmt::format("fork: {}", std::strerror(errno)));
+    }
     if (pid == 0) {
       ::close(fds[1]);
       ::setpgid(0, 0);  // a Ctrl-C to the launcher's group does not reach it
@@ -133,25 +177,19 @@ class Janitor {
       pthread_sigmask(SIG_SETMASK, &none, nullptr);
       signal(SIGINT, SIG_IGN);
       signal(SIGTERM, SIG_IGN);
-      janitor_main(fds[0], prefixes);
+      // It holds the run lock (the same open file) until it has cleaned up.
+      janitor_main(fds[0], prefixes_, lock_fd_, lock_path_.c_str());
     }
     ::close(fds[0]);
     pid_ = pid;
     fd_ = fds[1];
   }
-  ~Janitor() {
-    ::close(fd_);  // EOF: it cleans up what is left and exits
-    int status = 0;
-    while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
-    }
+  void send(std::int32_t message) {
+    if (fd_ >= 0) (void)!::write(fd_, &message, sizeof message);
   }
-  Janitor(const Janitor&) = delete;
-  Janitor& operator=(const Janitor&) = delete;
-  void started(pid_t pid) { send(pid); }
-  void reaped(pid_t pid) { send(-pid); }
-
- private:
-  void send(std::int32_t message) { (void)!::write(fd_, &message, sizeof message); }
+  std::vector<std::string> prefixes_;
+  int lock_fd_ = -1;
+  std::string lock_path_;
   pid_t pid_ = -1;
   int fd_ = -1;
 };
@@ -168,15 +206,35 @@ struct Group {
   bool down = false;              // ended and will not be restarted
   bool failed = false;            // its last end was a failure
   std::string last_end;           // how it last ended
+  int crash_fd = -1;              // the read end of its crash pipe (see crash_note), or -1
 };
 
-// How long a process must run for its next crash to count as a new one: the backoff starts
-// again and the count towards max_restarts too.
-Duration stable_run(const ProcessConfig& config) {
-  return std::max<Duration>(Duration(std::chrono::seconds(30)), 10 * config.restart_backoff);
+// "process group 'robot' (pid 12, instances a, b)"
+std::string group_label(const Group& g, pid_t pid) {
+  return fmt::format("process group '{}' (pid {}, instance{} {})", g.config->name, pid,
+                     g.config->instances.size() == 1 ? "" : "s", fmt::join(g.config->instances, ", "));
 }
 
-pid_t spawn(const std::vector<std::string>& args, pid_t launcher) {
+// What a child that died of a signal wrote in its crash pipe (main.cpp, run-group):
+// "<phase> <instance>\n" from its fatal-signal handler. Anything else is ignored.
+std::string crash_note(const Group& g) {
+  if (g.crash_fd < 0) return {};
+  char buffer[256];
+  const ssize_t n = ::read(g.crash_fd, buffer, sizeof buffer - 1);
+  if (n <= 0) return {};
+  const std::string_view text(buffer, static_cast<std::size_t>(n));
+  const auto space = text.find(' ');
+  const auto end = text.find('\n');
+  if (space == std::string_view::npos || end == std::string_view::npos || end < space) return {};
+  const std::string phase(text.substr(0, space));
+  const std::string instance(text.substr(space + 1, end - space - 1));
+  if (phase != "constructor" && phase != "loop" && phase != "destructor") return {};
+  const auto& names = g.config->instances;
+  if (std::find(names.begin(), names.end(), instance) == names.end()) return {};
+  return fmt::format("; instance '{}' was in its {}", instance, phase);
+}
+
+pid_t spawn(const std::vector<std::string>& args, pid_t launcher, int keep_fd) {
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
@@ -186,6 +244,7 @@ pid_t spawn(const std::vector<std::string>& args, pid_t launcher) {
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // dies with the launcher's main thread
   if (::getppid() != launcher) ::_exit(127);  // the launcher died before prctl
   ::setpgid(0, 0);  // signals to the launcher's process group reach the launcher only
+  if (keep_fd >= 0) ::fcntl(keep_fd, F_SETFD, 0);  // the crash pipe survives exec
   ::execv(argv[0], argv.data());
   ::_exit(127);
 }
@@ -220,14 +279,20 @@ std::vector<std::string> owned_segment_prefixes(const SystemConfig& config) {
   return out;
 }
 
-int run_launcher(const SystemConfig& config, const ChildCommand& child) {
-  Janitor janitor(owned_segment_prefixes(config));  // before any thread: it is forked
+void remove_owned_segments(const SystemConfig& config) {
+  unlink_segments(owned_segment_prefixes(config));
+}
+
+int run_launcher(const SystemConfig& config, const ChildCommand& child, const RunLock* run_lock) {
+  const auto prefixes = owned_segment_prefixes(config);
+  Janitor janitor(prefixes, run_lock);  // before any thread: it is forked
 
   auto sink = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
   sink->set_pattern(child_log_pattern("launcher"));
   auto log = std::make_shared<spdlog::logger>(config.name, sink);
   log->set_level(config.log_level == "warn" ? spdlog::level::warn : spdlog::level::from_str(config.log_level));
   log->flush_on(spdlog::level::info);
+  log->info("the janitor (pid {}) removes the system's segments if this process is killed", janitor.pid());
 
   // The supervision loop sleeps in poll() on this eventfd (a stop signal) and on a pidfd per
   // child, so a child's death is seen at once rather than at the next tick.
@@ -239,14 +304,16 @@ int run_launcher(const SystemConfig& config, const ChildCommand& child) {
     }
   } close_wake{wake};  // after the signal waiter is gone (declared before it)
   std::atomic<bool> stop_signalled{false};
-  SignalWaiter signals([&](int sig) {
-    fmt::print(stderr, "compage: received {}, stopping (send it again to exit at once)\n",
-               sig == SIGINT ? "SIGINT" : "SIGTERM");
-    std::fflush(stderr);
-    stop_signalled.store(true);
-    const std::uint64_t one = 1;
-    if (wake >= 0) (void)!::write(wake, &one, sizeof one);
-  });
+  SignalWaiter signals(
+      [&](int sig) {
+        fmt::print(stderr, "compage: received {}, stopping (send it again to exit at once)\n",
+                   sig == SIGINT ? "SIGINT" : "SIGTERM");
+        std::fflush(stderr);
+        stop_signalled.store(true);
+        const std::uint64_t one = 1;
+        if (wake >= 0) (void)!::write(wake, &one, sizeof one);
+      },
+      [&prefixes] { unlink_segments(prefixes); });  // the children die with it (PDEATHSIG)
 
   // The main process's own instances.
   SystemConfig main_config = config;
@@ -286,7 +353,16 @@ int run_launcher(const SystemConfig& config, const ChildCommand& child) {
     }
     args.push_back("--set");
     args.push_back("system.duration=0s");  // the launcher keeps the time
-    g.pid = spawn(args, self);
+    if (g.crash_fd >= 0) ::close(g.crash_fd);
+    g.crash_fd = -1;
+    int crash[2] = {-1, -1};
+    if (::pipe2(crash, O_CLOEXEC | O_NONBLOCK) == 0) {
+      g.crash_fd = crash[0];
+      args.push_back("--crash-fd");
+      args.push_back(std::to_string(crash[1]));
+    }
+    g.pid = spawn(args, self, crash[1]);
+    if (crash[1] >= 0) ::close(crash[1]);
     g.restart_at.reset();
     if (g.pid < 0) {
       log->error("process group '{}' could not be started: fork: {}", g.config->name, std::strerror(errno));
@@ -335,40 +411,36 @@ int run_launcher(const SystemConfig& config, const ChildCommand& child) {
     janitor.reaped(g.pid);
     if (g.pidfd >= 0) ::close(g.pidfd);
     g.pidfd = -1;
-    // A run longer than the stable time resets the backoff and the count towards max_restarts:
-    // those limit a crash loop, not crashes days apart.
-    const auto ran = Clock::now() - g.started_at;
-    if (g.restarts > 0 && ran >= stable_run(*g.config)) g.restarts = 0;
     const pid_t pid = g.pid;
     g.pid = -1;
     g.failed = failed_status(status);
-    g.last_end = describe_status(status);
+    g.last_end = describe_status(status) + (WIFSIGNALED(status) ? crash_note(g) : std::string());
+    const std::string label = group_label(g, pid);
+    if (stopping) {
+      g.down = true;
+      return;
+    }
     const auto policy = g.config->restart;
-    const bool wanted = !stopping && (policy == RestartPolicy::always ||
-                                      (policy == RestartPolicy::on_failure && g.failed));
-    if (!wanted) {
-      g.down = true;
-      if (!stopping) {
-        log->log(g.failed ? spdlog::level::err : spdlog::level::info, "process group '{}' (pid {}) {}; restart = {}: it stays down",
-                 g.config->name, pid, g.last_end, to_string(policy));
-      }
-      return;
+    const auto decision = decide_restart(*g.config, g.failed, Clock::now() - g.started_at, g.restarts);
+    g.restarts = decision.restarts;
+    switch (decision.action) {
+      case RestartDecision::Action::stay_down:
+        g.down = true;
+        log->log(g.failed ? spdlog::level::err : spdlog::level::info, "{} {}; restart = {}: it stays down",
+                 label, g.last_end, to_string(policy));
+        return;
+      case RestartDecision::Action::limit_reached:
+        g.down = true;
+        g.failed = true;
+        log->error("{} {}; max_restarts = {} reached: it stays down", label, g.last_end,
+                   g.config->max_restarts);
+        return;
+      case RestartDecision::Action::restart: break;
     }
-    if (g.config->max_restarts > 0 && g.restarts >= g.config->max_restarts) {
-      g.down = true;
-      g.failed = true;
-      log->error("process group '{}' (pid {}) {}; max_restarts = {} reached: it stays down", g.config->name, pid,
-                 g.last_end, g.config->max_restarts);
-      return;
-    }
-    ++g.restarts;
     ++g.total_restarts;
-    auto delay = g.config->restart_backoff;
-    for (int i = 1; i < g.restarts && delay < Duration(30s); ++i) delay *= 2;
-    delay = std::min<Duration>(delay, Duration(30s));
-    g.restart_at = Clock::now() + delay;
-    log->warn("process group '{}' (pid {}) {}; restarting it in {} ms (restart {}{})", g.config->name, pid, g.last_end,
-              std::chrono::duration_cast<std::chrono::milliseconds>(delay).count(), g.restarts,
+    g.restart_at = Clock::now() + decision.delay;
+    log->warn("{} {}; restarting it in {} ms (restart {}{})", label, g.last_end,
+              std::chrono::duration_cast<std::chrono::milliseconds>(decision.delay).count(), g.restarts,
               g.config->max_restarts > 0 ? fmt::format(" of {}", g.config->max_restarts) : std::string());
   };
   const auto reap = [&](bool block) {
@@ -405,6 +477,21 @@ int run_launcher(const SystemConfig& config, const ChildCommand& child) {
       }
     }
     reap(false);
+    if (const pid_t dead = janitor.pid(); const auto status = janitor.ended()) {
+      // Without it a kill -9 of this process would leave every segment behind.
+      std::vector<pid_t> live;
+      for (const auto& g : groups) {
+        if (g.pid > 0) live.push_back(g.pid);
+      }
+      try {
+        janitor.restart(live);
+        log->warn("the janitor (pid {}) {}; started another (pid {})", dead, describe_status(*status),
+                  janitor.pid());
+      } catch (const Error& e) {
+        log->error("the janitor (pid {}) {}; no other could be started: {}", dead, describe_status(*status),
+                   e.what());
+      }
+    }
     for (auto& g : groups) {
       if (g.pid < 0 && !g.down && g.restart_at && Clock::now() >= *g.restart_at) start_group(g);
     }
@@ -465,6 +552,9 @@ int run_launcher(const SystemConfig& config, const ChildCommand& child) {
       std::fflush(nullptr);
       std::_Exit(1);  // a thread that would not stop is still running (see command_run)
     }
+  }
+  for (auto& g : groups) {
+    if (g.crash_fd >= 0) ::close(g.crash_fd);
   }
   log->flush();
   return ok ? 0 : 1;

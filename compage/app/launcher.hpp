@@ -20,9 +20,17 @@ struct ChildCommand {
   std::string host;                     ///< --host: the part of a multi-host system
 };
 
+class RunLock;
+
 /// Runs `config` (which has process groups). Returns the exit code of `compage run`.
-/// Call from the main thread, with no other thread started yet.
-int run_launcher(const SystemConfig& config, const ChildCommand& child);
+/// Call from the main thread, with no other thread started yet, after
+/// set_control_launcher(getpid()) for a system on one host. `lock` (this run's, or nullptr)
+/// is held by the janitor too until it has cleaned up after this process.
+int run_launcher(const SystemConfig& config, const ChildCommand& child, const RunLock* lock);
+
+/// Removes the shm segments of `config`'s topics and control endpoints this run owns (see
+/// owned_segment_prefixes): for a process that ends without its destructors.
+void remove_owned_segments(const SystemConfig& config);
 
 /// The log pattern of a child: every line names the process group and the logger (instance).
 std::string child_log_pattern(const std::string& group);

@@ -5,15 +5,18 @@
 
 #include <CLI/CLI.hpp>
 
-#include <csignal>
+#include <fcntl.h>
 #include <sys/prctl.h>
 #include <unistd.h>
+#include <csignal>
 
 #include <condition_variable>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <iostream>
+#include <memory>
 #include <mutex>
 #include <set>
 #include <string>
@@ -32,6 +35,7 @@
 #include "control.hpp"
 #include "graph.hpp"
 #include "launcher.hpp"
+#include "run_lock.hpp"
 #include "signal_waiter.hpp"
 
 namespace fs = std::filesystem;
@@ -152,6 +156,8 @@ struct RunOptions {
   std::string host;       // --host: the part of a multi-host system to run
   std::string group;      // run-group: the process group to run
   int parent_pid = 0;     // run-group: the launcher; this process exits if it is not its parent
+  int crash_fd = -1;      // run-group: where a fatal signal's handler names the instance
+  bool join = false;      // run --join: meet a run of the same system already on this host
 };
 
 std::vector<std::string> all_overrides(const RunOptions& options) {
@@ -256,7 +262,8 @@ int command_graph(const PluginOptions& plugins, const RunOptions& options, const
   return exit_ok;
 }
 
-int run_system(const std::string& group, compage::SystemConfig config);
+int run_system(const std::string& group, compage::SystemConfig config,
+               std::function<void()> before_exit = {});
 
 int command_run(const PluginOptions& plugins, const RunOptions& options) {
   compage::SystemConfig config;
@@ -281,6 +288,18 @@ int command_run(const PluginOptions& plugins, const RunOptions& options) {
                     : fmt::format("{}: no enabled instance runs on host '{}'", options.file, config.host));
     return exit_bad_input;
   }
+  // One run per system, host and user, unless the runs join on purpose (docs/placement.md).
+  std::unique_ptr<compage::cli::RunLock> lock;
+  try {
+    // The parts of a multi-host system are runs of their own (tests run them on one machine).
+    const std::string run = config.hosts.size() > 1 ? config.name + "." + config.host : config.name;
+    lock = std::make_unique<compage::cli::RunLock>(run, config.join || options.join);
+  } catch (const compage::Error& e) {
+    print_error(fmt::format("{}: {}", options.file, e.what()));
+    return exit_bad_input;
+  }
+  // On one host, this run's control topics carry its pid: status finds each run's own.
+  if (config.hosts.size() <= 1) compage::cli::set_control_launcher(::getpid());
   if (!config.processes.empty()) {
     compage::cli::ChildCommand child;
     std::error_code ec;
@@ -293,14 +312,19 @@ int command_run(const PluginOptions& plugins, const RunOptions& options) {
     child.plugin_paths = plugins.paths;
     child.overrides = all_overrides(options);
     child.host = options.host;
-    return compage::cli::run_launcher(config, child);
+    return compage::cli::run_launcher(config, child, lock.get());
   }
-  return run_system(options.group, std::move(config));
+  // An exit at once (a second signal) runs no destructor: remove what this run owns first.
+  const auto before_exit = [&config, &lock] {
+    compage::cli::remove_owned_segments(config);
+    compage::cli::release_run_lock(lock->fd(), lock->path().c_str());
+  };
+  return run_system(options.group, config, before_exit);
 }
 
 // Runs `config`'s instances in this process until a signal, the duration, or all done.
 // `group`: this is a child of a launcher running that process group.
-int run_system(const std::string& group, compage::SystemConfig config) {
+int run_system(const std::string& group, compage::SystemConfig config, std::function<void()> before_exit) {
   // The waiter thread and this one share `running` under a lock: a signal that arrives before
   // the system exists is remembered rather than lost, and one that arrives while the system
   // is destroyed never reaches it.
@@ -313,15 +337,17 @@ int run_system(const std::string& group, compage::SystemConfig config) {
     if (running != nullptr && stop_signalled) running->request_stop();
   };
   // Blocks SIGINT/SIGTERM before any instance thread exists, so only the waiter sees them.
-  compage::cli::SignalWaiter signals([&](int sig) {
-    // Diagnostics go to stderr, like the system's log.
-    fmt::print(stderr, "compage: received {}, stopping (send it again to exit at once)\n",
-               sig == SIGINT ? "SIGINT" : "SIGTERM");
-    std::fflush(stderr);
-    const std::scoped_lock lock(running_mutex);
-    stop_signalled = true;
-    if (running != nullptr) running->request_stop();
-  });
+  compage::cli::SignalWaiter signals(
+      [&](int sig) {
+        // Diagnostics go to stderr, like the system's log.
+        fmt::print(stderr, "compage: received {}, stopping (send it again to exit at once)\n",
+                   sig == SIGINT ? "SIGINT" : "SIGTERM");
+        std::fflush(stderr);
+        const std::scoped_lock lock(running_mutex);
+        stop_signalled = true;
+        if (running != nullptr) running->request_stop();
+      },
+      before_exit);
   spdlog::sink_ptr sink;
   if (!group.empty()) {
     sink = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
@@ -364,7 +390,9 @@ int run_system(const std::string& group, compage::SystemConfig config) {
     fmt::print(stderr, "compage: instance '{}' did not stop (its loop ignores the stop request)\n", name);
   }
   if (!report.not_stopped.empty()) {
-    // A thread that would not stop is still running: leave without running static destructors.
+    // A thread that would not stop is still running: leave without running static destructors
+    // (and remove what this run owns first).
+    if (before_exit) before_exit();
     std::fflush(nullptr);
     std::_Exit(exit_runtime_failure);
   }
@@ -421,6 +449,38 @@ int command_status(const PluginOptions& plugins, const RunOptions& options, cons
   }
 }
 
+// A fatal signal in a process group: name the instance whose thread it hit, and what it was
+// doing, in the crash pipe the launcher reads after the death ("loop cam\n"). Then die of it.
+int crash_fd = -1;
+void on_fatal_signal(int sig) {
+  const auto activity = compage::current_activity();
+  if (crash_fd >= 0 && activity.instance != nullptr && activity.phase != nullptr) {
+    char record[200];
+    std::size_t n = 0;
+    const auto put = [&](const char* text) {
+      while (*text != '\0' && n < sizeof record - 1) record[n++] = *text++;
+    };
+    put(activity.phase);
+    put(" ");
+    put(activity.instance);
+    record[n++] = '\n';
+    (void)!::write(crash_fd, record, n);
+  }
+  // SA_RESETHAND restored the default action: raise() is delivered when this returns, and a
+  // fault that returns here happens again.
+  std::raise(sig);
+}
+
+void install_crash_handlers(int fd) {
+  if (fd < 0 || ::fcntl(fd, F_SETFD, FD_CLOEXEC) != 0) return;  // not a valid descriptor
+  crash_fd = fd;
+  struct sigaction action {};
+  action.sa_handler = on_fatal_signal;
+  action.sa_flags = SA_RESETHAND;
+  sigemptyset(&action.sa_mask);
+  for (const int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) ::sigaction(sig, &action, nullptr);
+}
+
 // The hidden `run-group` subcommand: one process group of a system, started by the launcher.
 int command_run_group(const PluginOptions& plugins, const RunOptions& options) {
   // Dies with the launcher (set before exec too; this covers a launcher that died before).
@@ -445,6 +505,8 @@ int command_run_group(const PluginOptions& plugins, const RunOptions& options) {
   }
   config = compage::part_on_host(config);
   std::erase_if(config.instances, [&](const compage::InstanceConfig& i) { return i.process != options.group; });
+  if (config.hosts.size() <= 1) compage::cli::set_control_launcher(options.parent_pid);
+  install_crash_handlers(options.crash_fd);
   return run_system(options.group, std::move(config));
 }
 
@@ -467,6 +529,9 @@ int main(int argc, char** argv) {
   run->add_option("-l,--log-level", options.log_level, "default log level: trace, debug, info, warn, error, critical, off");
   run->add_option("-d,--duration", options.duration, "stop after this long (e.g. 10s, 500ms)");
   run->add_option("-H,--host", options.host, "run the part of a multi-host system placed on this [host:NAME]");
+  run->add_flag("--join", options.join,
+                "join a run of the same system already on this host (as [system] join = true); otherwise "
+                "a second run is refused");
   plugins.add_to(*run);
 
   auto* run_group = app.add_subcommand("run-group", "internal: run one process group of a system (started by run)");
@@ -475,6 +540,7 @@ int main(int argc, char** argv) {
   run_group->add_option("--group", options.group, "the process group")->required();
   run_group->add_option("--parent-pid", options.parent_pid, "the launcher's pid");
   run_group->add_option("--host", options.host, "the host the launcher runs");
+  run_group->add_option("--crash-fd", options.crash_fd, "where a fatal signal names the instance it hit");
   run_group->add_option("-s,--set", options.overrides, "override a key")->allow_extra_args(false);
   plugins.add_to(*run_group);
 

@@ -193,6 +193,7 @@ class Validator {
       if (s.key == "duration") config.duration = std::get<Duration>(*value);
       if (s.key == "strict_realtime") config.strict_realtime = std::get<bool>(*value);
       if (s.key == "print_statistics") config.print_statistics = std::get<bool>(*value);
+      if (s.key == "join") config.join = std::get<bool>(*value);
       if (s.key == "on_failure") system_failure_ = std::get<std::string>(*value);
     }
   }
@@ -1125,10 +1126,15 @@ const Schema& system_schema() {
       Parameter::string("name", "", "name of the system (default: the file's name)"),
       Parameter::string("log_level", "info", "default log level of every instance").choices(log_levels),
       Parameter::duration("stop_timeout", 5s, "time every instance together gets to stop").range(0, 3600),
-      Parameter::duration("duration", Duration{0}, "stop after this long; 0 = until a signal or all done").min(0),
-      Parameter::boolean("strict_realtime", false, "cpu/sched/mlock settings that cannot be applied are errors, not warnings"),
+      Parameter::duration("duration", Duration{0}, "stop after this long; 0 = until a signal or all done")
+          .min(0),
+      Parameter::boolean("strict_realtime", false,
+                         "cpu/sched/mlock settings that cannot be applied are errors, not warnings"),
       Parameter::boolean("print_statistics", true, "print each instance's loop statistics at shutdown"),
-      Parameter::string("on_failure", "stop", "default of every instance's on_failure").choices({"stop", "continue"}),
+      Parameter::string("on_failure", "stop", "default of every instance's on_failure")
+          .choices({"stop", "continue"}),
+      Parameter::boolean("join", false,
+                         "this run joins a run of the same system already on this host (otherwise refused)"),
   };
   return schema;
 }

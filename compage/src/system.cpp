@@ -39,6 +39,10 @@ const char* to_string(InstanceState state) noexcept {
 namespace {
 using Clock = std::chrono::steady_clock;
 
+// What this instance thread does (current_activity()); nullptr in every other thread.
+thread_local const char* t_instance = nullptr;
+thread_local const char* t_phase = nullptr;
+
 std::string describe_exception(std::exception_ptr ep) {
   try {
     std::rethrow_exception(ep);
@@ -55,6 +59,10 @@ spdlog::level::level_enum level_of(const std::string& name) {
   return name == "warn" ? spdlog::level::warn : spdlog::level::from_str(name);
 }
 }  // namespace
+
+ThreadActivity current_activity() noexcept {
+  return ThreadActivity{t_instance, t_phase};
+}
 
 struct System::Impl {
   // One instance and its thread. The manager and the thread hand over through `mutex`/`cv`:
@@ -110,12 +118,15 @@ struct System::Impl {
     const auto* descriptor = inst.config().info->descriptor;
     std::string error;
     void* component = nullptr;
+    t_instance = inst.config().name.c_str();  // lives as long as the Instance, past this thread
+    t_phase = "constructor";
     try {
       detail::apply_thread_settings(inst.config(), inst.core.log(), config.strict_realtime);
       component = descriptor->create(&inst.context);
     } catch (...) {
       error = describe_exception(std::current_exception());
     }
+    t_phase = nullptr;
     {
       const std::scoped_lock lock(inst.mutex);
       inst.construct_done = true;
@@ -135,11 +146,15 @@ struct System::Impl {
       command = inst.command;
     }
     if (command == Instance::Command::run) {
+      t_phase = "loop";
       run_loop(inst, static_cast<Component*>(component));
+      t_phase = nullptr;
       std::unique_lock lock(inst.mutex);
       inst.cv.wait(lock, [&] { return inst.command == Instance::Command::destroy; });
     }
+    t_phase = "destructor";
     descriptor->destroy(component);
+    t_phase = nullptr;
     {
       const std::scoped_lock lock(inst.mutex);
       inst.destroyed = true;

@@ -40,7 +40,8 @@ compage_test_program(compage_integration_tests
   integration/wiring_test.cpp)
 target_compile_definitions(compage_integration_tests PRIVATE COMPAGE_TEST_CLI="$<TARGET_FILE:compage_cli>")
 # status_test speaks the control protocol itself (compage/app/control.hpp, control.cpp).
-target_sources(compage_integration_tests PRIVATE "${PROJECT_SOURCE_DIR}/compage/app/control.cpp")
+target_sources(compage_integration_tests PRIVATE "${PROJECT_SOURCE_DIR}/compage/app/control.cpp"
+  "${PROJECT_SOURCE_DIR}/compage/app/run_lock.cpp")
 target_include_directories(compage_integration_tests PRIVATE "${PROJECT_SOURCE_DIR}/compage/app")
 target_link_libraries(compage_integration_tests PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(compage_integration_tests compage_cli demo)  # the demo systems run too

@@ -121,6 +121,7 @@ struct SystemConfig {
   Duration duration{0};                  ///< run time; 0 = until a signal or all done
   bool strict_realtime = false;          ///< failing cpu/priority/mlock settings are errors
   bool print_statistics = true;
+  bool join = false;  ///< meets other runs of this system on this host
   std::vector<InstanceConfig> instances;
   std::vector<TopicConfig> topics;       ///< every topic a port is wired to
   std::vector<ProcessConfig> processes;  ///< process groups, in order of first use

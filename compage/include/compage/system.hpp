@@ -32,6 +32,15 @@ const char* to_string(InstanceState state) noexcept;
 /// '_' (every process of the system, and its tools, use the same).
 std::string icom_domain_name(std::string_view system);
 
+/// @brief What the calling thread does for a System, for a crash report: the instance whose
+/// thread it is, and "constructor", "loop" or "destructor" (both nullptr in other threads, or
+/// between those phases). Async-signal-safe: it reads two thread-local pointers.
+struct ThreadActivity {
+  const char* instance = nullptr;
+  const char* phase = nullptr;
+};
+ThreadActivity current_activity() noexcept;
+
 /// @brief A snapshot of one endpoint an instance opened.
 struct PortStatus {
   std::string port;

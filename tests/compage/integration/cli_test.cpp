@@ -100,6 +100,7 @@ class Cli {
   Cli& operator=(const Cli&) = delete;
 
   void signal(int sig) const { ASSERT_EQ(::kill(pid_, sig), 0); }
+  pid_t pid() const { return pid_; }
   std::string err() const { return read_file(err_); }
 
   /// Waits for the exit; a child still running after `timeout` is killed and reported.
@@ -152,6 +153,12 @@ class CliTest : public testing::Test {
     return dir.write(name, text);
   }
   std::vector<std::string> named(const std::string& event) const { return compage_test::events_named(events, event); }
+  // A file name, hence a system name, of this test alone: two runs of one system on a host
+  // are refused, and tests run in parallel.
+  static std::string run_ini(const std::string& stem) {
+    static int counter = 0;
+    return stem + "-" + std::to_string(::getpid()) + "-" + std::to_string(++counter) + ".ini";
+  }
 };
 
 TEST_F(CliTest, HelpOfEveryCommandExitsZero) {
@@ -259,7 +266,7 @@ TEST_F(CliTest, ValidateWithOverrides) {
 }
 
 TEST_F(CliTest, RunForADuration) {
-  const auto file = system_file("timed.ini",
+  const auto file = system_file(run_ini("timed"),
                                 "[test_counter:c]\nrate_hz = 100\nevent_file = @EVENTS@\n"
                                 "[test_recorder:r]\nevent_file = @EVENTS@\n");
   const auto t0 = std::chrono::steady_clock::now();
@@ -273,7 +280,8 @@ TEST_F(CliTest, RunForADuration) {
 }
 
 TEST_F(CliTest, RunWithAnOverrideOnTheCommandLine) {
-  const auto file = system_file("types.ini", "[test_all_types:types]\nevent_file = @EVENTS@\ndevice = /dev/null\n");
+  const auto file =
+      system_file(run_ini("types"), "[test_all_types:types]\nevent_file = @EVENTS@\ndevice = /dev/null\n");
   const auto r = run({"run", file.string(), "--plugin-path", good, "--set", "types.count=7", "--set",
                       "types.tags=c", "--set", "types.device=/dev/zero"});
   EXPECT_EQ(r.exit_code, 0) << r;  // the only instance's loop returns: the system ends
@@ -287,7 +295,7 @@ TEST_F(CliTest, RunWithAnOverrideOnTheCommandLine) {
 class CliSignalTest : public CliTest, public testing::WithParamInterface<int> {};
 
 TEST_P(CliSignalTest, ABusySystemStopsCleanlyOnASignal) {
-  const auto file = system_file("busy.ini",
+  const auto file = system_file(run_ini("busy"),
                                 "[test_recorder:a]\nevent_file = @EVENTS@\n"
                                 "[test_worker:b]\nevent_file = @EVENTS@\nreplicas = 2\n"
                                 "[test_counter:c]\nrate_hz = 1000\nevent_file = @EVENTS@\n");
@@ -306,24 +314,80 @@ INSTANTIATE_TEST_SUITE_P(Signals, CliSignalTest, testing::Values(SIGTERM, SIGINT
                            return std::string(param_info.param == SIGINT ? "SIGINT" : "SIGTERM");
                          });
 
-TEST_F(CliTest, ASecondSignalExitsAtOnce) {
-  // The first SIGTERM starts an orderly stop that waits (up to 20 s) for a busy loop; the
-  // second one ends the process immediately with 128 + 15.
-  const auto file = system_file("stuck.ini",
+// What a system leaves in /dev/shm: its segments and its run lock, all named icom.<uid>.<system>.*
+std::vector<std::string> files_of(const std::string& system) {
+  std::vector<std::string> out;
+  for (const auto& entry : fs::directory_iterator("/dev/shm")) {
+    const auto name = entry.path().filename().string();
+    if (name.find("." + system + ".") != std::string::npos) out.push_back(name);
+  }
+  return out;
+}
+
+TEST_F(CliTest, ASecondSignalExitsAtOnceAndLeavesNothing) {
+  // The first SIGTERM starts an orderly stop that waits (up to 20 s) for a busy loop; a
+  // second one, a while later, ends the process immediately with 128 + 15.
+  const auto file = system_file(run_ini("stuck"),
                                 "[system]\nstop_timeout = 20s\n"
                                 "[test_stubborn:s]\nbusy_for = 20s\nevent_file = @EVENTS@\n");
+  const std::string system = file.stem().string();
   Cli cli(dir, {"run", file.string(), "--plugin-path", good});
   ASSERT_TRUE(eventually([&] { return named("run").size() == 1; })) << cli.err();
+  EXPECT_FALSE(files_of(system).empty()) << "its control segment and run lock";
   cli.signal(SIGTERM);
   ASSERT_TRUE(eventually([&] { return cli.err().find("received SIGTERM") != std::string::npos; })) << cli.err();
+  std::this_thread::sleep_for(1200ms);  // past the grace for a duplicate (duplicate_signal_grace)
   cli.signal(SIGTERM);
   const auto r = cli.wait();
   EXPECT_EQ(r.exit_code, 128 + SIGTERM) << r;
   EXPECT_THAT(r.err, HasSubstr("second signal, exiting immediately"));
+  EXPECT_THAT(files_of(system), testing::IsEmpty()) << "no segment and no lock left";
+}
+
+TEST_F(CliTest, TheSameSignalTwiceAtOnceStillStopsInOrder) {
+  // timeout(1), systemd and container runtimes signal the process and then its group: the
+  // second SIGTERM, from the same sender right after the first, is the same request.
+  const auto file = system_file(run_ini("twice"),
+                                "[system]\nstop_timeout = 20s\n"
+                                "[test_stubborn:s]\nbusy_for = 1500ms\nevent_file = @EVENTS@\n");
+  const std::string system = file.stem().string();
+  Cli cli(dir, {"run", file.string(), "--plugin-path", good});
+  ASSERT_TRUE(eventually([&] { return named("run").size() == 1; })) << cli.err();
+  cli.signal(SIGTERM);
+  ASSERT_TRUE(eventually([&] { return cli.err().find("received SIGTERM") != std::string::npos; }))
+      << cli.err();
+  cli.signal(SIGTERM);
+  const auto r = cli.wait();
+  EXPECT_EQ(r.exit_code, 0) << r;
+  EXPECT_THAT(r.err, Not(HasSubstr("exiting immediately")));
+  EXPECT_THAT(r.err, HasSubstr("the same stop signal again (a duplicate), still stopping in order"));
+  EXPECT_THAT(named("loop-end"), ElementsAre("s")) << "the orderly stop waited for the loop";
+  EXPECT_THAT(files_of(system), testing::IsEmpty());
+}
+
+TEST_F(CliTest, ASecondRunOfASystemIsRefusedUnlessItJoins) {
+  const auto file = system_file(run_ini("once"), "[test_recorder:r]\nevent_file = @EVENTS@\n");
+  Cli first(dir, {"run", file.string(), "--plugin-path", good});
+  ASSERT_TRUE(eventually([&] { return named("run").size() == 1; })) << first.err();
+  const auto second = run({"run", file.string(), "--plugin-path", good});
+  EXPECT_EQ(second.exit_code, 2) << second;
+  EXPECT_THAT(second.err, HasSubstr(file.string() + ": system '" + file.stem().string() +
+                                    "' is already running on this host (launcher pid " +
+                                    std::to_string(first.pid()) + ")"));
+  EXPECT_THAT(second.err, HasSubstr("--join"));
+  // Joining a run that does not join is refused too.
+  const auto joining = run({"run", file.string(), "--plugin-path", good, "--join", "--duration", "100ms"});
+  EXPECT_EQ(joining.exit_code, 2) << joining;
+  EXPECT_EQ(named("run").size(), 1u) << "neither started an instance";
+  first.signal(SIGTERM);
+  EXPECT_EQ(first.wait().exit_code, 0);
+  const auto third = run({"run", file.string(), "--plugin-path", good, "--duration", "100ms"});
+  EXPECT_EQ(third.exit_code, 0) << third;
+  EXPECT_THAT(files_of(file.stem().string()), testing::IsEmpty());
 }
 
 TEST_F(CliTest, ALoopThatIgnoresStopIsNamedAndExitsOne) {
-  const auto file = system_file("stubborn.ini",
+  const auto file = system_file(run_ini("stubborn"),
                                 "[system]\nstop_timeout = 200ms\n"
                                 "[test_recorder:r]\nevent_file = @EVENTS@\n"
                                 "[test_stubborn:s]\nbusy_for = 3s\nevent_file = @EVENTS@\n");
@@ -335,12 +399,14 @@ TEST_F(CliTest, ALoopThatIgnoresStopIsNamedAndExitsOne) {
   EXPECT_THAT(r.err, HasSubstr("compage: instance 's' did not stop (its loop ignores the stop request)"));
   EXPECT_THAT(named("destruct"), ElementsAre("r"));
   EXPECT_THAT(named("loop-end"), testing::IsEmpty()) << "the process did not wait for the busy loop";
+  EXPECT_THAT(files_of(file.stem().string()), testing::IsEmpty()) << "it left nothing behind either";
 }
 
 TEST_F(CliTest, AConstructorFailureExitsTwoAndStartsNothing) {
-  const auto file = system_file("fails.ini",
-                                "[test_recorder:a]\nevent_file = @EVENTS@\n"
-                                "[test_throwing_constructor:c]\nevent_file = @EVENTS@\nmessage = camera not found\n");
+  const auto file =
+      system_file(run_ini("fails"),
+                  "[test_recorder:a]\nevent_file = @EVENTS@\n"
+                  "[test_throwing_constructor:c]\nevent_file = @EVENTS@\nmessage = camera not found\n");
   const auto r = run({"run", file.string(), "--plugin-path", good});
   EXPECT_EQ(r.exit_code, 2) << r;
   EXPECT_THAT(r.err, HasSubstr(file.string() +
@@ -351,7 +417,7 @@ TEST_F(CliTest, AConstructorFailureExitsTwoAndStartsNothing) {
 }
 
 TEST_F(CliTest, AnExceptionInALoopExitsOne) {
-  const auto file = system_file("throws.ini",
+  const auto file = system_file(run_ini("throws"),
                                 "[test_throwing_loop:t]\nafter = 3\n"
                                 "[test_recorder:r]\nevent_file = @EVENTS@\n");
   const auto r = run({"run", file.string(), "--plugin-path", good});
@@ -361,15 +427,15 @@ TEST_F(CliTest, AnExceptionInALoopExitsOne) {
 }
 
 TEST_F(CliTest, RunOfABadOrEmptySystemExitsTwo) {
-  const auto bad = system_file("bad.ini", "[test_worker:w]\nrate_hz = 10\n");
+  const auto bad = system_file(run_ini("bad"), "[test_worker:w]\nrate_hz = 10\n");
   const auto r = run({"run", bad.string(), "--plugin-path", good});
   EXPECT_EQ(r.exit_code, 2) << r;
   EXPECT_THAT(r.err, HasSubstr(bad.string() + ":2: [test_worker:w] unknown key 'rate_hz'"));
-  const auto empty = system_file("empty.ini", "[test_worker:w]\nenabled = no\n");
+  const auto empty = system_file(run_ini("empty"), "[test_worker:w]\nenabled = no\n");
   const auto e = run({"run", empty.string(), "--plugin-path", good});
   EXPECT_EQ(e.exit_code, 2) << e;
   EXPECT_THAT(e.err, HasSubstr("no enabled instance to run"));
-  const auto unknown = system_file("unknown.ini", "[test_counter:c]\nrate_hz = 1\n");
+  const auto unknown = system_file(run_ini("unknown"), "[test_counter:c]\nrate_hz = 1\n");
   const auto u = run({"run", unknown.string()});  // the test plugins are not on the search path
   EXPECT_EQ(u.exit_code, 2) << u;
   EXPECT_THAT(u.err, HasSubstr(unknown.string() + ":1: [test_counter:c] unknown component 'test_counter'"));

@@ -16,6 +16,7 @@
 
 #include "compage/config.hpp"
 #include "compage/system.hpp"
+#include "restart.hpp"
 #include "test_support.hpp"
 
 extern char** environ;
@@ -193,6 +194,156 @@ TEST(Supervision, CrashesAreIsolatedAndMaxRestartsKeepsAGroupDown) {
   EXPECT_THAT(text, HasSubstr("exited with code 3"));
   EXPECT_THAT(text, HasSubstr("process group 'sink': stopped, 0 restarts"));
   EXPECT_TRUE(compage_test::eventually([&] { return segments_of(system).empty(); }, 5s));
+}
+
+// The number in "... (pid N) ..." after `what` in the log, or -1.
+pid_t pid_after(const std::string& text, const std::string& what) {
+  const auto at = text.find(what);
+  return at == std::string::npos ? -1 : static_cast<pid_t>(std::atoi(text.c_str() + at + what.size()));
+}
+
+TEST(Supervision, AKilledJanitorIsReplacedAndTheNextOneStillCleansUp) {
+  ASSERT_EQ(prctl(PR_SET_CHILD_SUBREAPER, 1), 0);
+  TempDir dir;
+  const std::string system = unique("place-janitor");
+  const auto events = dir / "events";
+  const auto ini = dir.write("two.ini", two_groups(system, events));
+  const auto log = dir / "run.log";
+  const pid_t launcher = spawn({COMPAGE_TEST_CLI, "run", ini.string(), "-P", plugins}, log);
+  ASSERT_GT(launcher, 0);
+  ASSERT_TRUE(compage_test::eventually([&] { return count_of(events, "got") > 20; }))
+      << compage_test::read_file(log);
+  const pid_t janitor = pid_after(compage_test::read_file(log), "the janitor (pid ");
+  ASSERT_GT(janitor, 0) << compage_test::read_file(log);
+  ASSERT_EQ(kill(janitor, SIGKILL), 0);
+  const std::string reaped = "the janitor (pid " + std::to_string(janitor) +
+                             ") was killed by signal 9 (SIGKILL); started another (pid ";
+  ASSERT_TRUE(compage_test::eventually([&] {
+    return compage_test::read_file(log).find(reaped) != std::string::npos;
+  })) << compage_test::read_file(log);
+  const auto text = compage_test::read_file(log);
+  EXPECT_THAT(text, testing::ContainsRegex("\\[warning\\] the janitor \\(pid " + std::to_string(janitor)));
+  const pid_t next = pid_after(text, reaped);
+  EXPECT_GT(next, 0);
+  EXPECT_NE(next, janitor);
+  EXPECT_TRUE(compage_test::eventually([&] { return !fs::exists("/proc/" + std::to_string(janitor)); }))
+      << "the dead janitor is reaped, not left a zombie";
+  EXPECT_TRUE(fs::exists("/proc/" + std::to_string(next)));
+  ASSERT_EQ(kill(launcher, SIGKILL), 0);
+  EXPECT_EQ(wait_exit(launcher, 10s), 128 + SIGKILL);
+  EXPECT_TRUE(compage_test::eventually([&] { return segments_of(system).empty(); }, 15s))
+      << "left in /dev/shm: " << testing::PrintToString(segments_of(system));
+  compage_test::eventually(
+      [] {
+        while (waitpid(-1, nullptr, WNOHANG) > 0) {
+        }
+        return waitpid(-1, nullptr, WNOHANG) < 0 && errno == ECHILD;
+      },
+      15s);
+}
+
+TEST(Supervision, ACrashNamesTheGroupsInstancesAndTheOneThatCrashed) {
+  TempDir dir;
+  const std::string system = unique("place-segv");
+  const auto ini = dir.write("robot.ini", "[system]\nname = " + system +
+                                              "\nstop_timeout = 2s\n"
+                                              "[number_source:a]\nout.out = numbers\nprocess = robot\n"
+                                              "[crasher:b]\nhow = segv\nafter = 100ms\nprocess = robot\n");
+  const auto log = dir / "run.log";
+  const pid_t launcher = spawn({COMPAGE_TEST_CLI, "run", ini.string(), "-P", plugins}, log);
+  ASSERT_GT(launcher, 0);
+  EXPECT_EQ(wait_exit(launcher, 30s), 1) << "every group ended, one of them failed\n"
+                                         << compage_test::read_file(log);
+  const auto text = compage_test::read_file(log);
+  EXPECT_THAT(text,
+              testing::ContainsRegex("process group 'robot' \\(pid [0-9]+, instances a, b\\) was killed by "
+                                     "signal 11 \\(SIGSEGV\\)(, core dumped)?; instance 'b' was in its loop; "
+                                     "restart = never: it stays down"))
+      << text;
+  EXPECT_TRUE(compage_test::eventually([&] { return segments_of(system).empty(); }, 5s));
+}
+
+// restart = on-failure leaves a group that exited with 0 down; the backoff doubles from
+// restart_backoff with each restart in a row, up to max_restarts.
+TEST(Supervision, OnFailureLeavesACleanExitDownAndTheBackoffDoubles) {
+  TempDir dir;
+  const std::string system = unique("place-backoff");
+  const auto events = dir / "events";
+  const auto ini = dir.write(
+      "backoff.ini", "[system]\nname = " + system +
+                         "\nstop_timeout = 2s\n"
+                         "[number_source:src]\nout.out = numbers\n"  // the main process keeps the run going
+                         "[crasher:done]\nhow = return\nafter = 20ms\nprocess = clean\nrestart = on-failure\n"
+                         "restart_backoff = 10ms\n"
+                         "[crasher:exits]\nhow = exit\nafter = 20ms\nprocess = e\nrestart = always\n"
+                         "restart_backoff = 40ms\nmax_restarts = 3\n");
+  const auto log = dir / "run.log";
+  const pid_t launcher = spawn({COMPAGE_TEST_CLI, "run", ini.string(), "-P", plugins}, log);
+  ASSERT_GT(launcher, 0);
+  ASSERT_TRUE(compage_test::eventually([&] {
+    const auto text = compage_test::read_file(log);
+    return text.find("max_restarts = 3 reached") != std::string::npos &&
+           text.find("process group 'clean' (pid") != std::string::npos &&
+           text.find("it stays down", text.find("process group 'clean' (pid")) != std::string::npos;
+  })) << compage_test::read_file(log);
+  ASSERT_EQ(kill(launcher, SIGTERM), 0);
+  EXPECT_EQ(wait_exit(launcher, 30s), 1) << compage_test::read_file(log);
+  const auto text = compage_test::read_file(log);
+  EXPECT_THAT(text, testing::ContainsRegex(
+                        "process group 'clean' \\(pid [0-9]+, instance done\\) exited with code 0; "
+                        "restart = on-failure: it stays down"));
+  EXPECT_EQ(occurrences(text, "process group 'clean' (pid"), 1u) << "started once, never restarted\n" << text;
+  EXPECT_THAT(text, HasSubstr("process group 'clean': stopped, 0 restarts"));
+  EXPECT_THAT(text, HasSubstr("exited with code 3; restarting it in 40 ms (restart 1 of 3)"));
+  EXPECT_THAT(text, HasSubstr("exited with code 3; restarting it in 80 ms (restart 2 of 3)"));
+  EXPECT_THAT(text, HasSubstr("exited with code 3; restarting it in 160 ms (restart 3 of 3)"));
+  EXPECT_THAT(text, HasSubstr("exited with code 3; max_restarts = 3 reached: it stays down"));
+  EXPECT_TRUE(compage_test::eventually([&] { return segments_of(system).empty(); }, 5s));
+}
+
+// The restart rule itself (restart.hpp): policy, backoff value, doubling, cap, reset.
+TEST(RestartRule, PolicyBackoffDoublingCapAndReset) {
+  using compage::cli::decide_restart;
+  using compage::cli::RestartDecision;
+  using Action = RestartDecision::Action;
+  compage::ProcessConfig p;
+  p.restart_backoff = 100ms;
+  p.max_restarts = 0;  // no limit
+  const compage::Duration brief = 10ms;
+  p.restart = compage::RestartPolicy::never;
+  EXPECT_EQ(decide_restart(p, true, brief, 0).action, Action::stay_down);
+  p.restart = compage::RestartPolicy::on_failure;
+  EXPECT_EQ(decide_restart(p, false, brief, 0).action, Action::stay_down) << "a clean exit is not a failure";
+  EXPECT_EQ(decide_restart(p, true, brief, 0).action, Action::restart);
+  p.restart = compage::RestartPolicy::always;
+  EXPECT_EQ(decide_restart(p, false, brief, 0).action, Action::restart);
+
+  // 100, 200, 400, 800 ms ... doubling for each restart in a row, at most 30 s.
+  int restarts = 0;
+  compage::Duration expected = 100ms;
+  for (int i = 1; i <= 12; ++i) {
+    const auto d = decide_restart(p, true, brief, restarts);
+    ASSERT_EQ(d.action, Action::restart);
+    EXPECT_EQ(d.restarts, i);
+    EXPECT_EQ(d.delay, std::min<compage::Duration>(expected, 30s)) << "restart " << i;
+    restarts = d.restarts;
+    expected *= 2;
+  }
+  // A stable run (30 s, or 10 backoffs if longer) starts the backoff again.
+  const auto after_stable = decide_restart(p, true, compage::cli::stable_run(p), restarts);
+  EXPECT_EQ(after_stable.restarts, 1);
+  EXPECT_EQ(after_stable.delay, 100ms);
+  EXPECT_EQ(compage::cli::stable_run(p), 30s);
+  p.restart_backoff = 5s;
+  EXPECT_EQ(compage::cli::stable_run(p), 50s);
+  EXPECT_EQ(decide_restart(p, true, 49s, 3).restarts, 4) << "not stable yet: the count goes on";
+
+  // max_restarts counts restarts in a row; a stable run resets it too.
+  p.restart_backoff = 100ms;
+  p.max_restarts = 2;
+  EXPECT_EQ(decide_restart(p, true, brief, 1).action, Action::restart);
+  EXPECT_EQ(decide_restart(p, true, brief, 2).action, Action::limit_reached);
+  EXPECT_EQ(decide_restart(p, true, 30s, 2).action, Action::restart);
 }
 
 TEST(Supervision, InprocAcrossProcessesIsRefusedBeforeAnythingStarts) {

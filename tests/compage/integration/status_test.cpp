@@ -9,6 +9,8 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <thread>
+
 #include <nlohmann/json.hpp>
 
 #include "compage/config.hpp"
@@ -185,7 +187,7 @@ TEST(Status, MalformedRequestsGetErrorReplies) {
   const auto config = compage::load_system_config(ini, registry);
   icom::Domain domain(compage::icom_domain_name(system));
   auto requester = domain.requester<compage::cli::ControlRequest, compage::cli::ControlReply>(
-      compage::cli::control_options(config, compage::cli::control_topic("", "")));
+      compage::cli::control_options(config, compage::cli::control_topic("", "", launcher)));
   const auto ask = [&](compage::cli::ControlRequest request) {
     std::string text;
     EXPECT_TRUE(compage_test::eventually([&] {
@@ -216,13 +218,82 @@ TEST(Status, MalformedRequestsGetErrorReplies) {
   EXPECT_EQ(wait_exit(launcher, 30s), 0) << compage_test::read_file(log);
 }
 
+// The split demo: two runs of one system that join on purpose ([system] join = true in both
+// files). Each run's control topics carry its launcher's pid: status of a file asks the run
+// of that file's instances, every time; a topic whose writer is in the other run shows the
+// rate its readers see.
+TEST(Status, TwoRunsThatJoinAnswerEachForItself) {
+  TempDir dir;
+  const std::string system = unique("status-split");
+  const std::string name = "system.name=" + system;
+  const std::string producer_ini = COMPAGE_TEST_SOURCE_DIR "/configs/demo-producer.ini";
+  const std::string consumer_ini = COMPAGE_TEST_SOURCE_DIR "/configs/demo-consumer.ini";
+  const pid_t producer =
+      spawn({COMPAGE_TEST_CLI, "run", producer_ini, "--set", name, "--set", "gen.rate_hz=100"},
+            dir / "producer.log");
+  const pid_t consumer = spawn(
+      {COMPAGE_TEST_CLI, "run", consumer_ini, "--set", name, "--set", "out.expect=0"}, dir / "consumer.log");
+  ASSERT_GT(producer, 0);
+  ASSERT_GT(consumer, 0);
+  const auto logs = [&] {
+    return compage_test::read_file(dir / "producer.log") + compage_test::read_file(dir / "consumer.log");
+  };
+  json doc;
+  const auto status_of = [&](const std::string& ini, const std::string& file) {
+    const auto out = run_cli({"status", ini, "--json", "--set", name}, dir / file);
+    doc = json::parse(out.text, nullptr, false);
+    return out.code == 0 && !doc.is_discarded();
+  };
+  ASSERT_TRUE(compage_test::eventually([&] {
+    if (!status_of(consumer_ini, "wait.json")) return false;
+    const json* out = named(doc["instances"], "out");
+    return out != nullptr && (*out)["ports"].size() == 1 && (*out)["ports"][0].value("messages", 0) > 50;
+  })) << doc.dump(2)
+      << logs();
+  for (int i = 0; i < 10; ++i) {
+    ASSERT_TRUE(status_of(consumer_ini, "consumer.json")) << logs();
+    ASSERT_EQ(doc["processes"].size(), 1U) << doc.dump(2);
+    EXPECT_EQ(doc["processes"][0]["pid"], consumer) << "call " << i << ": " << doc.dump(2);
+    for (const auto& instance : doc["instances"]) EXPECT_EQ(instance["pid"], consumer) << instance.dump();
+    ASSERT_TRUE(status_of(producer_ini, "producer.json")) << logs();
+    ASSERT_EQ(doc["processes"].size(), 1U) << doc.dump(2);
+    EXPECT_EQ((*named(doc["instances"], "gen"))["pid"], producer) << "call " << i << ": " << doc.dump(2);
+  }
+  // demo/raw's writer is in the other run: its readers' rate stands in.
+  std::this_thread::sleep_for(1200ms);
+  ASSERT_TRUE(status_of(consumer_ini, "rates.json")) << logs();
+  const json* raw = named(doc["topics"], "demo/raw");
+  ASSERT_NE(raw, nullptr);
+  EXPECT_GT((*raw)["messages"].get<std::uint64_t>(), 50U) << doc.dump(2);
+  EXPECT_NEAR((*raw)["messages_per_s"].get<double>(), 100.0, 50.0) << doc.dump(2);
+
+  // A third run that does not join is refused, naming both launchers.
+  const auto third =
+      run_cli({"run", consumer_ini, "--set", name, "--set", "system.join=false"}, dir / "third.log");
+  EXPECT_EQ(third.code, 2) << third.text;
+  EXPECT_THAT(third.text,
+              HasSubstr("system '" + system + "' is already running on this host (launcher pids "));
+  EXPECT_THAT(third.text, HasSubstr(std::to_string(producer)));
+  EXPECT_THAT(third.text, HasSubstr(std::to_string(consumer)));
+
+  ASSERT_EQ(kill(consumer, SIGTERM), 0);
+  EXPECT_EQ(wait_exit(consumer, 30s), 0) << logs();
+  ASSERT_EQ(kill(producer, SIGTERM), 0);
+  EXPECT_EQ(wait_exit(producer, 30s), 0) << logs();
+  for (const auto& entry : fs::directory_iterator("/dev/shm")) {
+    EXPECT_EQ(entry.path().filename().string().find(system), std::string::npos)
+        << "left behind: " << entry.path();
+  }
+}
+
 TEST(Status, ASystemThatIsNotRunning) {
   TempDir dir;
   const std::string system = unique("status-none");
   const auto ini = dir.write("none.ini", system_ini(system, dir / "events"));
   const auto out = run_cli({"status", ini.string(), "--timeout", "200ms", "-P", plugins}, dir / "status.txt");
   EXPECT_EQ(out.code, 1) << out.text;
-  EXPECT_THAT(out.text, HasSubstr("not reachable: no reply within 200 ms"));
+  EXPECT_THAT(out.text,
+              HasSubstr("not reachable: not running: no launcher of system '" + system + "' on this host"));
   EXPECT_THAT(out.text, HasSubstr("system '" + system + "' is not running"));
   for (const auto& entry : fs::directory_iterator("/dev/shm")) {
     EXPECT_EQ(entry.path().filename().string().find(system), std::string::npos) << entry.path();

@@ -172,11 +172,13 @@ class AdderClient : public compage::PeriodicComponent {
 
 namespace ports_test {
 // Crashes its process after a while, for the supervision tests: abort, a segfault, an
-// uncaught exception (System catches it: the process exits 1) or exit(3).
+// uncaught exception (System catches it: the process exits 1), exit(3), or a loop that
+// returns (its process, with nothing else to run, exits 0).
 class Crasher : public compage::Component {
  public:
   static compage::Schema parameters() {
-    return {Parameter::string("how", "abort", "how to crash").choices({"abort", "segv", "throw", "exit"}),
+    return {Parameter::string("how", "abort", "how to crash")
+                .choices({"abort", "segv", "throw", "exit", "return"}),
             Parameter::duration("after", std::chrono::milliseconds(100), "when")};
   }
   explicit Crasher(compage::Context& ctx)
@@ -187,6 +189,7 @@ class Crasher : public compage::Component {
     if (how_ == "abort") std::abort();
     if (how_ == "segv") std::raise(SIGSEGV);
     if (how_ == "exit") std::exit(3);
+    if (how_ == "return") return;
     throw std::runtime_error("crasher: an exception");
   }
 
