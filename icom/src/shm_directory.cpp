@@ -194,6 +194,10 @@ std::string shm_segment_path(std::string_view system, std::string_view topic) {
   return shm_directory() + "/" + internal::segment_file_name(system, topic);
 }
 
+std::string shm_system_file(std::string_view system, std::string_view name) {
+  return shm_directory() + "/" + internal::segment_file_prefix(system) + std::string(name);
+}
+
 std::vector<std::string> shm_segments(std::string_view system) {
   const internal::SegmentDirectory& directory = internal::segment_directory();
   const std::string prefix = internal::segment_file_prefix(system);

@@ -31,6 +31,11 @@ std::string shm_directory();
 /// such names apart). @throws Error as shm_directory().
 std::string shm_segment_path(std::string_view system, std::string_view topic);
 
+/// @brief A file of the system's own beside its segments, for tools that need one (compage's
+/// run lock): `shm_directory()/icom.<uid>.<system>.<hash>.<name>`. No segment has that name
+/// (a segment's ends in a hash), and shm_segments() lists it. @throws Error as shm_directory().
+std::string shm_system_file(std::string_view system, std::string_view name);
+
 /// @brief The segments of `system` that exist now (full paths, sorted; no other system's).
 /// @throws Error as shm_directory().
 std::vector<std::string> shm_segments(std::string_view system);
