@@ -255,7 +255,9 @@ TEST_F(Corruption, ScribbledLockNeverKillsAttachedProcesses) {
   std::mt19937_64 random(4242);
   for (int round = 0; round < 100; ++round) {
     const std::uint64_t junk[3] = {random(), random(), random()};
-    std::memcpy(scribbler.base() + lock_offset, junk, 1 + random() % 20);
+    // At least the whole word: a byte or two over a free lock would name a low pid, likely a
+    // live one (below), and every round would wait out the lock timeout.
+    std::memcpy(scribbler.base() + lock_offset, junk, 4 + random() % 17);
     if (auto sent = pub.publish(Pose{}); !sent) {
       EXPECT_TRUE(acceptable(sent.error().code())) << sent.error().message();
     }
@@ -265,8 +267,15 @@ TEST_F(Corruption, ScribbledLockNeverKillsAttachedProcesses) {
   }
   // The peer was neither killed nor stopped by it: it finishes its run (0) or reports an
   // error (3), never a signal.
-  const int status = writer.wait(60s);
+  const int status = writer.wait(40s);
   EXPECT_TRUE(status == 0 || status == 3) << "peer exit status " << status;
+  // A word naming a live thread (ours) that never lets go: a timeout, not a hang; then the
+  // lock is free again and everything works.
+  auto& word = scribbler.header().lock;
+  word.store(static_cast<std::uint32_t>(::gettid()));
+  EXPECT_EQ(pub.publish(Pose{}).error(), Errc::timeout);
+  word.store(0);
+  EXPECT_TRUE(pub.publish(Pose{0, 0, 0, 8}).ok());
 }
 
 }  // namespace
