@@ -196,10 +196,14 @@ TEST(WiringRun, TwoProcessesOverSharedMemory) {
   const std::string system = "wiring-" + std::to_string(getpid());
   const auto events = dir / "events";
   const std::string topic = "[topic:numbers]\ntransport = shm\nexternal = true\n";
-  const auto producer = dir.write("producer.ini", "[system]\nname = " + system + "\n[number_source:src]\nout.out = numbers\n" + topic);
-  const auto consumer = dir.write("consumer.ini", "[system]\nname = " + system +
-                                                      "\nduration = 3s\n[number_sink:sink]\nin.in = numbers\nevent_file = " +
-                                                      compage_test::quoted(events) + "\n" + topic);
+  // Two runs of one system, meant to meet: both join (a second run is refused otherwise).
+  const auto producer =
+      dir.write("producer.ini", "[system]\nname = " + system +
+                                    "\njoin = true\n[number_source:src]\nout.out = numbers\n" + topic);
+  const auto consumer = dir.write(
+      "consumer.ini", "[system]\nname = " + system +
+                          "\njoin = true\nduration = 3s\n[number_sink:sink]\nin.in = numbers\nevent_file = " +
+                          compage_test::quoted(events) + "\n" + topic);
   const std::string plugins = compage_test::fs::path(COMPAGE_TEST_PORTS_PLUGIN).parent_path().string();
   const pid_t p = spawn({COMPAGE_TEST_CLI, "run", producer.string(), "-P", plugins}, dir / "producer.log");
   const pid_t c = spawn({COMPAGE_TEST_CLI, "run", consumer.string(), "-P", plugins}, dir / "consumer.log");

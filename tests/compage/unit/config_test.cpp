@@ -561,8 +561,8 @@ TEST(Schemas, BuiltinKeysAreDeclared) {
                                             "restart_backoff", "max_restarts"));
   EXPECT_THAT(names(compage::periodic_schema()), testing::UnorderedElementsAre("rate_hz", "period"));
   EXPECT_THAT(names(compage::system_schema()),
-              testing::UnorderedElementsAre("name", "log_level", "stop_timeout", "duration", "strict_realtime",
-                                            "print_statistics", "on_failure"));
+              testing::UnorderedElementsAre("name", "log_level", "stop_timeout", "duration",
+                                            "strict_realtime", "print_statistics", "on_failure", "join"));
 }
 
 TEST_F(Config, DefaultSectionOfEveryTestComponentIsAValidConfiguration) {
