@@ -1,5 +1,5 @@
 // The components of docs/components.md, "Ports and endpoints": heartbeat publishes, listener
-// reacts to each beat in a handler, adder answers requests, adder_client asks. Wired by
+// reacts to each beat in a handler, sum_server answers requests, sum_client asks. Wired by
 // configs/ports-example.ini.
 
 #include <compage/component.hpp>
@@ -79,10 +79,10 @@ class Listener : public compage::Component {
 };
 
 // A REQ-REP service: each request reaches one replier, its reply goes back to the requester.
-class Adder : public compage::Component {
+class SumServer : public compage::Component {
  public:
   static compage::Ports ports() { return {compage::Port::replier<AddRequest, AddReply>("sums", "a + b")}; }
-  explicit Adder(compage::Context& ctx) : Component(ctx), service_(ctx.replier<AddRequest, AddReply>("sums")) {}
+  explicit SumServer(compage::Context& ctx) : Component(ctx), service_(ctx.replier<AddRequest, AddReply>("sums")) {}
   void run() override {
     while (!stop_requested()) {  // serve() returns on a request, a timeout or a stop
       (void)service_.serve([](const AddRequest& r) { return AddReply{r.a + r.b}; }, std::chrono::milliseconds(100));
@@ -95,14 +95,14 @@ class Adder : public compage::Component {
 
 // Its client: one request per period, `count` of them, then this instance is done
 // (request_stop()); the rest of the system carries on.
-class AdderClient : public compage::PeriodicComponent {
+class SumClient : public compage::PeriodicComponent {
  public:
   static constexpr double default_rate_hz = 5;
   static compage::Schema parameters() {
     return {compage::Parameter::integer("count", 3, "requests to make, then this instance is done").min(1)};
   }
   static compage::Ports ports() { return {compage::Port::requester<AddRequest, AddReply>("sums", "a + b")}; }
-  explicit AdderClient(compage::Context& ctx)
+  explicit SumClient(compage::Context& ctx)
       : PeriodicComponent(ctx),
         service_(ctx.requester<AddRequest, AddReply>("sums")),
         count_(param<std::int64_t>("count")) {}
@@ -125,5 +125,5 @@ class AdderClient : public compage::PeriodicComponent {
 
 COMPAGE_COMPONENT(heartbeat, examples::Heartbeat, "publishes a beat per period (docs/components.md)")
 COMPAGE_COMPONENT(listener, examples::Listener, "counts beats in a handler (docs/components.md)")
-COMPAGE_COMPONENT(adder, examples::Adder, "answers a + b (docs/components.md)")
-COMPAGE_COMPONENT(adder_client, examples::AdderClient, "asks the adder (docs/components.md)")
+COMPAGE_COMPONENT(sum_server, examples::SumServer, "answers a + b (docs/components.md)")
+COMPAGE_COMPONENT(sum_client, examples::SumClient, "asks the sum_server (docs/components.md)")
