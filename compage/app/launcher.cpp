@@ -217,6 +217,23 @@ std::string crash_note(const Group& g) {
   return fmt::format("; instance '{}' was in its {}", instance, phase);
 }
 
+// What a child that exited wrote in the same pipe (main.cpp, run-group): "stop-system
+// <instance>\n" when one of its instances asked the whole system to stop. The instance's name
+// if it is one of the group's, else empty.
+std::string stop_request_note(const Group& g) {
+  if (g.crash_fd < 0) return {};
+  char buffer[256];
+  const ssize_t n = ::read(g.crash_fd, buffer, sizeof buffer - 1);
+  if (n <= 0) return {};
+  const std::string_view text(buffer, static_cast<std::size_t>(n));
+  constexpr std::string_view tag = "stop-system ";
+  const auto end = text.find('\n');
+  if (text.substr(0, tag.size()) != tag || end == std::string_view::npos) return {};
+  const std::string instance(text.substr(tag.size(), end - tag.size()));
+  const auto& names = g.config->instances;
+  return std::find(names.begin(), names.end(), instance) == names.end() ? std::string() : instance;
+}
+
 pid_t spawn(const std::vector<std::string>& args, pid_t launcher, int keep_fd) {
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
@@ -382,6 +399,7 @@ int run_launcher(const SystemConfig& config, const ChildCommand& child, const Ru
 
   const auto started_at = Clock::now();
   bool stopping = false;
+  std::string stop_asked_by;  // "process group 'g' (...): instance 'x'" that asked the system to stop
   const auto handle_exit = [&](Group& g, int status) {
     janitor.reaped(g.pid);
     if (g.pidfd >= 0) ::close(g.pidfd);
@@ -394,6 +412,13 @@ int run_launcher(const SystemConfig& config, const ChildCommand& child, const Ru
     if (stopping) {
       g.down = true;
       return;
+    }
+    if (!WIFSIGNALED(status)) {
+      if (const auto instance = stop_request_note(g); !instance.empty()) {
+        g.down = true;  // it ended on purpose: the whole system follows, nothing restarts
+        stop_asked_by = fmt::format("instance '{}' of {} asked the system to stop", instance, label);
+        return;
+      }
     }
     const auto policy = g.config->restart;
     const auto decision = decide_restart(*g.config, g.failed, Clock::now() - g.started_at, g.restarts);
@@ -452,6 +477,10 @@ int run_launcher(const SystemConfig& config, const ChildCommand& child, const Ru
       }
     }
     reap(false);
+    if (!stop_asked_by.empty()) {
+      why = stop_asked_by;
+      break;
+    }
     if (const pid_t dead = janitor.pid(); const auto status = janitor.ended()) {
       // Without it a kill -9 of this process would leave every segment behind.
       std::vector<pid_t> live;

@@ -264,7 +264,7 @@ int command_graph(const PluginOptions& plugins, const RunOptions& options, const
 }
 
 int run_system(const std::string& group, compage::SystemConfig config,
-               std::function<void()> before_exit = {});
+               std::function<void()> before_exit = {}, std::string* system_stop_by = nullptr);
 
 int command_run(const PluginOptions& plugins, const RunOptions& options) {
   compage::SystemConfig config;
@@ -325,7 +325,8 @@ int command_run(const PluginOptions& plugins, const RunOptions& options) {
 
 // Runs `config`'s instances in this process until a signal, the duration, or all done.
 // `group`: this is a child of a launcher running that process group.
-int run_system(const std::string& group, compage::SystemConfig config, std::function<void()> before_exit) {
+int run_system(const std::string& group, compage::SystemConfig config, std::function<void()> before_exit,
+               std::string* system_stop_by) {
   // The waiter thread and this one share `running` under a lock: a signal that arrives before
   // the system exists is remembered rather than lost, and one that arrives while the system
   // is destroyed never reaches it.
@@ -383,6 +384,7 @@ int run_system(const std::string& group, compage::SystemConfig config, std::func
   system.wait();
   control.reset();
   const auto report = system.stop();
+  if (system_stop_by != nullptr) *system_stop_by = system.system_stop_requested_by();
   set_running(nullptr);
   for (const auto& name : report.failed) {
     fmt::print(stderr, "compage: instance '{}' failed: {}\n", name, system.status(name).error);
@@ -508,7 +510,15 @@ int command_run_group(const PluginOptions& plugins, const RunOptions& options) {
   std::erase_if(config.instances, [&](const compage::InstanceConfig& i) { return i.process != options.group; });
   if (config.hosts.size() <= 1) compage::cli::set_control_launcher(options.parent_pid);
   install_crash_handlers(options.crash_fd);
-  return run_system(options.group, std::move(config));
+  std::string system_stop_by;
+  const int code = run_system(options.group, std::move(config), {}, &system_stop_by);
+  // An instance here asked the whole system to stop: the launcher stops the other processes
+  // too when it reads this (launcher.cpp, stop_request_note).
+  if (!system_stop_by.empty() && crash_fd >= 0) {
+    const std::string record = "stop-system " + system_stop_by + "\n";
+    (void)!::write(crash_fd, record.data(), record.size());
+  }
+  return code;
 }
 
 }  // namespace

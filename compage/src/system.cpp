@@ -98,6 +98,7 @@ struct System::Impl {
   std::condition_variable cv;
   bool started = false;
   bool stop_requested = false;
+  std::string system_stop_by;  // the instance that called request_system_stop() first
   bool failure_stop = false;
   bool stopped = false;
   std::size_t loops_running = 0;
@@ -253,7 +254,13 @@ System::System(SystemConfig config, spdlog::sink_ptr sink) : impl_(std::make_uni
     logger->flush_on(spdlog::level::warn);
     impl_->instances.push_back(
         std::make_unique<Impl::Instance>(instance, impl_->config, *impl_->domain, std::move(logger),
-                                         [impl = impl_.get()] { impl->request_stop(); }));
+                                         [impl = impl_.get(), name = instance.name] {
+                                           {
+                                             const std::scoped_lock lock(impl->mutex);
+                                             if (impl->system_stop_by.empty()) impl->system_stop_by = name;
+                                           }
+                                           impl->request_stop();
+                                         }));
   }
 }
 
@@ -308,6 +315,11 @@ void System::start() {
 }
 
 void System::request_stop() noexcept { impl_->request_stop(); }
+
+std::string System::system_stop_requested_by() const {
+  const std::scoped_lock lock(impl_->mutex);
+  return impl_->system_stop_by;
+}
 
 bool System::wait_for(Duration timeout) {
   auto& impl = *impl_;

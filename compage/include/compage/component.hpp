@@ -136,7 +136,8 @@ class Context {
   /// This instance is done: its loop ends, the rest of the system carries on. When every
   /// instance is done, the system stops by itself.
   void request_stop() noexcept;
-  /// Ask the whole system to shut down (orderly, as on SIGTERM).
+  /// Ask the whole system to shut down (orderly, as on SIGTERM): every process of it, also when
+  /// this instance runs in a process group (the group tells its launcher as it exits).
   void request_system_stop() noexcept;
 
   /// Configured period of a periodic component (0 for free-running ones).

@@ -89,6 +89,11 @@ class System {
   /// Ask every instance to stop. Returns at once; stop() waits.
   void request_stop() noexcept;
 
+  /// The instance that asked the whole system to stop (Context::request_system_stop()), the
+  /// first if several did; empty when none did. A process group passes it on to its launcher,
+  /// which then stops every process of the system.
+  std::string system_stop_requested_by() const;
+
   /// @brief Waits until the system should stop: every loop has ended, a failure whose policy
   /// is `stop` happened, request_stop() was called, or the configured duration passed.
   /// @return true if that happened within `timeout`.

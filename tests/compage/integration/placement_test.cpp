@@ -28,6 +28,7 @@ using compage_test::spawn;
 using compage_test::TempDir;
 using compage_test::wait_exit;
 using ::testing::HasSubstr;
+using ::testing::Not;
 using namespace std::chrono_literals;
 namespace fs = compage_test::fs;
 
@@ -379,3 +380,29 @@ TEST(DdsTopic, FlowsBetweenTwoInstancesOfOneSystem) {
 }
 
 }  // namespace
+
+// Context::request_system_stop() in a process group stops the whole system, not only that
+// group: the launcher hears it from the group and stops the others (here its own instance,
+// which would otherwise run for ever), and the group is not restarted.
+TEST(Supervision, ASystemStopAskedInAGroupStopsTheWholeSystem) {
+  TempDir dir;
+  const std::string system = unique("place-sysstop");
+  const auto events = dir / "events";
+  const auto ini = dir.write(
+      "sysstop.ini", "[system]\nname = " + system + "\nstop_timeout = 2s\n"
+                     "[test_counter:quitter]\nrate_hz = 50\nsystem_stop_after = 10\nprocess = worker\n"
+                     "event_file = " + compage_test::quoted(events) + "\n"
+                     "[process:worker]\nrestart = always\nrestart_backoff = 50ms\n"
+                     "[test_counter:forever]\nrate_hz = 50\nevent_file = " + compage_test::quoted(events) + "\n");
+  const auto log = dir / "run.log";
+  const pid_t launcher =
+      spawn({COMPAGE_TEST_CLI, "run", ini.string(), "-P", COMPAGE_TEST_GOOD_DIR, "-d", "60s"}, log);
+  ASSERT_GT(launcher, 0);
+  EXPECT_EQ(wait_exit(launcher, 30s), 0) << compage_test::read_file(log);
+  const auto text = compage_test::read_file(log);
+  EXPECT_THAT(text, HasSubstr("stopping (instance 'quitter' of process group 'worker'"));
+  EXPECT_THAT(text, HasSubstr("asked the system to stop)"));
+  EXPECT_THAT(text, Not(HasSubstr("restarting it in"))) << "an asked-for stop is not a restart";
+  EXPECT_EQ(count_of(events, "steps"), 2u) << "both instances ran and were destroyed";
+  EXPECT_TRUE(compage_test::eventually([&] { return segments_of(system).empty(); }, 5s));
+}
