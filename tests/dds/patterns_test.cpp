@@ -272,9 +272,9 @@ TEST(DdsHandler, EveryMessageInOrderAlsoThoseReceivedBefore) {
     EXPECT_TRUE(pub.publish(Pose{1, 2, 3, ++n}));
     return sub.receive(20ms).ok();
   }));
-  // Sent before the handler exists: handed over by on_message() itself.
+  // Sent before the handler exists (received before it or not, whatever the load): handed
+  // over by on_message(), in order, before the ones sent after it.
   for (std::uint64_t i = 0; i < 5; ++i) ASSERT_TRUE(pub.publish(Pose{0.5, 0, 0, 1000 + i}));
-  std::this_thread::sleep_for(200ms);
   std::mutex mutex;
   std::vector<std::uint64_t> seen;
   sub.on_message([&](const icom::Sample<Pose>& sample) {
@@ -282,10 +282,10 @@ TEST(DdsHandler, EveryMessageInOrderAlsoThoseReceivedBefore) {
     if (sample->n >= 1000) seen.push_back(sample->n);
     EXPECT_EQ(sample->x, 0.5);
   });
-  {
+  EXPECT_TRUE(eventually([&] {
     std::lock_guard lock(mutex);
-    EXPECT_EQ(seen.size(), 5u);
-  }
+    return seen.size() == 5;
+  }));
   for (std::uint64_t i = 5; i < 25; ++i) ASSERT_TRUE(pub.publish(Pose{0.5, 0, 0, 1000 + i}));
   ASSERT_TRUE(eventually([&] {
     std::lock_guard lock(mutex);
@@ -551,11 +551,17 @@ TEST(DdsPushPull, EachItemReachesExactlyOnePuller) {
   std::mutex mutex;
   std::map<std::uint64_t, int> seen;
   std::atomic<int> per[2] = {0, 0};
-  std::atomic<bool> done{false};
+  // Once every item was seen, each puller reads on until a receive times out: a duplicate,
+  // however late, is counted.
+  std::atomic<bool> drain{false};
   auto work = [&](icom::Puller<Item>& puller, int who) {
-    while (!done) {
-      auto item = puller.receive(50ms);
-      if (!item) continue;
+    for (;;) {
+      const bool draining = drain.load();
+      auto item = puller.receive(draining ? 500ms : 50ms);
+      if (!item) {
+        if (draining) return;
+        continue;
+      }
       std::lock_guard lock(mutex);
       ++seen[(*item)->id];
       ++per[who];
@@ -571,8 +577,7 @@ TEST(DdsPushPull, EachItemReachesExactlyOnePuller) {
     std::lock_guard lock(mutex);
     return seen.size() == kItems;
   }));
-  std::this_thread::sleep_for(200ms);  // a duplicate would show up by now
-  done = true;
+  drain = true;
   ta.join();
   tb.join();
   for (const auto& [id, times] : seen) EXPECT_EQ(times, 1) << "item " << id;

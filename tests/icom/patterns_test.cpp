@@ -2,13 +2,17 @@
 // use real segments; tests/icom/multiprocess_test.cpp covers separate processes.
 
 #include <gtest/gtest.h>
+#include <pthread.h>
+#include <sched.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstring>
+#include <iostream>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <thread>
@@ -220,19 +224,26 @@ TEST_P(Patterns, KeepLatestWriterNeverWaitsForHeldSamples) {
   auto pub = domain.publisher<Pose>(options);
   auto sub = domain.subscriber<Pose>(options);
   std::vector<icom::Sample<Pose>> held;
-  // The subscriber holds everything it gets; the writer keeps going until every slot is held.
-  for (std::uint64_t i = 1; i <= 100; ++i) {
-    auto published = pub.publish(Pose{0, 0, 0, i});
-    if (!published) {
-      EXPECT_EQ(published.error(), Errc::would_block);
-      break;
-    }
-    if (auto sample = sub.try_receive()) held.push_back(std::move(*sample));
+  // The subscriber holds everything it gets: the writer fills the depth + max_held slots, one
+  // message each, and is refused (at once, not after a wait) the next one.
+  const std::size_t slots = options.depth + options.max_held;
+  for (std::uint64_t i = 1; i <= slots; ++i) {
+    ASSERT_TRUE(pub.publish(Pose{0, 0, 0, i}).ok()) << "message " << i << " of " << slots;
+    auto sample = sub.try_receive();
+    ASSERT_TRUE(sample) << "message " << i;
+    EXPECT_EQ(sample.value()->id, i);
+    held.push_back(std::move(*sample));
   }
-  EXPECT_GE(held.size(), options.max_held);
-  EXPECT_GE(pub.statistics().would_block, 1u);
-  held.clear();
-  EXPECT_TRUE(pub.publish(Pose{}).ok());
+  EXPECT_EQ(held.size(), slots);
+  const auto start = std::chrono::steady_clock::now();
+  const auto refused = pub.publish(Pose{0, 0, 0, slots + 1});
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error(), Errc::would_block);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, options.block_timeout) << "keep_latest never waits";
+  EXPECT_EQ(pub.statistics().would_block, 1u);
+  held.pop_back();  // one slot free again: the writer goes on
+  EXPECT_TRUE(pub.publish(Pose{0, 0, 0, slots + 2}).ok());
+  EXPECT_EQ(sub.try_receive().value()->id, slots + 2);
 }
 
 TEST_P(Patterns, BlockWaitsForTheSlowestSubscriberAndTimesOut) {
@@ -273,39 +284,169 @@ TEST_P(Patterns, LateJoinerGetsTheLatest) {
   EXPECT_EQ(sample.value()->id, 5u);
 }
 
+// Every puller reads until a receive times out after the last push, so a message handed out
+// twice shows up however late; then each id must have been taken exactly once.
+std::vector<std::vector<std::uint64_t>> push_and_drain(icom::Domain& domain,
+                                                       const icom::TopicOptions& options, int pullers_count,
+                                                       std::uint64_t count) {
+  auto pusher = domain.pusher<Pose>(options);
+  std::vector<icom::Puller<Pose>> pullers;
+  for (int w = 0; w < pullers_count; ++w) pullers.push_back(domain.puller<Pose>(options));
+  std::vector<std::vector<std::uint64_t>> got(static_cast<std::size_t>(pullers_count));
+  std::atomic<bool> pushed_all{false};
+  std::vector<std::thread> workers;
+  for (std::size_t w = 0; w < pullers.size(); ++w) {
+    workers.emplace_back([&, w] {
+      for (;;) {
+        const bool after_last_push = pushed_all.load();
+        auto sample = pullers[w].receive(300ms);
+        if (sample) {
+          got[w].push_back(sample.value()->id);
+          std::this_thread::sleep_for(100us);  // work, so the others get their share
+        } else if (sample.error() != Errc::timeout) {
+          ADD_FAILURE() << "puller " << w << ": " << sample.error().message();
+          return;
+        } else if (after_last_push) {
+          return;  // a whole timeout after the last push without a message: drained
+        }
+      }
+    });
+  }
+  for (std::uint64_t i = 1; i <= count; ++i) {
+    auto pushed = pusher.publish(Pose{0, 0, 0, i});
+    if (!pushed) {
+      ADD_FAILURE() << "push " << i << ": " << pushed.error().message();
+      break;
+    }
+  }
+  pushed_all = true;
+  for (auto& worker : workers) worker.join();
+  return got;
+}
+
+// The pullers race: in each round the pusher fills the queue (`depth` items) while they wait,
+// then all of them spin on try_receive() at once, every one going for the same oldest items.
+// After the last round each drains with receive() until one times out, as above. Rounds stop
+// at `count` items or after `budget` (a slow machine, a sanitizer); `count` becomes the number
+// pushed.
+std::vector<std::vector<std::uint64_t>> push_and_race(icom::Domain& domain, const icom::TopicOptions& options,
+                                                      int pullers_count, std::uint64_t& count,
+                                                      std::chrono::seconds budget) {
+  auto pusher = domain.pusher<Pose>(options);
+  std::vector<icom::Puller<Pose>> pullers;
+  for (int w = 0; w < pullers_count; ++w) pullers.push_back(domain.puller<Pose>(options));
+  std::vector<std::vector<std::uint64_t>> got(static_cast<std::size_t>(pullers_count));
+  std::atomic<bool> go{false}, pushed_all{false};
+  std::atomic<std::uint64_t> taken{0};
+  // Spread over the CPUs this process may use, so that pullers really run at the same time
+  // (left to itself the scheduler may stack them on one CPU of a loaded machine for a while).
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  std::vector<int> cpus;
+  if (::sched_getaffinity(0, sizeof allowed, &allowed) == 0) {
+    for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
+      if (CPU_ISSET(cpu, &allowed)) cpus.push_back(cpu);
+    }
+  }
+  std::vector<std::thread> workers;
+  for (std::size_t w = 0; w < pullers.size(); ++w) {
+    workers.emplace_back([&, w] {
+      if (cpus.size() > 1) {
+        cpu_set_t one;
+        CPU_ZERO(&one);
+        CPU_SET(cpus[w % cpus.size()], &one);
+        (void)::pthread_setaffinity_np(::pthread_self(), sizeof one, &one);
+      }
+      for (;;) {
+        const bool after_last_push = pushed_all.load();
+        if (!after_last_push && !go.load()) {
+          std::this_thread::yield();
+          continue;
+        }
+        auto sample = after_last_push ? pullers[w].receive(300ms) : pullers[w].try_receive();
+        if (sample) {
+          got[w].push_back(sample.value()->id);
+          taken.fetch_add(1);
+        } else if (sample.error() != Errc::timeout) {
+          ADD_FAILURE() << "puller " << w << ": " << sample.error().message();
+          return;
+        } else if (after_last_push) {
+          return;
+        }
+      }
+    });
+  }
+  const auto end = std::chrono::steady_clock::now() + budget;
+  std::uint64_t pushed_count = 0;
+  while (pushed_count < count && std::chrono::steady_clock::now() < end) {
+    const std::uint64_t round_end = std::min<std::uint64_t>(count, pushed_count + options.depth);
+    while (pushed_count < round_end) {
+      if (auto pushed = pusher.publish(Pose{0, 0, 0, pushed_count + 1}); !pushed) {
+        ADD_FAILURE() << "push " << pushed_count + 1 << ": " << pushed.error().message();
+        break;
+      }
+      ++pushed_count;
+    }
+    go = true;
+    while (taken.load() < pushed_count && std::chrono::steady_clock::now() < end + 10s)
+      std::this_thread::yield();
+    go = false;
+    if (pushed_count < round_end) break;
+  }
+  pushed_all = true;
+  count = pushed_count;
+  for (auto& worker : workers) worker.join();
+  return got;
+}
+
+// `in_order`: each puller's share is in push order (when the pullers do not race for a slot;
+// racing ones may not be, docs/icom.md: the order is restored downstream).
+void expect_each_id_once(const std::vector<std::vector<std::uint64_t>>& got, std::uint64_t count,
+                         bool in_order) {
+  std::vector<int> times(count + 1, 0);
+  std::size_t total = 0;
+  for (std::size_t w = 0; w < got.size(); ++w) {
+    EXPECT_FALSE(got[w].empty()) << "puller " << w << " got no work";
+    if (in_order) {
+      EXPECT_TRUE(std::is_sorted(got[w].begin(), got[w].end())) << "puller " << w;
+    }
+    for (const std::uint64_t id : got[w]) {
+      ++total;
+      if (id >= 1 && id <= count) {
+        ++times[id];
+      } else {
+        ADD_FAILURE() << "puller " << w << " got id " << id << ", never pushed";
+      }
+    }
+  }
+  int wrong = 0;
+  for (std::uint64_t id = 1; id <= count; ++id) {
+    if (times[id] != 1 && ++wrong <= 10) ADD_FAILURE() << "id " << id << " taken " << times[id] << " times";
+  }
+  EXPECT_EQ(wrong, 0) << "ids not taken exactly once";
+  EXPECT_EQ(total, count);
+}
+
 TEST_P(Patterns, PushPullDeliversEachMessageToExactlyOnePuller) {
   auto options = topic("work");
   options.policy = icom::Policy::block;
   options.depth = 4;
-  options.block_timeout = 5s;
-  auto pusher = domain.pusher<Pose>(options);
-  constexpr int count = 200;
-  std::vector<std::vector<std::uint64_t>> got(3);
-  std::vector<std::thread> workers;
-  std::vector<icom::Puller<Pose>> pullers;
-  for (int w = 0; w < 3; ++w) pullers.push_back(domain.puller<Pose>(options));
-  std::atomic<int> remaining{count};
-  for (int w = 0; w < 3; ++w) {
-    workers.emplace_back([&, w] {
-      while (remaining.load() > 0) {
-        auto sample = pullers[static_cast<std::size_t>(w)].receive(50ms);
-        if (!sample) continue;
-        got[static_cast<std::size_t>(w)].push_back(sample.value()->id);
-        std::this_thread::sleep_for(100us);  // work, so the others get their share
-        remaining.fetch_sub(1);
-      }
-    });
-  }
-  for (std::uint64_t i = 1; i <= count; ++i) ASSERT_TRUE(pusher.publish(Pose{0, 0, 0, i}).ok());
-  for (auto& worker : workers) worker.join();
-  std::multiset<std::uint64_t> all;
-  for (auto& one : got) {
-    EXPECT_FALSE(one.empty()) << "a puller got no work";
-    EXPECT_TRUE(std::is_sorted(one.begin(), one.end()));
-    all.insert(one.begin(), one.end());
-  }
-  ASSERT_EQ(all.size(), static_cast<std::size_t>(count));
-  for (std::uint64_t i = 1; i <= count; ++i) EXPECT_EQ(all.count(i), 1u) << i;
+  options.block_timeout = 10s;
+  expect_each_id_once(push_and_drain(domain, options, 3, 200), 200, true);
+}
+
+// A claim that two pullers can both win (a store where a compare-exchange belongs) hands the
+// same message to both: with every slot contended it happens within a few thousand messages.
+TEST_P(Patterns, PushPullExactlyOnceUnderTightSpinContention) {
+  auto options = topic("spin");
+  options.policy = icom::Policy::block;
+  options.depth = 256;
+  options.block_timeout = 10s;
+  std::uint64_t count = 60000;
+  const auto got = push_and_race(domain, options, 4, count, 15s);
+  std::cout << "[          ] " << count << " messages raced for\n";
+  EXPECT_GE(count, 1000u) << "too few rounds to mean anything";
+  expect_each_id_once(got, count, false);
 }
 
 TEST_P(Patterns, PushPullKeepLatestDropsTheOldestUnclaimed) {
@@ -360,6 +501,53 @@ TEST_P(Patterns, RequestWithoutReplierTimesOut) {
   // The request was withdrawn: a replier arriving later finds nothing stale.
   auto replier = domain.replier<Query, Answer>(topic("nobody"));
   EXPECT_EQ(replier.try_receive().error(), Errc::timeout);
+}
+
+// A request that times out after the replier took it is answered late; the next request must
+// get its own reply, not that stale one (tests/dds/patterns_test.cpp has the same for DDS).
+TEST_P(Patterns, SlowReplyTimesOutAndIsNotMistakenForTheNext) {
+  auto options = topic("slow");
+  auto replier = domain.replier<Query, Answer>(options);
+  auto requester = domain.requester<Query, Answer>(options);
+  std::atomic<bool> taken{false}, release{false}, stale_sent{false}, stop{false};
+  std::thread server([&] {
+    std::optional<icom::Request<Query>> first;  // one of the requests for 1, held until it timed out
+    while (!first && !stop.load()) {
+      if (auto request = replier.receive(20ms)) first.emplace(std::move(*request));
+    }
+    if (!first) return;
+    taken = true;
+    while (!release.load() && !stop.load()) std::this_thread::sleep_for(1ms);
+    EXPECT_TRUE(replier.reply(*first, Answer{(*first)->value, 7}).ok());
+    stale_sent = true;
+    while (!stop.load()) {
+      (void)replier.serve([](const Query& q) { return Answer{q.value, q.client}; }, 20ms);
+    }
+  });
+  struct Join {
+    std::atomic<bool>& stop;
+    std::thread& thread;
+    ~Join() {
+      stop = true;
+      thread.join();
+    }
+  } join{stop, server};
+  // A request nobody took is withdrawn at its timeout (and never answered): ask until the
+  // replier holds one.
+  for (int attempt = 0; attempt < 200 && !taken.load(); ++attempt) {
+    auto slow = requester.request(Query{1, 0}, 50ms);
+    ASSERT_FALSE(slow) << "the replier answers only once released";
+    ASSERT_EQ(slow.error(), Errc::timeout);
+  }
+  ASSERT_TRUE(taken.load()) << "the replier took none of the requests in 200 tries";
+  release = true;
+  ASSERT_TRUE(icom_test::eventually([&] { return stale_sent.load(); })) << "the late reply was not sent";
+  for (std::uint64_t value = 2; value <= 3; ++value) {
+    auto next = requester.request(Query{value, 0}, 10s);
+    ASSERT_TRUE(next) << next.error().message();
+    EXPECT_EQ(next.value()->value, value) << "a stale reply was taken for the current request";
+    EXPECT_EQ(next.value()->client, 0u);
+  }
 }
 
 TEST_P(Patterns, ShutdownWakesBlockedReceiversAndWriters) {

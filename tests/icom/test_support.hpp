@@ -4,17 +4,30 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <string>
+#include <thread>
 
 #include "icom/icom.hpp"
+#include "unique_name.hpp"
 
 namespace icom_test {
 
 // A system name no other test (or test process) uses.
 inline std::string unique_system(const std::string& label) {
-  static std::atomic<int> counter{0};
-  return "t" + std::to_string(::getpid()) + "-" + std::to_string(counter.fetch_add(1)) + "-" + label;
+  return test_support::unique_name("t-" + label);
+}
+
+// Polls `done()` every 2 ms until it holds or `timeout` passes; the result of a last look.
+template <class Done>
+bool eventually(Done&& done, std::chrono::milliseconds timeout = std::chrono::seconds(20)) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (done()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return done();
 }
 
 // True while the topic's segment exists in /dev/shm.
