@@ -1,6 +1,6 @@
 #pragma once
-// Shared by the DDS tests: a Cyclone domain id of their own (derived from the pid, so test
-// processes running in parallel never see each other) and unique system names.
+// Shared by the DDS tests: a Cyclone domain id of their own (test_support::dds_domain_id(), so
+// test processes running in parallel never see each other) and unique system names.
 
 #include <unistd.h>
 
@@ -14,13 +14,17 @@
 
 #include <icom/icom.hpp>
 
+#include "dds_domain.hpp"
+#include "unique_name.hpp"
+
 namespace dds_test {
 
 using namespace std::chrono_literals;
 
-// 0 ... 232 (Cyclone's limit for the port mapping); the test's children get it on their
-// command line.
-inline int domain_id() { return static_cast<int>(::getpid() % 233); }
+// Held by this process (see dds_domain.hpp); the test's children get it on their command line.
+inline int domain_id() {
+  return test_support::dds_domain_id();
+}
 
 inline icom::DdsSettings settings(int domain = domain_id()) {
   icom::DdsSettings s;
@@ -29,8 +33,7 @@ inline icom::DdsSettings settings(int domain = domain_id()) {
 }
 
 inline std::string unique(const std::string& base) {
-  static std::atomic<int> counter{0};
-  return base + "-" + std::to_string(::getpid()) + "-" + std::to_string(counter.fetch_add(1));
+  return test_support::unique_name(base);
 }
 
 inline icom::TopicOptions topic(const std::string& name) {

@@ -8,6 +8,7 @@ dds_test_peer ros-pub. Usage: ros2_interop_test.py PEER DOMAIN_ID|auto
 Exit 0: images arrived intact; 77: skipped (cyclonedds not installed); 1: failure.
 """
 import os
+import socket
 import subprocess
 import sys
 import time
@@ -53,9 +54,26 @@ class Image_(IdlStruct, typename="sensor_msgs::msg::dds_::Image_"):
     data: sequence[uint8]
 
 
+def claim_domain_id():
+    """A Cyclone domain id no other test process holds: tests/support/dds_domain.hpp's rule
+    (1 ... 232, held by binding the abstract socket "icom-test-dds-domain-ID" while we run)."""
+    start = os.getpid() % 232
+    for i in range(232):
+        domain_id = 1 + (start + i) % 232
+        holder = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+        try:
+            holder.bind(f"\0icom-test-dds-domain-{domain_id}")
+        except OSError:
+            holder.close()
+            continue
+        claim_domain_id.holder = holder  # kept open until the process exits
+        return domain_id
+    return 1 + start
+
+
 def main():
     peer = sys.argv[1]
-    domain_id = os.getpid() % 233 if sys.argv[2] == "auto" else int(sys.argv[2])
+    domain_id = claim_domain_id() if sys.argv[2] == "auto" else int(sys.argv[2])
     topic_name = f"interop/cam{os.getpid()}"
     # The same loopback-only discovery as icom's default (no multicast, static peer).
     os.environ["CYCLONEDDS_URI"] = (
@@ -69,7 +87,7 @@ def main():
                                                    Policy.History.KeepLast(10)))
     env = dict(os.environ)
     env.pop("CYCLONEDDS_URI")  # icom uses its own default configuration
-    process = subprocess.Popen([peer, "ros-pub", f"domain={domain_id}", "system=interop", f"topic={topic_name}",
+    process = subprocess.Popen([peer, "ros-pub", f"domain={domain_id}", f"system=interop-{os.getpid()}", f"topic={topic_name}",
                                 "seconds=30"], env=env, stdout=subprocess.PIPE, text=True)
     try:
         got = []

@@ -37,7 +37,7 @@ class BadInput : public testing::Test {
   /// A pipeline reading `left`/`right` (comma lists) with the given extra keys.
   std::string files_system(const std::string& left, const std::string& right, const std::string& acquisition = "",
                            const std::string& stereo = "", const std::string& system = "") const {
-    return stereo_test::with_dir("[system]\nname = bad-" + std::to_string(::getpid()) + "\n" + system +
+    return stereo_test::with_dir("[system]\nname = " + test_support::unique_name("bad") + "\n" + system +
                                      "[acquisition:cam]\nformat = gray\nrate_hz = 50\nleft = " + left + "\nright = " + right +
                                      "\n" + acquisition + "out.frames = t/frames\n"
                                      "[stereo:match]\nthreads = 1\nnum_disparities = 16\n" + stereo +
@@ -69,7 +69,7 @@ TEST_F(BadInput, MissingImageFileFailsInitialisationNamingIt) {
 TEST_F(BadInput, RecordedRawFramesThatAreNotRawAreRefusedNamingTheFile) {
   const auto raw_system = [&](const std::string& files) {
     return stereo_test::with_dir(
-        "[system]\nname = badraw-" + std::to_string(::getpid()) +
+        "[system]\nname = " + test_support::unique_name("badraw") +
             "\n[acquisition:cam]\nsource = raw\nraw_from = recorded\nraw_files = " + files +
             "\ncameras = 3\nbayer_pattern = none\nrate_hz = 50\nout.frames = t/frames\n"
             "[stereo:match]\nbyte_map = 2, 0, 1\nthreads = 1\nnum_disparities = 16\nin.frames = t/frames\n"

@@ -19,6 +19,7 @@
 #include "compage/config.hpp"
 #include "compage/registry.hpp"
 #include "compage/system.hpp"
+#include "unique_name.hpp"
 
 namespace stereo_test {
 

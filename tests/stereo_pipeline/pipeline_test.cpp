@@ -23,7 +23,7 @@ using testing::HasSubstr;
 
 std::string synthetic_system(const TempDir& dir, int frames, int replicas, const std::string& extra_acquisition = "") {
   return stereo_test::with_dir(
-      "[system]\nname = synth-" + std::to_string(::getpid()) +
+      "[system]\nname = " + test_support::unique_name("synth") +
           "\n"
           "[acquisition:cam]\nsource = synthetic\nwidth = 320\nheight = 240\nmin_disparity = 4\nmax_disparity = 28\n"
           "format = gray\nground_truth = @DIR@/gt.png\nrate_hz = 50\ncount = " + std::to_string(frames) + "\n" +
@@ -112,7 +112,7 @@ TEST(Pipeline, ReplicasShareTheFramesAndTheOrderIsRestored) {
 TEST(Pipeline, RawBayerStreamThroughTheWholeChain) {
   TempDir dir;
   const std::string text = stereo_test::with_dir(
-      "[system]\nname = raw-" + std::to_string(::getpid()) +
+      "[system]\nname = " + test_support::unique_name("raw") +
           "\n[acquisition:cam]\nsource = raw\nwidth = 320\nheight = 240\nmin_disparity = 4\nmax_disparity = 28\n"
           "cameras = 3\nbyte_map = 2, 0, 1\nbayer_pattern = grbg\nground_truth = @DIR@/gt.png\nrate_hz = 50\ncount = 2\n"
           "out.frames = t/frames\n" +
@@ -153,7 +153,7 @@ TEST(Pipeline, RecordedRawFramesThroughTheWholeChain) {
     }
   }
   const std::string text = stereo_test::with_dir(
-      "[system]\nname = recorded-" + std::to_string(::getpid()) +
+      "[system]\nname = " + test_support::unique_name("recorded") +
           "\n[acquisition:cam]\nsource = raw\nraw_from = recorded\nraw_files = @DIR@/raw_*.png\ncameras = 3\n"
           "bayer_pattern = none\nrate_hz = 50\nout.frames = t/frames\n" +
           raw_chain(),
@@ -202,7 +202,7 @@ TEST(Pipeline, SideBySideVideoFile) {
     for (int i = 0; i < 3; ++i) writer.write(bgr);
   }
   const std::string text = stereo_test::with_dir(
-      "[system]\nname = video-" + std::to_string(::getpid()) +
+      "[system]\nname = " + test_support::unique_name("video") +
           "\n[acquisition:cam]\nsource = video\nvideo = @DIR@/sbs.avi\nformat = gray\nrate_hz = 50\nout.frames = t/frames\n"
           "[stereo:match]\nthreads = 1\nnum_disparities = 32\nin.frames = t/frames\nout.disparity = t/disparity\n"
           "[transfer:out]\noutput_dir = @DIR@/out\nwrite = kitti\nexpect = 3\nin.disparity = t/disparity\n"
@@ -227,7 +227,7 @@ TEST(Pipeline, AloeFromFilesWritesEveryOutput) {
   TempDir dir;
   const std::string data = OPENCV_DATA;
   const std::string text = stereo_test::with_dir(
-      "[system]\nname = aloe-" + std::to_string(::getpid()) +
+      "[system]\nname = " + test_support::unique_name("aloe") +
           "\n[acquisition:cam]\nleft = " + data + "/aloeL.jpg\nright = " + data +
           "/aloeR.jpg\nformat = bgr\ncount = 1\nout.frames = t/frames\n"
           "[stereo:match]\nnum_disparities = 224\nin.frames = t/frames\nout.disparity = t/disparity\n"

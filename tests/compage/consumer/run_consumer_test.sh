@@ -57,7 +57,7 @@ step "compage config hello | compage validate"
 
 step "compage run hello.ini --duration 1s"
 status=0
-timeout 60 "$prefix/bin/compage" run "$project_dir/hello.ini" --duration 1s > "$work/run.out" 2> "$work/run.err" || status=$?
+timeout 60 "$prefix/bin/compage" run "$project_dir/hello.ini" --duration 1s --set "system.name=consumer-$$" > "$work/run.out" 2> "$work/run.err" || status=$?
 cat "$work/run.err"
 [ "$status" -eq 0 ] || fail "compage run exited with $status"
 grep -q '\[greeter\] \[info\] hello from outside the tree #1$' "$work/run.err" || fail "no first greeting"

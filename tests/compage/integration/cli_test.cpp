@@ -259,7 +259,7 @@ TEST_F(CliTest, ValidateWithOverrides) {
 }
 
 TEST_F(CliTest, RunForADuration) {
-  const auto file = system_file("timed.ini",
+  const auto file = system_file(compage_test::unique("timed") + ".ini",
                                 "[test_counter:c]\nrate_hz = 100\nevent_file = @EVENTS@\n"
                                 "[test_recorder:r]\nevent_file = @EVENTS@\n");
   const auto t0 = std::chrono::steady_clock::now();
@@ -273,7 +273,7 @@ TEST_F(CliTest, RunForADuration) {
 }
 
 TEST_F(CliTest, RunWithAnOverrideOnTheCommandLine) {
-  const auto file = system_file("types.ini", "[test_all_types:types]\nevent_file = @EVENTS@\ndevice = /dev/null\n");
+  const auto file = system_file(compage_test::unique("types") + ".ini", "[test_all_types:types]\nevent_file = @EVENTS@\ndevice = /dev/null\n");
   const auto r = run({"run", file.string(), "--plugin-path", good, "--set", "types.count=7", "--set",
                       "types.tags=c", "--set", "types.device=/dev/zero"});
   EXPECT_EQ(r.exit_code, 0) << r;  // the only instance's loop returns: the system ends
@@ -287,7 +287,7 @@ TEST_F(CliTest, RunWithAnOverrideOnTheCommandLine) {
 class CliSignalTest : public CliTest, public testing::WithParamInterface<int> {};
 
 TEST_P(CliSignalTest, ABusySystemStopsCleanlyOnASignal) {
-  const auto file = system_file("busy.ini",
+  const auto file = system_file(compage_test::unique("busy") + ".ini",
                                 "[test_recorder:a]\nevent_file = @EVENTS@\n"
                                 "[test_worker:b]\nevent_file = @EVENTS@\nreplicas = 2\n"
                                 "[test_counter:c]\nrate_hz = 1000\nevent_file = @EVENTS@\n");
@@ -323,7 +323,7 @@ TEST_F(CliTest, ASecondSignalExitsAtOnce) {
 }
 
 TEST_F(CliTest, ALoopThatIgnoresStopIsNamedAndExitsOne) {
-  const auto file = system_file("stubborn.ini",
+  const auto file = system_file(compage_test::unique("stubborn") + ".ini",
                                 "[system]\nstop_timeout = 200ms\n"
                                 "[test_recorder:r]\nevent_file = @EVENTS@\n"
                                 "[test_stubborn:s]\nbusy_for = 3s\nevent_file = @EVENTS@\n");
@@ -338,7 +338,7 @@ TEST_F(CliTest, ALoopThatIgnoresStopIsNamedAndExitsOne) {
 }
 
 TEST_F(CliTest, AConstructorFailureExitsTwoAndStartsNothing) {
-  const auto file = system_file("fails.ini",
+  const auto file = system_file(compage_test::unique("fails") + ".ini",
                                 "[test_recorder:a]\nevent_file = @EVENTS@\n"
                                 "[test_throwing_constructor:c]\nevent_file = @EVENTS@\nmessage = camera not found\n");
   const auto r = run({"run", file.string(), "--plugin-path", good});
@@ -351,7 +351,7 @@ TEST_F(CliTest, AConstructorFailureExitsTwoAndStartsNothing) {
 }
 
 TEST_F(CliTest, AnExceptionInALoopExitsOne) {
-  const auto file = system_file("throws.ini",
+  const auto file = system_file(compage_test::unique("throws") + ".ini",
                                 "[test_throwing_loop:t]\nafter = 3\n"
                                 "[test_recorder:r]\nevent_file = @EVENTS@\n");
   const auto r = run({"run", file.string(), "--plugin-path", good});

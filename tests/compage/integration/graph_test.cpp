@@ -112,11 +112,12 @@ std::string hosts_ini(const std::string& system) {
 
 TEST(Graph, ProcessGroupsAndReplicasAsClustersAndEdges) {
   TempDir dir;
-  const auto ini = dir.write("groups.ini", groups_ini(unique("graph-groups")));
+  const std::string system = unique("graph-groups");
+  const auto ini = dir.write("groups.ini", groups_ini(system));
   const auto r = graph(dir, ini);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto& dot = r.out;
-  EXPECT_THAT(dot, HasSubstr("digraph \"" + unique("graph-groups") + "\" {"));
+  EXPECT_THAT(dot, HasSubstr("digraph \"" + system + "\" {"));
   EXPECT_THAT(dot, HasSubstr("subgraph \"cluster_process::\" {\n    label=\"main process\\n(compage run)\""));
   EXPECT_THAT(dot, HasSubstr("subgraph \"cluster_process::prod\" {\n    label=\"process prod\""));
   EXPECT_THAT(

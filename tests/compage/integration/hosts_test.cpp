@@ -44,11 +44,11 @@ TEST(Hosts, TwoHostsFromOneIniOverVethWithRestart) {
   const auto numbers = dir / "numbers";
   const auto near = dir / "near";  // a reader on the writer's host, in another process: shm
   const auto replies = dir / "replies";
-  const std::string system = "hosts-" + std::to_string(::getpid());
+  const std::string system = compage_test::unique("hosts");
   const auto ini = dir.write(
       "two-hosts.ini",
       "[system]\nname = " + system + "\nstop_timeout = 2s\n"
-      "[dds]\ndomain_id = " + std::to_string(::getpid() % 200 + 20) + "\nmatch_grace = 20ms\n"
+      "[dds]\ndomain_id = " + std::to_string(compage_test::dds_domain_id()) + "\nmatch_grace = 20ms\n"
       "[host:robot]\naddress = " + hosts.address(0) + "\ninterfaces = " + hosts.interface(0) + "\n"
       "[host:base]\naddress = " + hosts.address(1) + "\n"
       "[number_source:src]\nout.out = numbers\n"

@@ -213,7 +213,7 @@ TEST(DdsTopic, FlowsBetweenTwoInstancesOfOneSystem) {
   auto& registry = compage::ComponentRegistry::global();
   registry.load(COMPAGE_TEST_PORTS_PLUGIN);
   const auto config = compage::parse_system_config(
-      "[system]\nname = " + unique("place-dds") + "\n[dds]\ndomain_id = " + std::to_string(getpid() % 200 + 20) +
+      "[system]\nname = " + unique("place-dds") + "\n[dds]\ndomain_id = " + std::to_string(compage_test::dds_domain_id()) +
           "\nmatch_grace = 20ms\n[number_source:src]\nout.out = " + topic + "\n[number_sink:sink]\nin.in = " + topic +
           "\nevent_file = " + compage_test::quoted(events) + "\n[topic:" + topic + "]\ntransport = dds\n"
           "reliability = reliable\n",

@@ -193,7 +193,7 @@ TEST(WiringRun, StopWakesComponentsBlockedInReceive) {
 
 TEST(WiringRun, TwoProcessesOverSharedMemory) {
   TempDir dir;
-  const std::string system = "wiring-" + std::to_string(getpid());
+  const std::string system = compage_test::unique("wiring");
   const auto events = dir / "events";
   const std::string topic = "[topic:numbers]\ntransport = shm\nexternal = true\n";
   const auto producer = dir.write("producer.ini", "[system]\nname = " + system + "\n[number_source:src]\nout.out = numbers\n" + topic);
@@ -219,7 +219,7 @@ TEST(DemoSystems, InprocDemoDeliversEveryReading) {
   TempDir dir;
   const auto log = dir / "demo.log";
   const pid_t pid = spawn({COMPAGE_TEST_CLI, "run", COMPAGE_TEST_SOURCE_DIR "/configs/demo.ini", "--set",
-                           "gen.rate_hz=200", "--set", "system.name=demo-test-" + std::to_string(getpid())},
+                           "gen.rate_hz=200", "--set", "system.name=" + compage_test::unique("demo-test")},
                           log);
   ASSERT_GT(pid, 0);
   EXPECT_EQ(wait_exit(pid, std::chrono::seconds(30)), 0) << compage_test::read_file(log);
@@ -228,7 +228,7 @@ TEST(DemoSystems, InprocDemoDeliversEveryReading) {
 
 TEST(DemoSystems, SplitDemoCrossesProcessesThroughSharedMemory) {
   TempDir dir;
-  const std::string name = "system.name=demo-split-test-" + std::to_string(getpid());
+  const std::string name = "system.name=" + compage_test::unique("demo-split-test");
   const pid_t producer = spawn({COMPAGE_TEST_CLI, "run", COMPAGE_TEST_SOURCE_DIR "/configs/demo-producer.ini", "--set",
                                 name, "--set", "gen.rate_hz=200"},
                                dir / "producer.log");

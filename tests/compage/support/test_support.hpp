@@ -20,6 +20,8 @@
 
 #include "compage/error.hpp"
 #include "compage/registry.hpp"
+#include "dds_domain.hpp"
+#include "unique_name.hpp"
 
 extern char** environ;
 
@@ -153,8 +155,16 @@ inline pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
   return pid;
 }
 
-/// `stem-PID`: names (systems, topics) that two test programs running at once never share.
-inline std::string unique(const std::string& stem) { return stem + "-" + std::to_string(::getpid()); }
+/// `stem-PID-N-Test` (tests/support/unique_name.hpp): names (systems, topics) no other test
+/// shares; each call gives a new one, so a test keeps the name it uses twice.
+inline std::string unique(const std::string& stem) {
+  return test_support::unique_name(stem);
+}
+
+/// The Cyclone domain id this test process holds (tests/support/dds_domain.hpp).
+inline int dds_domain_id() {
+  return test_support::dds_domain_id();
+}
 
 /// Its exit code (128 + signal when killed); -1, after killing it, when `timeout` passes.
 inline int wait_exit(pid_t pid, std::chrono::seconds timeout) {
