@@ -53,10 +53,13 @@ TEST_F(MultiProcess, PubSubFromAnotherProcessInOrder) {
 
 // Latency across processes: both sides' clocks are CLOCK_MONOTONIC (the publisher's maybe
 // TSC-interpolated), so a message that waited 50 ms in the queue reads as about 50 ms here.
+// The wait starts once the peer says the first 4 are queued, so message 1 waits at least 50 ms
+// whatever the load (the bound allows for the interpolation, well under 5 ms).
 TEST_F(MultiProcess, LatencyFromAnotherProcess) {
   auto sub = domain.subscriber<Pose>(topic("timed"));
-  PeerProcess publisher(peer("publish", "timed", {"count=20", "policy=block", "depth=4", "delay_ms=500"}));
-  ASSERT_TRUE(publisher.expect("ready"));
+  PeerProcess publisher(
+      peer("publish", "timed", {"count=20", "policy=block", "depth=4", "delay_ms=500", "announce=4"}));
+  ASSERT_TRUE(publisher.expect("published 4"));
   std::this_thread::sleep_for(50ms);  // the first 4 wait in the queue (block, depth 4)
   for (std::uint64_t i = 1; i <= 20; ++i) {
     auto sample = sub.receive(10s);
@@ -65,7 +68,7 @@ TEST_F(MultiProcess, LatencyFromAnotherProcess) {
   }
   const auto stats = sub.statistics();
   EXPECT_EQ(stats.latency_count, 20u);
-  EXPECT_GE(stats.latency_max_ns, 49'000'000u);
+  EXPECT_GE(stats.latency_max_ns, 45'000'000u);
   EXPECT_LT(stats.latency_max_ns, 5'000'000'000u);
   EXPECT_LE(stats.latency_p50_ns, stats.latency_p99_ns);
   EXPECT_LE(stats.latency_p99_ns, stats.latency_max_ns);
@@ -139,15 +142,15 @@ TEST_F(MultiProcess, KilledPublisherHoldingLoansIsReclaimed) {
       peer("loan_hold", "loans", {"policy=block", "depth=4", "loans=" + std::to_string(slots)}));
   ASSERT_TRUE(writer.expect("loaned"));
   auto pub = domain.publisher<Pose>(options);
+  const auto start = std::chrono::steady_clock::now();  // before the killer: it waits >= 100 ms
   std::thread killer([&] {
     std::this_thread::sleep_for(100ms);
     writer.kill9();
   });
-  const auto start = std::chrono::steady_clock::now();
   auto loan = pub.loan();  // every slot is loaned by the peer: waits until it dies
   killer.join();
   ASSERT_TRUE(loan) << loan.error().message();
-  EXPECT_GE(std::chrono::steady_clock::now() - start, 90ms);
+  EXPECT_GE(std::chrono::steady_clock::now() - start, 100ms);
   loan.value()->id = 5;
   ASSERT_TRUE(pub.publish(std::move(*loan)).ok());
   EXPECT_EQ(sub.receive(1s).value()->id, 5u);
@@ -182,14 +185,14 @@ TEST_F(MultiProcess, KilledSubscriberHoldingASampleNoLongerBlocksTheWriter) {
   ASSERT_TRUE(pub.publish(Pose{0, 0, 0, 2}).ok());
   ASSERT_TRUE(pub.publish(Pose{0, 0, 0, 3}).ok());
   // The queue is full and the peer, which has not read 2, pins it: publish waits...
+  const auto start = std::chrono::steady_clock::now();  // before the killer: it waits >= 100 ms
   std::thread killer([&] {
     std::this_thread::sleep_for(100ms);
     reader.kill9();
   });
-  const auto start = std::chrono::steady_clock::now();
   EXPECT_TRUE(pub.publish(Pose{0, 0, 0, 4}).ok());  // ...until the peer is dead and reaped
   killer.join();
-  EXPECT_GE(std::chrono::steady_clock::now() - start, 90ms);
+  EXPECT_GE(std::chrono::steady_clock::now() - start, 100ms);
   for (std::uint64_t i = 5; i < 50; ++i) ASSERT_TRUE(pub.publish(Pose{0, 0, 0, i}).ok());
 }
 

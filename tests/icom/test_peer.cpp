@@ -47,9 +47,10 @@ void say(const std::string& line) {
 int main(int argc, char** argv) {
   if (argc < 2) return 2;
   const std::string role = argv[1];
-  std::map<std::string, std::string> args{{"count", "1"},     {"interval_us", "0"}, {"policy", "keep_latest"},
-                                          {"depth", "2"},     {"delay_ms", "0"},    {"idle_ms", "1000"},
-                                          {"loans", "1"},     {"system", "peer"},   {"topic", "topic"}};
+  std::map<std::string, std::string> args{{"count", "1"},   {"interval_us", "0"}, {"policy", "keep_latest"},
+                                          {"depth", "2"},   {"delay_ms", "0"},    {"idle_ms", "1000"},
+                                          {"loans", "1"},   {"system", "peer"},   {"topic", "topic"},
+                                          {"announce", "0"}};
   for (int i = 2; i < argc; ++i) {
     const std::string arg = argv[i];
     const auto equals = arg.find('=');
@@ -72,6 +73,7 @@ int main(int argc, char** argv) {
         say("ready");
         for (std::uint64_t i = 1; i <= count; ++i) {
           if (auto result = writer.publish(Pose{0, 0, 0, i}); !result) fail(result.error().message());
+          if (i == number("announce")) say("published " + std::to_string(i));
           if (interval.count() != 0) std::this_thread::sleep_for(interval);
         }
         say("done");
