@@ -11,7 +11,8 @@ add_executable(stereo_unit_tests
   features_test.cpp
   census_matcher_test.cpp
   backends_test.cpp
-  evaluation_test.cpp)
+  evaluation_test.cpp
+  isa_coverage_test.cpp)
 target_include_directories(stereo_unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(stereo_unit_tests PRIVATE stereo::core GTest::gtest_main)
 target_compile_definitions(stereo_unit_tests PRIVATE
