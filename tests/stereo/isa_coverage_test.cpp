@@ -40,8 +40,8 @@ TEST(IsaCoverage, ReportsWhichKernelIsasRanAndWhichTheCpuLacks) {
     const std::string name = to_string(isa);
     if (isa_supported(isa)) {
       EXPECT_GT(count, 0) << name << " is supported by this CPU but no test runs its kernels";
-      ran += " " + name + " (" + std::to_string(count) + " tests)";
-      RecordProperty("isa_" + name, "ran in " + std::to_string(count) + " tests");
+      ran += " " + name + " (" + std::to_string(count) + " test instances)";
+      RecordProperty("isa_" + name, "instantiated in " + std::to_string(count) + " tests");
     } else {
       EXPECT_EQ(count, 0) << name;
       not_run += " " + name;
