@@ -156,10 +156,7 @@ class CliTest : public testing::Test {
   std::vector<std::string> named(const std::string& event) const { return compage_test::events_named(events, event); }
   // A file name, hence a system name, of this test alone: two runs of one system on a host
   // are refused, and tests run in parallel.
-  static std::string run_ini(const std::string& stem) {
-    static int counter = 0;
-    return stem + "-" + std::to_string(::getpid()) + "-" + std::to_string(++counter) + ".ini";
-  }
+  static std::string run_ini(const std::string& stem) { return compage_test::unique(stem) + ".ini"; }
 };
 
 TEST_F(CliTest, HelpOfEveryCommandExitsZero) {
