@@ -24,7 +24,7 @@ try:
     from cyclonedds.sub import DataReader
     from cyclonedds.topic import Topic
     from cyclonedds.util import duration
-    from ros2_interop_test import Image_, LOOPBACK_ONLY
+    from ros2_interop_test import Image_, LOOPBACK_ONLY, claim_domain_id
 except ImportError as error:
     print(f"SKIP: the PyPI cyclonedds package is not importable ({error})")
     sys.exit(77)
@@ -101,7 +101,7 @@ def problems_of(image):
 
 def main():
     compage, plugin_dir = sys.argv[1], sys.argv[2]
-    domain_id = os.getpid() % 233
+    domain_id = claim_domain_id()
     os.environ["CYCLONEDDS_URI"] = LOOPBACK_ONLY
     participant = DomainParticipant(domain_id)
     topic = Topic(participant, "rt/stereo/results", Image_)
