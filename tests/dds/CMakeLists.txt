@@ -1,4 +1,4 @@
-# DDS transport tests. Each test process uses its own Cyclone domain id (pid % 233) and
+# DDS transport tests. Each test process uses its own Cyclone domain id (tests/support/dds_domain.hpp: claimed for the process's lifetime) and
 # unique system names, so they run in parallel without crosstalk; Cyclone is pinned to
 # loopback (icom's default configuration) except in the network-namespace test, whose
 # addresses live only in the namespaces it creates.
