@@ -713,8 +713,9 @@ void bench_groups(int reps, const Paths& paths) {
   row("reference: `compage validate` of the same file (exec, plugins, parse, exit; median of 3)", validate,
       "-");
   row("reference: 8 x `compage validate` started at once, until all exited", validate8, "-");
-  fmt::print("\nshm segments of the system left in the shm directory after the launcher exited: {} (over {} runs)\n",
-             segments_left, reps);
+  fmt::print(
+      "\nshm segments of the system left in the shm directory after the launcher exited: {} (over {} runs)\n",
+      segments_left, reps);
 }
 
 std::string restart_ini(const std::string& system, const fs::path& output, const std::string& backoff) {

@@ -268,12 +268,15 @@ std::vector<std::string> owned_segments(const SystemConfig& config) {
     for (const auto& p : config.processes) {
       if (p.host == config.host) processes.push_back(p.name);
     }
-    for (const auto& p : processes) out.push_back(icom::shm_segment_path(system, control_topic(config.host, p)));
+    for (const auto& p : processes)
+      out.push_back(icom::shm_segment_path(system, control_topic(config.host, p)));
   }
   return out;
 }
 
-void remove_owned_segments(const SystemConfig& config) { unlink_segments(owned_segments(config)); }
+void remove_owned_segments(const SystemConfig& config) {
+  unlink_segments(owned_segments(config));
+}
 
 int run_launcher(const SystemConfig& config, const ChildCommand& child, const RunLock* run_lock) {
   const auto segments = owned_segments(config);

@@ -263,8 +263,8 @@ int command_graph(const PluginOptions& plugins, const RunOptions& options, const
   return exit_ok;
 }
 
-int run_system(const std::string& group, compage::SystemConfig config,
-               std::function<void()> before_exit = {}, std::string* system_stop_by = nullptr);
+int run_system(const std::string& group, compage::SystemConfig config, std::function<void()> before_exit = {},
+               std::string* system_stop_by = nullptr);
 
 int command_run(const PluginOptions& plugins, const RunOptions& options) {
   compage::SystemConfig config;

@@ -252,15 +252,16 @@ System::System(SystemConfig config, spdlog::sink_ptr sink) : impl_(std::make_uni
     auto logger = std::make_shared<spdlog::logger>(instance.name, impl_->sink);
     logger->set_level(level_of(instance.log_level));
     logger->flush_on(spdlog::level::warn);
-    impl_->instances.push_back(
-        std::make_unique<Impl::Instance>(instance, impl_->config, *impl_->domain, std::move(logger),
-                                         [impl = impl_.get(), name = instance.name] {
-                                           {
-                                             const std::scoped_lock lock(impl->mutex);
-                                             if (impl->system_stop_by.empty()) impl->system_stop_by = name;
-                                           }
-                                           impl->request_stop();
-                                         }));
+    impl_->instances.push_back(std::make_unique<Impl::Instance>(instance, impl_->config, *impl_->domain,
+                                                                std::move(logger),
+                                                                [impl = impl_.get(), name = instance.name] {
+                                                                  {
+                                                                    const std::scoped_lock lock(impl->mutex);
+                                                                    if (impl->system_stop_by.empty())
+                                                                      impl->system_stop_by = name;
+                                                                  }
+                                                                  impl->request_stop();
+                                                                }));
   }
 }
 

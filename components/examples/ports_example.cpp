@@ -40,7 +40,8 @@ class Heartbeat : public compage::PeriodicComponent {
     auto loan = out_.loan();  // a slot of the topic
     if (!loan) return log().warn("no slot: {}", loan.error().message());
     (*loan)->count = ++count_;
-    if (auto sent = out_.publish(std::move(*loan)); !sent) log().warn("beat {} not sent: {}", count_, sent.error().message());
+    if (auto sent = out_.publish(std::move(*loan)); !sent)
+      log().warn("beat {} not sent: {}", count_, sent.error().message());
   }
 
  private:
@@ -53,7 +54,8 @@ class Heartbeat : public compage::PeriodicComponent {
 class Listener : public compage::Component {
  public:
   static compage::Schema parameters() {
-    return {compage::Parameter::integer("expect", 20, "stop the system after this many beats; 0 = never").min(0)};
+    return {
+        compage::Parameter::integer("expect", 20, "stop the system after this many beats; 0 = never").min(0)};
   }
   static compage::Ports ports() { return {compage::Port::subscriber<Beat>("beats", "the beats to count")}; }
   explicit Listener(compage::Context& ctx)
@@ -82,10 +84,12 @@ class Listener : public compage::Component {
 class SumServer : public compage::Component {
  public:
   static compage::Ports ports() { return {compage::Port::replier<AddRequest, AddReply>("sums", "a + b")}; }
-  explicit SumServer(compage::Context& ctx) : Component(ctx), service_(ctx.replier<AddRequest, AddReply>("sums")) {}
+  explicit SumServer(compage::Context& ctx)
+      : Component(ctx), service_(ctx.replier<AddRequest, AddReply>("sums")) {}
   void run() override {
     while (!stop_requested()) {  // serve() returns on a request, a timeout or a stop
-      (void)service_.serve([](const AddRequest& r) { return AddReply{r.a + r.b}; }, std::chrono::milliseconds(100));
+      (void)service_.serve([](const AddRequest& r) { return AddReply{r.a + r.b}; },
+                           std::chrono::milliseconds(100));
     }
   }
 
@@ -110,8 +114,10 @@ class SumClient : public compage::PeriodicComponent {
   void step() override {
     const AddRequest question{sent_, 100};
     auto reply = service_.request(question, std::chrono::seconds(1));  // a timeout, not a hang
-    if (reply) log().info("{} + {} = {}", question.a, question.b, (*reply)->sum);
-    else log().warn("no answer: {}", reply.error().message());
+    if (reply)
+      log().info("{} + {} = {}", question.a, question.b, (*reply)->sum);
+    else
+      log().warn("no answer: {}", reply.error().message());
     if (++sent_ == count_) context().request_stop();
   }
 

@@ -122,7 +122,8 @@ Geometry Channel::geometry_for(const TopicOptions& options, Pattern pattern, con
 
 // ---- creation and attachment ----------------------------------------------------------------
 
-std::uint32_t Channel::initialise(std::byte* base, const Geometry& geometry, const TopicSpec& spec, Role role) {
+std::uint32_t Channel::initialise(std::byte* base, const Geometry& geometry, const TopicSpec& spec,
+                                  Role role) {
   auto* header = ::new (static_cast<void*>(base)) SegmentHeader{};
   header->version = layout_version;
   header->layout_hash = layout_hash;

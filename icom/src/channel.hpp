@@ -76,17 +76,18 @@ struct WaitContext {
 class __attribute__((visibility("hidden"))) Channel {
  public:
   enum class AttachOutcome {
-    joined,     // `participant` is ours
-    retry,      // the segment is being unlinked: open the name again
-    abandoned,  // every participant was dead: we marked it closing; unlink it and retry
-    unlockable, // its lock stayed held by a live thread (a stopped process, or a scribble)
+    joined,      // `participant` is ours
+    retry,       // the segment is being unlinked: open the name again
+    abandoned,   // every participant was dead: we marked it closing; unlink it and retry
+    unlockable,  // its lock stayed held by a live thread (a stopped process, or a scribble)
   };
 
   // The shape a topic with these options and types needs. @throws Error when out of bounds.
   static Geometry geometry_for(const TopicOptions& options, Pattern pattern, const TopicSpec& spec);
   // Lays out a fresh, zeroed block and joins the creator as participant 0. The block is not
   // ready (magic unset) until publish_ready().
-  static std::uint32_t initialise(std::byte* base, const Geometry& geometry, const TopicSpec& spec, Role role);
+  static std::uint32_t initialise(std::byte* base, const Geometry& geometry, const TopicSpec& spec,
+                                  Role role);
   static void publish_ready(std::byte* base) noexcept;
   enum class Readiness { initialising, ready, corrupt };
   static Readiness readiness(const std::byte* base) noexcept;

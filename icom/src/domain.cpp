@@ -6,8 +6,8 @@
 
 #include "dds_transport.hpp"
 #include "icom/error.hpp"
-#include "inproc_transport.hpp"
 #include "icom/shm_names.hpp"
+#include "inproc_transport.hpp"
 #include "shm_transport.hpp"
 
 namespace icom {

@@ -150,7 +150,8 @@ std::shared_ptr<ShmSegment> ShmSegment::open(const std::string& name, std::strin
             unlink_if_same(name, info.st_ino);
             return nullptr;
           }
-          throw Error(what + " is corrupt: bad magic (not an icom segment, or scribbled over) and still in use; " +
+          throw Error(what +
+                      " is corrupt: bad magic (not an icom segment, or scribbled over) and still in use; " +
                       removal_hint(name));
         case Channel::Readiness::initialising:
           break;

@@ -1,7 +1,8 @@
 #pragma once
 // ShmTransport: topics between processes of one host, through one shared-memory segment
-// (a file in the user's segment directory, see icom/shm_names.hpp) per topic. No daemon: the first endpoint creates the segment, the others attach,
-// the last one to leave removes it; a segment whose participants all died is replaced.
+// (a file in the user's segment directory, see icom/shm_names.hpp) per topic. No daemon: the first endpoint
+// creates the segment, the others attach, the last one to leave removes it; a segment whose participants all
+// died is replaced.
 
 #include <memory>
 #include <string>

@@ -117,7 +117,8 @@ LockOutcome lock_word(std::atomic<std::uint32_t>& word, std::chrono::nanoseconds
   for (int i = 0; i < lock_spins; ++i) {
     cpu_relax();
     seen = word.load(std::memory_order_relaxed);
-    if (seen == 0 && word.compare_exchange_weak(seen, self, std::memory_order_acquire, std::memory_order_relaxed))
+    if (seen == 0 &&
+        word.compare_exchange_weak(seen, self, std::memory_order_acquire, std::memory_order_relaxed))
       return LockOutcome::acquired;
   }
   // Slow path. Whoever sleeps marks the word (lock_waiters_bit) so the holder wakes one

@@ -41,9 +41,10 @@ inline constexpr std::uint32_t lock_waiters_bit = 0x80000000u;
 enum class LockOutcome { acquired, taken_over, timeout };
 // `check_owner` false: the word is private to this process (no holder can die alone).
 __attribute__((visibility("hidden"))) LockOutcome lock_word(std::atomic<std::uint32_t>& word,
-                                                            std::chrono::nanoseconds timeout, bool check_owner,
-                                                            FutexScope scope) noexcept;
-__attribute__((visibility("hidden"))) void unlock_word(std::atomic<std::uint32_t>& word, FutexScope scope) noexcept;
+                                                            std::chrono::nanoseconds timeout,
+                                                            bool check_owner, FutexScope scope) noexcept;
+__attribute__((visibility("hidden"))) void unlock_word(std::atomic<std::uint32_t>& word,
+                                                       FutexScope scope) noexcept;
 // This thread's id, as lock_word() stores it (cached; reset in a forked child).
 __attribute__((visibility("hidden"))) std::uint32_t lock_owner_id() noexcept;
 

@@ -97,9 +97,11 @@ TEST_F(Corruption, BadMagicStopsEndpointsAndRefusesAttach) {
 // Whether anyone uses it is the kernel's word (a flock each attached process holds), not
 // the scribbled header's.
 TEST_F(Corruption, CorruptSegmentOfADeadRunIsReplaced) {
-  for (const std::string& scribble : {std::string("magic"), std::string("geometry"), std::string("version")}) {
+  for (const std::string& scribble :
+       {std::string("magic"), std::string("geometry"), std::string("version")}) {
     const std::string name = "dead-" + scribble;
-    PeerProcess writer({"publish", "system=" + domain.system(), "topic=" + name, "count=1", "delay_ms=100000"});
+    PeerProcess writer(
+        {"publish", "system=" + domain.system(), "topic=" + name, "count=1", "delay_ms=100000"});
     ASSERT_TRUE(writer.expect("done"));
     writer.kill9();
     {
@@ -239,9 +241,7 @@ TEST_F(Corruption, ScribbledLockNeverKillsAttachedProcesses) {
   const std::int32_t mutex_state[5] = {0x3ffffff0, 0, 0x3ffffff0, 1, 48};
   static_assert(sizeof(layout::SegmentHeader) >= offsetof(layout::SegmentHeader, lock) + sizeof mutex_state);
   std::memcpy(scribbler.base() + lock_offset, mutex_state, sizeof mutex_state);
-  auto acceptable = [](icom::Errc code) {
-    return code == Errc::timeout || code == Errc::corrupt;
-  };
+  auto acceptable = [](icom::Errc code) { return code == Errc::timeout || code == Errc::corrupt; };
   for (int i = 0; i < 20; ++i) {
     if (auto sent = pub.publish(Pose{}); !sent) {
       EXPECT_TRUE(acceptable(sent.error().code())) << sent.error().message();

@@ -37,14 +37,18 @@ class BadInput : public testing::Test {
   /// A pipeline reading `left`/`right` (comma lists) with the given extra keys.
   std::string files_system(const std::string& left, const std::string& right, const std::string& acquisition = "",
                            const std::string& stereo = "", const std::string& system = "") const {
-    return stereo_test::with_dir("[system]\nname = " + test_support::unique_name("bad") + "\n" + system +
-                                     "[acquisition:cam]\nformat = gray\nrate_hz = 50\nleft = " + left + "\nright = " + right +
-                                     "\n" + acquisition + "out.frames = t/frames\n"
-                                     "[stereo:match]\nthreads = 1\nnum_disparities = 16\n" + stereo +
-                                     "in.frames = t/frames\nout.disparity = t/disparity\n"
-                                     "[transfer:out]\noutput_dir = @DIR@/out\nwrite = kitti\nin.disparity = t/disparity\n"
-                                     "out.results = t/results\n" + stereo_test::topics("1MiB", "1MiB"),
-                                 dir.path());
+    return stereo_test::with_dir(
+        "[system]\nname = " + test_support::unique_name("bad") + "\n" + system +
+            "[acquisition:cam]\nformat = gray\nrate_hz = 50\nleft = " + left + "\nright = " + right + "\n" +
+            acquisition +
+            "out.frames = t/frames\n"
+            "[stereo:match]\nthreads = 1\nnum_disparities = 16\n" +
+            stereo +
+            "in.frames = t/frames\nout.disparity = t/disparity\n"
+            "[transfer:out]\noutput_dir = @DIR@/out\nwrite = kitti\nin.disparity = t/disparity\n"
+            "out.results = t/results\n" +
+            stereo_test::topics("1MiB", "1MiB"),
+        dir.path());
   }
 
   /// The message of what start() throws, or "" if it starts.
@@ -75,7 +79,8 @@ TEST_F(BadInput, RecordedRawFramesThatAreNotRawAreRefusedNamingTheFile) {
             "[stereo:match]\nbyte_map = 2, 0, 1\nthreads = 1\nnum_disparities = 16\nin.frames = t/frames\n"
             "out.disparity = t/disparity\n"
             "[transfer:out]\noutput_dir = @DIR@/out\nwrite = kitti\nin.disparity = t/disparity\n"
-            "out.results = t/results\n" + stereo_test::topics("1MiB", "1MiB"),
+            "out.results = t/results\n" +
+            stereo_test::topics("1MiB", "1MiB"),
         dir.path());
   };
   cv::imwrite((dir / "colour.png").string(), cv::Mat(120, 480, CV_8UC3, cv::Scalar(1, 2, 3)));

@@ -25,13 +25,18 @@ std::string synthetic_system(const TempDir& dir, int frames, int replicas, const
   return stereo_test::with_dir(
       "[system]\nname = " + test_support::unique_name("synth") +
           "\n"
-          "[acquisition:cam]\nsource = synthetic\nwidth = 320\nheight = 240\nmin_disparity = 4\nmax_disparity = 28\n"
-          "format = gray\nground_truth = @DIR@/gt.png\nrate_hz = 50\ncount = " + std::to_string(frames) + "\n" +
-          extra_acquisition + "out.frames = t/frames\n"
-          "[stereo:match]\nreplicas = " + std::to_string(replicas) +
+          "[acquisition:cam]\nsource = synthetic\nwidth = 320\nheight = 240\nmin_disparity = "
+          "4\nmax_disparity = 28\n"
+          "format = gray\nground_truth = @DIR@/gt.png\nrate_hz = 50\ncount = " +
+          std::to_string(frames) + "\n" + extra_acquisition +
+          "out.frames = t/frames\n"
+          "[stereo:match]\nreplicas = " +
+          std::to_string(replicas) +
           "\nthreads = 1\nnum_disparities = 32\nin.frames = t/frames\nout.disparity = t/disparity\n"
-          "[transfer:out]\noutput_dir = @DIR@/out\nexpect = " + std::to_string(frames) +
-          "\nframes_csv = @DIR@/frames.csv\nreorder_timeout = 3s\nin.disparity = t/disparity\nout.results = t/results\n" +
+          "[transfer:out]\noutput_dir = @DIR@/out\nexpect = " +
+          std::to_string(frames) +
+          "\nframes_csv = @DIR@/frames.csv\nreorder_timeout = 3s\nin.disparity = t/disparity\nout.results = "
+          "t/results\n" +
           stereo_test::topics("1MiB", "1MiB"),
       dir.path());
 }
@@ -111,13 +116,15 @@ TEST(Pipeline, ReplicasShareTheFramesAndTheOrderIsRestored) {
 
 TEST(Pipeline, RawBayerStreamThroughTheWholeChain) {
   TempDir dir;
-  const std::string text = stereo_test::with_dir(
-      "[system]\nname = " + test_support::unique_name("raw") +
-          "\n[acquisition:cam]\nsource = raw\nwidth = 320\nheight = 240\nmin_disparity = 4\nmax_disparity = 28\n"
-          "cameras = 3\nbyte_map = 2, 0, 1\nbayer_pattern = grbg\nground_truth = @DIR@/gt.png\nrate_hz = 50\ncount = 2\n"
-          "out.frames = t/frames\n" +
-          raw_chain(),
-      dir.path());
+  const std::string text =
+      stereo_test::with_dir("[system]\nname = " + test_support::unique_name("raw") +
+                                "\n[acquisition:cam]\nsource = raw\nwidth = 320\nheight = 240\nmin_disparity "
+                                "= 4\nmax_disparity = 28\n"
+                                "cameras = 3\nbyte_map = 2, 0, 1\nbayer_pattern = grbg\nground_truth = "
+                                "@DIR@/gt.png\nrate_hz = 50\ncount = 2\n"
+                                "out.frames = t/frames\n" +
+                                raw_chain(),
+                            dir.path());
   stereo_test::LoggedSystem s(stereo_test::config(text));
   run_to_end(s);
   const cv::Mat disparity = cv::imread((dir / "out/disparity_000002.png").string(), cv::IMREAD_UNCHANGED);
@@ -203,10 +210,13 @@ TEST(Pipeline, SideBySideVideoFile) {
   }
   const std::string text = stereo_test::with_dir(
       "[system]\nname = " + test_support::unique_name("video") +
-          "\n[acquisition:cam]\nsource = video\nvideo = @DIR@/sbs.avi\nformat = gray\nrate_hz = 50\nout.frames = t/frames\n"
-          "[stereo:match]\nthreads = 1\nnum_disparities = 32\nin.frames = t/frames\nout.disparity = t/disparity\n"
+          "\n[acquisition:cam]\nsource = video\nvideo = @DIR@/sbs.avi\nformat = gray\nrate_hz = "
+          "50\nout.frames = t/frames\n"
+          "[stereo:match]\nthreads = 1\nnum_disparities = 32\nin.frames = t/frames\nout.disparity = "
+          "t/disparity\n"
           "[transfer:out]\noutput_dir = @DIR@/out\nwrite = kitti\nexpect = 3\nin.disparity = t/disparity\n"
-          "out.results = t/results\n" + stereo_test::topics("1MiB", "1MiB"),
+          "out.results = t/results\n" +
+          stereo_test::topics("1MiB", "1MiB"),
       dir.path());
   stereo_test::LoggedSystem s(stereo_test::config(text));
   run_to_end(s);
@@ -227,11 +237,12 @@ TEST(Pipeline, AloeFromFilesWritesEveryOutput) {
   TempDir dir;
   const std::string data = OPENCV_DATA;
   const std::string text = stereo_test::with_dir(
-      "[system]\nname = " + test_support::unique_name("aloe") +
-          "\n[acquisition:cam]\nleft = " + data + "/aloeL.jpg\nright = " + data +
+      "[system]\nname = " + test_support::unique_name("aloe") + "\n[acquisition:cam]\nleft = " + data +
+          "/aloeL.jpg\nright = " + data +
           "/aloeR.jpg\nformat = bgr\ncount = 1\nout.frames = t/frames\n"
           "[stereo:match]\nnum_disparities = 224\nin.frames = t/frames\nout.disparity = t/disparity\n"
-          "[transfer:out]\noutput_dir = @DIR@/out\nevery = 0\nexpect = 1\nin.disparity = t/disparity\nout.results = t/results\n" +
+          "[transfer:out]\noutput_dir = @DIR@/out\nevery = 0\nexpect = 1\nin.disparity = "
+          "t/disparity\nout.results = t/results\n" +
           stereo_test::topics("9MiB", "5MiB"),
       dir.path());
   stereo_test::LoggedSystem s(stereo_test::config(text));

@@ -16,7 +16,8 @@ using testing::HasSubstr;
 TEST(Processes, AcquisitionAndProcessingOverSharedMemory) {
   TempDir dir;
   // The system name is part of the shm segment names: unique per test run.
-  const std::string system = "[system]\nname = " + test_support::unique_name("stereo-proc") + "\njoin = true\n";
+  const std::string system =
+      "[system]\nname = " + test_support::unique_name("stereo-proc") + "\njoin = true\n";
   const std::string frames = "[topic:t/frames]\nexternal = true\npolicy = block\nmax_payload = 1MiB\nblock_timeout = 20s\n";
   dir.write("acquisition.ini", system +
                                    "[acquisition:cam]\nsource = synthetic\nwidth = 320\nheight = 240\nformat = gray\n"

@@ -30,20 +30,31 @@ class Transfer : public compage::Component {
         Parameter::string("output_dir", "out", "folder of the written files (created)"),
         Parameter::strings("write", {"color", "kitti", "ply", "preview"},
                            "files per written frame: color, kitti, ply, preview (empty = none)"),
-        Parameter::integer("every", 1, "write frames 1, 1+N, 1+2N, ...; 0 = only the last one, at shutdown").min(0),
+        Parameter::integer("every", 1, "write frames 1, 1+N, 1+2N, ...; 0 = only the last one, at shutdown")
+            .min(0),
         Parameter::integer("expect", 0, "stop the system after this many frames; 0 = no limit").min(0),
-        Parameter::integer("reorder_depth", 4, "frames held to restore the order (the topic's max_held must be larger)")
+        Parameter::integer("reorder_depth", 4,
+                           "frames held to restore the order (the topic's max_held must be larger)")
             .range(1, 256),
         Parameter::duration("reorder_timeout", std::chrono::milliseconds(500),
-                            "how long a missing frame is waited for before it is given up").min(0),
-        Parameter::boolean("forward", true,
-                           "publish the ordered results on out.results (a ros2 topic: the disparity alone, mono16)"),
-        Parameter::string("calibration", "", "reprojection Q from this calibration file (default: the frame's, else focal_px/baseline)"),
+                            "how long a missing frame is waited for before it is given up")
+            .min(0),
+        Parameter::boolean(
+            "forward", true,
+            "publish the ordered results on out.results (a ros2 topic: the disparity alone, mono16)"),
+        Parameter::string(
+            "calibration", "",
+            "reprojection Q from this calibration file (default: the frame's, else focal_px/baseline)"),
         Parameter::real("focal_px", 1000, "focal length in pixels without a calibration").min(1e-6),
-        Parameter::real("baseline", 0.1, "baseline without a calibration (unit of the point cloud)").min(1e-9),
-        Parameter::real("max_depth", 0, "point cloud: leave out points farther than this; 0 = keep all").min(0),
-        Parameter::real("color_max", 0, "disparity shown as the top colour; 0 = min + num disparities of the frame").min(0),
-        Parameter::string("frames_csv", "", "append one line per frame (sequence, replica, latency, stage times) to this file"),
+        Parameter::real("baseline", 0.1, "baseline without a calibration (unit of the point cloud)")
+            .min(1e-9),
+        Parameter::real("max_depth", 0, "point cloud: leave out points farther than this; 0 = keep all")
+            .min(0),
+        Parameter::real("color_max", 0,
+                        "disparity shown as the top colour; 0 = min + num disparities of the frame")
+            .min(0),
+        Parameter::string("frames_csv", "",
+                          "append one line per frame (sequence, replica, latency, stage times) to this file"),
     };
   }
   static compage::Ports ports() {
@@ -129,7 +140,8 @@ class Transfer : public compage::Component {
   // rows alone (mono16, KITTI scale d * 256, 0 = invalid; no result header, no left rows),
   // stamped with the acquisition time on the wall clock (CLOCK_REALTIME, what ROS 2 stamps
   // mean), not CLOCK_MONOTONIC, which is the time since boot.
-  icom::Result<void> publish_ros_image(const icom::FrameHeader& h, const ResultLayout<const std::byte>& layout) {
+  icom::Result<void> publish_ros_image(const icom::FrameHeader& h,
+                                       const ResultLayout<const std::byte>& layout) {
     icom::FrameHeader image = h;
     image.stride = h.width * 2;
     image.pixel_format = icom::PixelFormat::gray16;
@@ -168,7 +180,8 @@ class Transfer : public compage::Component {
     }
     log().debug("frame {} from replica {}: latency {:.2f} ms", h.sequence, info.replica, static_cast<double>(latency) / 1e6);
     if (forward_) {
-      if (auto published = ros2_ ? publish_ros_image(h, *layout) : out_.publish(h, sample.payload()); !published) {
+      if (auto published = ros2_ ? publish_ros_image(h, *layout) : out_.publish(h, sample.payload());
+          !published) {
         log().warn("frame {} not forwarded: {}", h.sequence, published.error().message());
       }
     }

@@ -312,7 +312,8 @@ INSTANTIATE_TEST_SUITE_P(Signals, CliSignalTest, testing::Values(SIGTERM, SIGINT
                            return std::string(param_info.param == SIGINT ? "SIGINT" : "SIGTERM");
                          });
 
-// What a system leaves in icom's segment directory: its segments and its run lock, all named icom.<uid>.<system>.*
+// What a system leaves in icom's segment directory: its segments and its run lock, all named
+// icom.<uid>.<system>.*
 std::vector<std::string> files_of(const std::string& system) {
   std::vector<std::string> out;
   for (const auto& entry : fs::directory_iterator(icom::shm_directory())) {

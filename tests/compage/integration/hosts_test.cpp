@@ -45,18 +45,30 @@ TEST(Hosts, TwoHostsFromOneIniOverVethWithRestart) {
   const auto near = dir / "near";  // a reader on the writer's host, in another process: shm
   const auto replies = dir / "replies";
   const std::string system = compage_test::unique("hosts");
-  const auto ini = dir.write(
-      "two-hosts.ini",
-      "[system]\nname = " + system + "\nstop_timeout = 2s\n"
-      "[dds]\ndomain_id = " + std::to_string(compage_test::dds_domain_id()) + "\nmatch_grace = 20ms\n"
-      "[host:robot]\naddress = " + hosts.address(0) + "\ninterfaces = " + hosts.interface(0) + "\n"
-      "[host:base]\naddress = " + hosts.address(1) + "\n"
-      "[number_source:src]\nout.out = numbers\n"
-      "[adder_client:client]\nout.service = sums\nrate_hz = 50\nevent_file = " + compage_test::quoted(replies) + "\n"
-      "[number_sink:near]\nprocess = logger\nin.in = numbers\nevent_file = " + compage_test::quoted(near) + "\n"
-      "[number_sink:far]\nhost = base\nin.in = numbers\nevent_file = " + compage_test::quoted(numbers) + "\n"
-      "[adder_server:adder]\nhost = base\nin.service = sums\n"
-      "[topic:numbers]\nreliability = reliable\n");
+  const auto ini = dir.write("two-hosts.ini",
+                             "[system]\nname = " + system +
+                                 "\nstop_timeout = 2s\n"
+                                 "[dds]\ndomain_id = " +
+                                 std::to_string(compage_test::dds_domain_id()) +
+                                 "\nmatch_grace = 20ms\n"
+                                 "[host:robot]\naddress = " +
+                                 hosts.address(0) + "\ninterfaces = " + hosts.interface(0) +
+                                 "\n"
+                                 "[host:base]\naddress = " +
+                                 hosts.address(1) +
+                                 "\n"
+                                 "[number_source:src]\nout.out = numbers\n"
+                                 "[adder_client:client]\nout.service = sums\nrate_hz = 50\nevent_file = " +
+                                 compage_test::quoted(replies) +
+                                 "\n"
+                                 "[number_sink:near]\nprocess = logger\nin.in = numbers\nevent_file = " +
+                                 compage_test::quoted(near) +
+                                 "\n"
+                                 "[number_sink:far]\nhost = base\nin.in = numbers\nevent_file = " +
+                                 compage_test::quoted(numbers) +
+                                 "\n"
+                                 "[adder_server:adder]\nhost = base\nin.service = sums\n"
+                                 "[topic:numbers]\nreliability = reliable\n");
   const std::vector<std::string> run_base{COMPAGE_TEST_CLI, "run", ini.string(), "--host", "base", "-P", plugins};
   const std::vector<std::string> run_robot{COMPAGE_TEST_CLI, "run", ini.string(), "--host", "robot", "-P", plugins};
 

@@ -366,9 +366,11 @@ TEST(DdsTopic, FlowsBetweenTwoInstancesOfOneSystem) {
   auto& registry = compage::ComponentRegistry::global();
   registry.load(COMPAGE_TEST_PORTS_PLUGIN);
   const auto config = compage::parse_system_config(
-      "[system]\nname = " + unique("place-dds") + "\n[dds]\ndomain_id = " + std::to_string(compage_test::dds_domain_id()) +
-          "\nmatch_grace = 20ms\n[number_source:src]\nout.out = " + topic + "\n[number_sink:sink]\nin.in = " + topic +
-          "\nevent_file = " + compage_test::quoted(events) + "\n[topic:" + topic + "]\ntransport = dds\n"
+      "[system]\nname = " + unique("place-dds") +
+          "\n[dds]\ndomain_id = " + std::to_string(compage_test::dds_domain_id()) +
+          "\nmatch_grace = 20ms\n[number_source:src]\nout.out = " + topic + "\n[number_sink:sink]\nin.in = " +
+          topic + "\nevent_file = " + compage_test::quoted(events) + "\n[topic:" + topic +
+          "]\ntransport = dds\n"
           "reliability = reliable\n",
       "dds.ini", registry);
   ASSERT_EQ(config.topic(topic)->options.transport, icom::Transport::dds);
@@ -389,11 +391,15 @@ TEST(Supervision, ASystemStopAskedInAGroupStopsTheWholeSystem) {
   const std::string system = unique("place-sysstop");
   const auto events = dir / "events";
   const auto ini = dir.write(
-      "sysstop.ini", "[system]\nname = " + system + "\nstop_timeout = 2s\n"
-                     "[test_counter:quitter]\nrate_hz = 50\nsystem_stop_after = 10\nprocess = worker\n"
-                     "event_file = " + compage_test::quoted(events) + "\n"
-                     "[process:worker]\nrestart = always\nrestart_backoff = 50ms\n"
-                     "[test_counter:forever]\nrate_hz = 50\nevent_file = " + compage_test::quoted(events) + "\n");
+      "sysstop.ini", "[system]\nname = " + system +
+                         "\nstop_timeout = 2s\n"
+                         "[test_counter:quitter]\nrate_hz = 50\nsystem_stop_after = 10\nprocess = worker\n"
+                         "event_file = " +
+                         compage_test::quoted(events) +
+                         "\n"
+                         "[process:worker]\nrestart = always\nrestart_backoff = 50ms\n"
+                         "[test_counter:forever]\nrate_hz = 50\nevent_file = " +
+                         compage_test::quoted(events) + "\n");
   const auto log = dir / "run.log";
   const pid_t launcher =
       spawn({COMPAGE_TEST_CLI, "run", ini.string(), "-P", COMPAGE_TEST_GOOD_DIR, "-d", "60s"}, log);

@@ -88,7 +88,9 @@ TEST(Status, JsonDescribesTheRunningSystem) {
   EXPECT_EQ((*src)["process"], "prod");
   EXPECT_NE((*src)["pid"], launcher);
   EXPECT_EQ((*src)["restarts"], 0);
-  EXPECT_THAT((*src)["loop"]["rate_hz"].get<double>(), testing::AllOf(testing::Gt(0.0), testing::Le(250.0)));  // 200 Hz at most (absolute deadlines), less under load
+  EXPECT_THAT((*src)["loop"]["rate_hz"].get<double>(),
+              testing::AllOf(testing::Gt(0.0),
+                             testing::Le(250.0)));  // 200 Hz at most (absolute deadlines), less under load
   ASSERT_EQ((*src)["ports"].size(), 1U);
   EXPECT_EQ((*src)["ports"][0]["topic"], "numbers");
   EXPECT_EQ((*src)["ports"][0]["transport"], "shm");
@@ -114,7 +116,9 @@ TEST(Status, JsonDescribesTheRunningSystem) {
   const auto again = run_cli({"status", ini.string(), "--json", "-P", plugins}, dir / "again.json");
   const auto doc2 = json::parse(again.text, nullptr, false);
   ASSERT_FALSE(doc2.is_discarded()) << again.text;
-  EXPECT_THAT((*named(doc2["topics"], "numbers"))["messages_per_s"].get<double>(), testing::AllOf(testing::Gt(0.0), testing::Le(250.0))) << again.text;
+  EXPECT_THAT((*named(doc2["topics"], "numbers"))["messages_per_s"].get<double>(),
+              testing::AllOf(testing::Gt(0.0), testing::Le(250.0)))
+      << again.text;
   const auto table = run_cli({"status", ini.string(), "-P", plugins}, dir / "table.txt");
   EXPECT_EQ(table.code, 0);
   for (const std::string word : {"src", "sink", "adder", "client", "prod", "numbers", "PUB-SUB", "REQ-REP"}) {

@@ -283,7 +283,8 @@ TEST_F(SystemTest, StatisticsOfAPeriodicComponent) {
   EXPECT_EQ(s.execution.count, s.iterations);
   EXPECT_EQ(s.lateness.count, s.iterations);
   EXPECT_GT(s.period.mean_ns, 0.0);
-  EXPECT_LE(s.period.mean_ns * static_cast<double>(s.period.count), elapsed_s * 1e9);  // the periods fit in the run
+  EXPECT_LE(s.period.mean_ns * static_cast<double>(s.period.count),
+            elapsed_s * 1e9);  // the periods fit in the run
   EXPECT_LE(s.period.p50_ns, s.period.p99_ns);
   EXPECT_LE(s.period.p99_ns, s.period.max_ns);
   EXPECT_LT(s.execution.mean_ns, s.period.mean_ns);
