@@ -62,19 +62,6 @@ bool failed_status(int status) { return !WIFEXITED(status) || WEXITSTATUS(status
 // leaves the shm topics they shared, and the janitor waits for those children to be gone and
 // unlinks the system's segments. The launcher tells it the children's pids over a pipe
 // (+pid started, -pid reaped); EOF means the launcher is gone.
-bool process_gone(pid_t pid) {
-  char path[64];
-  std::snprintf(path, sizeof path, "/proc/%d/stat", static_cast<int>(pid));
-  const int fd = ::open(path, O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return true;
-  char buffer[512];
-  const ssize_t n = ::read(fd, buffer, sizeof buffer - 1);
-  ::close(fd);
-  if (n <= 0) return true;
-  buffer[n] = '\0';
-  const char* paren = std::strrchr(buffer, ')');
-  return paren == nullptr || paren[1] == '\0' || paren[2] == 'Z' || paren[2] == 'X';
-}
 
 // Full paths (icom::shm_segment_path): a name that is not there any more is fine.
 void unlink_segments(const std::vector<std::string>& segments) {
@@ -97,7 +84,7 @@ void unlink_segments(const std::vector<std::string>& segments) {
   }
   const auto deadline = Clock::now() + 10s;
   while (Clock::now() < deadline &&
-         std::any_of(live.begin(), live.end(), [](pid_t pid) { return !process_gone(pid); })) {
+         std::any_of(live.begin(), live.end(), [](pid_t pid) { return process_alive(pid); })) {
     std::this_thread::sleep_for(5ms);
   }
   unlink_segments(segments);

@@ -24,20 +24,6 @@ namespace {
 
 using namespace std::chrono_literals;
 
-bool alive(pid_t pid) {
-  if (pid <= 0) return false;
-  char path[64];
-  std::snprintf(path, sizeof path, "/proc/%d/stat", static_cast<int>(pid));
-  const int fd = ::open(path, O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return false;
-  char buffer[512];
-  const ssize_t n = ::read(fd, buffer, sizeof buffer - 1);
-  ::close(fd);
-  if (n <= 0) return false;
-  buffer[n] = '\0';
-  const char* paren = std::strrchr(buffer, ')');
-  return paren != nullptr && paren[1] != '\0' && paren[2] != 'Z' && paren[2] != 'X';
-}
 
 std::vector<pid_t> live_pids_in(int fd) {
   std::string text;
@@ -53,7 +39,7 @@ std::vector<pid_t> live_pids_in(int fd) {
   long pid = 0;
   while (lines >> pid) {  // a corrupt line ends the list
     const auto p = static_cast<pid_t>(pid);
-    if (pid > 0 && pid < (1L << 30) && alive(p) && std::find(out.begin(), out.end(), p) == out.end())
+    if (pid > 0 && pid < (1L << 30) && process_alive(p) && std::find(out.begin(), out.end(), p) == out.end())
       out.push_back(p);
   }
   return out;
@@ -142,6 +128,21 @@ void release_run_lock(int fd, const char* path) noexcept {
 RunLock::~RunLock() {
   release_run_lock(fd_, path_.c_str());
   if (fd_ >= 0) ::close(fd_);
+}
+
+bool process_alive(pid_t pid) noexcept {
+  if (pid <= 0) return false;
+  char path[64];
+  std::snprintf(path, sizeof path, "/proc/%d/stat", static_cast<int>(pid));
+  const int fd = ::open(path, O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  char buffer[512];
+  const ssize_t n = ::read(fd, buffer, sizeof buffer - 1);
+  ::close(fd);
+  if (n <= 0) return false;
+  buffer[n] = '\0';
+  const char* paren = std::strrchr(buffer, ')');
+  return paren != nullptr && paren[1] != '\0' && paren[2] != 'Z' && paren[2] != 'X';
 }
 
 }  // namespace compage::cli

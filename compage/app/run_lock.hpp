@@ -39,4 +39,8 @@ class RunLock {
 /// ends (the launcher, or its janitor after a kill -9 of the launcher).
 void release_run_lock(int fd, const char* path) noexcept;
 
+/// True while `pid` is a process that has not ended (neither gone nor a zombie), by its
+/// /proc/PID/stat. Only open/read/close: safe in a child forked from a threaded process.
+bool process_alive(pid_t pid) noexcept;
+
 }  // namespace compage::cli
