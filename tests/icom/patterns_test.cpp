@@ -406,8 +406,12 @@ void expect_each_id_once(const std::vector<std::vector<std::uint64_t>>& got, std
                          bool in_order) {
   std::vector<int> times(count + 1, 0);
   std::size_t total = 0;
+  // Nothing owes each puller a share (a loaded 2-CPU machine may not run one of them at all
+  // while the others drain the topic), but with fewer than two takers nothing raced, and a
+  // double claim could not have shown.
+  const auto takers = std::count_if(got.begin(), got.end(), [](const auto& one) { return !one.empty(); });
+  EXPECT_GE(takers, 2) << "only one puller took work: nothing raced";
   for (std::size_t w = 0; w < got.size(); ++w) {
-    EXPECT_FALSE(got[w].empty()) << "puller " << w << " got no work";
     if (in_order) {
       EXPECT_TRUE(std::is_sorted(got[w].begin(), got[w].end())) << "puller " << w;
     }
