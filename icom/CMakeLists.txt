@@ -12,9 +12,15 @@ idlc_generate(TARGET icom_dds_types FILES idl/icom_dds.idl idl/ros2_image.idl NO
 add_library(icom SHARED
   src/channel.cpp
   src/channel_transport.cpp
-  src/dds_decode.cpp
-  src/dds_serdata.cpp
-  src/dds_transport.cpp
+  src/dds/cyclone_domain.cpp
+  src/dds/decode.cpp
+  src/dds/envelope_serdata.cpp
+  src/dds/participant.cpp
+  src/dds/receive_sockets.cpp
+  src/dds/recycler.cpp
+  src/dds/router.cpp
+  src/dds/transport.cpp
+  src/dds/undecodable.cpp
   src/domain.cpp
   src/inproc_transport.cpp
   src/process_identity.cpp
@@ -29,6 +35,8 @@ add_library(icom::icom ALIAS icom)
 target_include_directories(icom PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Private headers are named from src/ ("dds/transport.hpp"), also by files in its folders.
+target_include_directories(icom PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(icom PUBLIC Threads::Threads PRIVATE rt CycloneDDS::ddsc icom_dds_types)
 target_compile_features(icom PUBLIC cxx_std_20)
 set_target_properties(icom PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}

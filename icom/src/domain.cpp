@@ -4,7 +4,7 @@
 #include <mutex>
 #include <vector>
 
-#include "dds_transport.hpp"
+#include "dds/transport.hpp"
 #include "icom/error.hpp"
 #include "icom/shm_names.hpp"
 #include "inproc_transport.hpp"

@@ -71,8 +71,8 @@ if(DDS_FUZZ_CLANG AND NOT COMPAGE_SANITIZE)
   add_custom_command(OUTPUT ${_fuzz}
     COMMAND ${DDS_FUZZ_CLANG} -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
             -I${PROJECT_SOURCE_DIR}/icom/src -I${PROJECT_SOURCE_DIR}/icom/include
-            ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_decode.cpp ${PROJECT_SOURCE_DIR}/icom/src/dds_decode.cpp -o ${_fuzz}
-    DEPENDS fuzz/fuzz_decode.cpp ${PROJECT_SOURCE_DIR}/icom/src/dds_decode.cpp ${PROJECT_SOURCE_DIR}/icom/src/dds_decode.hpp
+            ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_decode.cpp ${PROJECT_SOURCE_DIR}/icom/src/dds/decode.cpp -o ${_fuzz}
+    DEPENDS fuzz/fuzz_decode.cpp ${PROJECT_SOURCE_DIR}/icom/src/dds/decode.cpp ${PROJECT_SOURCE_DIR}/icom/src/dds/decode.hpp
     COMMENT "libFuzzer target dds_fuzz_decode (clang)")
   add_custom_target(dds_fuzz_decode_target ALL DEPENDS ${_fuzz})
   set(_work ${CMAKE_CURRENT_BINARY_DIR}/fuzz-corpus)

@@ -1,4 +1,4 @@
-// The decoder of received samples (icom/src/dds_decode.cpp) on malformed input: the corpus
+// The decoder of received samples (icom/src/dds/decode.cpp) on malformed input: the corpus
 // of the fuzz target (tests/dds/fuzz/corpus) and systematic mutations of it run through the
 // fuzz target's entry point, so the normal suite (and its ASan/UBSan run) covers what the
 // fuzzer covers, deterministically.
@@ -14,7 +14,7 @@
 #include <map>
 #include <vector>
 
-#include "dds_decode.hpp"
+#include "dds/decode.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
 

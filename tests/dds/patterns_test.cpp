@@ -21,7 +21,7 @@
 #include <thread>
 #include <vector>
 
-#include "dds_decode.hpp"
+#include "dds/decode.hpp"
 #include "dds_test_support.hpp"
 #include "foreign_peer.hpp"
 #include "icom_dds.h"

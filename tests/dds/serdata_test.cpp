@@ -1,4 +1,4 @@
-// icom's own serdata for the envelope (icom/src/dds_serdata.hpp): large loaned frames go out
+// icom's own serdata for the envelope (icom/src/dds/envelope_serdata.hpp): large loaned frames go out
 // from the slot's memory, large received ones become the reader's slot, everything else is
 // serialised into recycled blocks. What must hold: every byte and field arrives at every
 // size and path (loan and copy, one reader or several, icom or a plain Cyclone peer with the
@@ -12,8 +12,8 @@
 #include <cstring>
 #include <vector>
 
-#include "dds_decode.hpp"
-#include "dds_serdata.hpp"
+#include "dds/decode.hpp"
+#include "dds/envelope_serdata.hpp"
 #include "dds_test_support.hpp"
 #include "foreign_peer.hpp"
 #include "icom_dds.h"

@@ -1,4 +1,4 @@
-// libFuzzer target for the decoding of samples received over DDS (icom/src/dds_decode.cpp):
+// libFuzzer target for the decoding of samples received over DDS (icom/src/dds/decode.cpp):
 // every byte string must be either decoded into something consistent or refused; never a
 // crash, an out-of-bounds read or undefined behaviour.
 //
@@ -12,7 +12,7 @@
 #include <cstring>
 #include <span>
 
-#include "dds_decode.hpp"
+#include "dds/decode.hpp"
 
 namespace {
 

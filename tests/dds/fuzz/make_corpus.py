@@ -9,7 +9,7 @@ import os, struct, sys
 out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(os.path.abspath(__file__)), 'corpus')
 
 
-def type_id(identity, size0, size1, frame, pattern):  # dds_decode.cpp, type_id()
+def type_id(identity, size0, size1, frame, pattern):  # icom/src/dds/decode.cpp, type_id()
     h = 14695981039346656037
     data = identity.encode() + struct.pack('<4Q', 0 if frame else size0, size1, 1 if frame else 0, pattern)
     for b in data:

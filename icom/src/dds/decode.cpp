@@ -1,4 +1,4 @@
-#include "dds_decode.hpp"
+#include "dds/decode.hpp"
 
 #include <array>
 #include <bit>

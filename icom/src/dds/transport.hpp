@@ -9,13 +9,13 @@
 // futex wake, no lock shared with Cyclone's receive thread); see DdsTransport::receive. With
 // a handler (on_message) the listener itself takes, decodes and hands over every sample.
 // Copies: a published slot of 16 KiB or more that fills a quarter of it is the serialised
-// sample itself (icom's own serdata, dds_serdata.hpp: no copy before the socket); other
+// sample itself (icom's own serdata, dds/envelope_serdata.hpp: no copy before the socket); other
 // loans, copying publish() and bridged slots are serialised once into a recycled block. The
 // reader takes the received CDR bytes (dds_takecdr: no Cyclone deserialisation; received into
 // a recycled block) and decodes them, validated; a frame of 64 KiB or more, received by the
 // topic's only icom reader in the process, becomes its slot (DdsTransport::adopt), the rest is
 // copied into the endpoint's slot.
-// Routing (PUSH-PULL, REQ-REP): see DdsRouter in dds_transport.cpp and docs/icom.md.
+// Routing (PUSH-PULL, REQ-REP): see DdsRouter (dds/router.hpp) and docs/icom.md.
 
 #include <dds/dds.h>
 
@@ -28,88 +28,13 @@
 #include <string_view>
 #include <vector>
 
-#include "dds_decode.hpp"
-#include "dds_serdata.hpp"
+#include "dds/decode.hpp"
+#include "dds/envelope_serdata.hpp"
+#include "dds/participant.hpp"
+#include "dds/router.hpp"
 #include "icom/internal/topic_transport.hpp"
 
 namespace icom::internal {
-
-class CycloneDomain;
-
-// One Cyclone participant for one icom Domain; endpoints keep it alive.
-class DdsParticipant {
- public:
-  // @throws Error when Cyclone cannot start (bad configuration, no such interface).
-  static std::shared_ptr<DdsParticipant> create(const std::string& system, const DdsSettings& settings);
-  DdsParticipant(std::shared_ptr<CycloneDomain> domain, dds_entity_t participant, std::string system,
-                 DdsSettings settings);
-  ~DdsParticipant();
-  DdsParticipant(const DdsParticipant&) = delete;
-  DdsParticipant& operator=(const DdsParticipant&) = delete;
-
-  dds_entity_t handle() const noexcept { return participant_; }
-  const std::string& partition() const noexcept { return partition_; }
-  const DdsSettings& settings() const noexcept { return settings_; }
-  std::uint32_t domain_id() const noexcept;
-  // The topic of this participant with that name and type (created once). The envelope's type
-  // is icom's own sertype (dds_serdata.hpp); others are made from the descriptor.
-  struct Topic {
-    dds_entity_t handle = 0;
-    const ddsi_sertype* sertype = nullptr;  // the envelope's sertype; nullptr for the others
-  };
-  Topic topic(const std::string& name, const dds_topic_descriptor_t* descriptor);
-  // Blocks for slots and serialised samples (shared with the envelope sertype's serdatas).
-  dds::Recycler& recycler() const noexcept { return *recycler_; }
-  // The count of icom readers of that DDS topic in this process and domain (see decode_into).
-  std::shared_ptr<std::atomic<std::uint32_t>> readers(const std::string& topic);
-  // Logs an error about received data (rate-limited: the first 20, then every 1000th).
-  void log(const std::string& message) noexcept;
-  // The same in two steps, for a message that costs something to make: whether the next one
-  // is printed (counts it), then printing it.
-  bool next_log() noexcept;
-  void emit(const std::string& message) noexcept;
-
- private:
-  std::shared_ptr<CycloneDomain> domain_;
-  dds_entity_t participant_;
-  std::string partition_;
-  DdsSettings settings_;
-  dds::Recycler* recycler_;  // counted reference
-  std::mutex mutex_;
-  std::vector<std::pair<std::string, Topic>> topics_;
-  std::atomic<std::uint64_t> logged_{0};
-};
-
-// The matched readers of one writer that may be given work: icom readers of the wanted kind
-// and type, matched for at least `grace` (see docs/icom.md, PUSH-PULL over DDS).
-class DdsRouter {
- public:
-  DdsRouter() = default;
-  DdsRouter(dds_entity_t writer, std::string kind, std::uint64_t type_id, Clock::duration grace)
-      : writer_(writer), kind_(std::move(kind)), type_id_(type_id), grace_(grace) {}
-  // The next eligible reader's id in round-robin order; 0 if none.
-  std::uint64_t pick() noexcept;
-  // Whether reader `id` is matched and eligible.
-  bool has(std::uint64_t id) noexcept;
-  // How many matched readers are eligible now.
-  std::size_t eligible() noexcept;
-
- private:
-  struct Peer {
-    dds_instance_handle_t handle;
-    std::uint64_t id;  // 0: not an icom reader of our kind and type
-    Clock::time_point since;
-  };
-  void refresh() noexcept;
-  dds_entity_t writer_ = 0;
-  std::string kind_;
-  std::uint64_t type_id_ = 0;
-  Clock::duration grace_{};
-  std::vector<Peer> peers_;
-  std::vector<dds_instance_handle_t> handles_;
-  std::uint32_t total_ = 0;
-  std::size_t next_ = 0;
-};
 
 class DdsTransport final : public TopicTransport {
  public:
@@ -156,7 +81,7 @@ class DdsTransport final : public TopicTransport {
  private:
   // A slot's memory: a recycler block with room for the envelope's CDR prefix before the slot's
   // data and its padding after (dds::kSlotHeadroom, kSlotTailroom), so that publish() can hand
-  // the block to Cyclone as the serialised sample (see dds_serdata.hpp). Such a block is
+  // the block to Cyclone as the serialised sample (see dds/envelope_serdata.hpp). Such a block is
   // Cyclone's from then on; the slot gets another at its next loan.
   // A reader's slot may instead be the block a large sample was received into (adopt()):
   // `data` then points at the message inside it.
@@ -206,7 +131,7 @@ class DdsTransport final : public TopicTransport {
   // Hands every sample there is to handler_ (under handler_mutex_).
   void deliver_all() noexcept;
   // Decodes one received sample into a slot; an error says why it was refused. `source`: the
-  // taken serdata when it is one of ours (dds_serdata.hpp), whose block a large message's
+  // taken serdata when it is one of ours (dds/envelope_serdata.hpp), whose block a large message's
   // slot may adopt instead of copying it.
   dds::DecodeError decode_into(std::span<const std::byte> cdr, std::uint32_t lane, std::uint64_t correlation,
                                dds_instance_handle_t writer, Result<SlotView>& out,
@@ -232,12 +157,12 @@ class DdsTransport final : public TopicTransport {
   std::uint64_t type_id_[2] = {0, 0};
   dds::Expectation expect_[2];
   std::string dds_topic_[2];
-  dds_entity_t writer_ = 0;  // the lane we write
+  dds_entity_t writer_ = 0;                   // the lane we write
   const ddsi_sertype* write_type_ = nullptr;  // the writer's envelope sertype (nullptr: ros2)
-  dds_entity_t reader_ = 0;  // the lane we read
+  dds_entity_t reader_ = 0;                   // the lane we read
   std::shared_ptr<std::atomic<std::uint32_t>> readers_on_topic_;  // icom readers of reader_'s topic here
   // Samples of reader_'s topic that Cyclone could not deserialise (counted from its log, see
-  // Undecodable in dds_transport.cpp); those since undecodable_base_ are in our `dropped`.
+  // dds/undecodable.hpp); those since undecodable_base_ are in our `dropped`.
   std::shared_ptr<std::atomic<std::uint64_t>> undecodable_;
   std::uint64_t undecodable_base_ = 0;
   std::uint32_t write_lane_ = 0;
