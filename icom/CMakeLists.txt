@@ -14,13 +14,16 @@ add_library(icom SHARED
   src/channel_transport.cpp
   src/dds/cyclone_domain.cpp
   src/dds/decode.cpp
+  src/dds/envelope_format.cpp
   src/dds/envelope_serdata.cpp
   src/dds/participant.cpp
   src/dds/receive_sockets.cpp
   src/dds/recycler.cpp
+  src/dds/ros2_image_format.cpp
   src/dds/router.cpp
   src/dds/transport.cpp
   src/dds/undecodable.cpp
+  src/dds/wire_format.cpp
   src/domain.cpp
   src/inproc_transport.cpp
   src/process_identity.cpp

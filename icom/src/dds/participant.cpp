@@ -3,11 +3,10 @@
 #include <cstdio>
 
 #include "dds/cyclone_domain.hpp"
-#include "dds/envelope_serdata.hpp"
 #include "dds/receive_sockets.hpp"
 #include "dds/undecodable.hpp"
+#include "dds/wire_format.hpp"
 #include "icom/error.hpp"
-#include "icom_dds.h"
 
 namespace icom::internal {
 
@@ -50,25 +49,14 @@ std::shared_ptr<std::atomic<std::uint32_t>> DdsParticipant::readers(const std::s
   return domain_->readers(topic);
 }
 
-DdsParticipant::Topic DdsParticipant::topic(const std::string& name,
-                                            const dds_topic_descriptor_t* descriptor) {
+DdsParticipant::Topic DdsParticipant::topic(const std::string& name, const dds::WireFormat& format) {
   std::lock_guard lock(mutex_);
   for (const auto& [known, topic] : topics_) {
     if (known == name) return topic;
   }
-  Topic topic;
-  if (descriptor == &icom_dds_Envelope2_desc) {
-    ddsi_sertype* sertype = dds::make_envelope_sertype(recycler_);
-    topic.handle = dds_create_topic_sertype(participant_, name.c_str(), &sertype, nullptr, nullptr, nullptr);
-    if (topic.handle < 0)
-      ddsi_sertype_unref(sertype);  // not Cyclone's unless the topic was made
-    else
-      topic.sertype = sertype;  // ours, or an equal one this domain had already
-  } else {
-    topic.handle = dds_create_topic(participant_, descriptor, name.c_str(), nullptr, nullptr);
-  }
+  const Topic topic = format.create_topic(*this, name);
   if (topic.handle < 0) {
-    throw Error("dds: cannot create topic '" + name + "' of type '" + descriptor->m_typename + "' (" +
+    throw Error("dds: cannot create topic '" + name + "' of type '" + format.type_name() + "' (" +
                 dds_strretcode(topic.handle) + ")");
   }
   topics_.emplace_back(name, topic);

@@ -18,6 +18,9 @@
 namespace icom::internal {
 
 class CycloneDomain;
+namespace dds {
+class WireFormat;
+}
 
 // One Cyclone participant for one icom Domain; endpoints keep it alive. Thread-safe.
 class DdsParticipant {
@@ -34,13 +37,14 @@ class DdsParticipant {
   const std::string& partition() const noexcept { return partition_; }
   const DdsSettings& settings() const noexcept { return settings_; }
   std::uint32_t domain_id() const noexcept;
-  // The topic of this participant with that name and type (created once). The envelope's type
-  // is icom's own sertype (dds/envelope_serdata.hpp); others are made from the descriptor.
+  // The topic of this participant with that name, of the type of `format` (created once, by
+  // the format: dds/wire_format.hpp).
+  // @throws Error when Cyclone refuses the topic.
   struct Topic {
     dds_entity_t handle = 0;
-    const ddsi_sertype* sertype = nullptr;  // the envelope's sertype; nullptr for the others
+    const ddsi_sertype* sertype = nullptr;  // the format's own sertype; nullptr: Cyclone's
   };
-  Topic topic(const std::string& name, const dds_topic_descriptor_t* descriptor);
+  Topic topic(const std::string& name, const dds::WireFormat& format);
   // Blocks for slots and serialised samples (shared with the envelope sertype's serdatas).
   dds::Recycler& recycler() const noexcept { return *recycler_; }
   // The count of icom readers of that DDS topic in this process and domain (see decode_into).

@@ -13,8 +13,7 @@
 #include "dds/undecodable.hpp"
 #include "icom/error.hpp"
 #include "icom/frame.hpp"
-#include "icom_dds.h"
-#include "ros2_image.h"
+#include "publish_clock.hpp"
 #include "wait.hpp"
 
 namespace icom::internal {
@@ -46,12 +45,6 @@ std::uint64_t random_id() {
   std::uint64_t id = 0;
   while (id == 0) id = engine();
   return id;
-}
-
-std::int64_t monotonic_ns() noexcept {
-  timespec now{};
-  ::clock_gettime(CLOCK_MONOTONIC, &now);
-  return static_cast<std::int64_t>(now.tv_sec) * 1000000000 + now.tv_nsec;
 }
 
 // user_data of icom readers: "icom:<kind>:<id>:<type id>" (hex), read by the writers' routers.
@@ -96,10 +89,6 @@ constexpr auto kSpinBudget = std::chrono::microseconds(50);
 std::shared_ptr<DdsTransport> DdsTransport::open(std::shared_ptr<DdsParticipant> participant,
                                                  const TopicOptions& options, Pattern pattern, Role role,
                                                  const TopicSpec& spec) {
-  if (options.ros2 && !spec.frame) {
-    throw Error("topic '" + options.name + "': ros2 = true carries frames (sensor_msgs/Image), not '" +
-                spec.identity + "'");
-  }
   return std::make_shared<DdsTransport>(std::move(participant), options, pattern, role, spec);
 }
 
@@ -118,8 +107,8 @@ DdsTransport::DdsTransport(std::shared_ptr<DdsParticipant> participant, const To
     expect_[lane] = dds::Expectation{type_id_[lane], spec.frame && lane == 0, spec.message_size[lane],
                                      options.max_payload};
   }
-  const std::string base =
-      options.ros2 ? "rt/" + sanitise_topic(options.name) : "icom/" + sanitise_topic(options.name);
+  format_ = dds::WireFormat::of(dds::Carried{*participant_, options_, expect_}, spec);
+  const std::string base = std::string(format_->topic_prefix()) + sanitise_topic(options.name);
   if (pattern == Pattern::req_rep) {
     dds_topic_[0] = base + "/request";
     dds_topic_[1] = base + "/reply";
@@ -170,13 +159,12 @@ dds_qos_t* DdsTransport::make_qos(std::uint32_t lane, bool reader) const {
   }
   if (options_.deadline.count() > 0 && lane == 0 && !request_reply)
     dds_qset_deadline(qos, to_dds(options_.deadline));
-  if (!options_.ros2) dds_qset_partition1(qos, participant_->partition().c_str());
+  format_->set_qos(qos);
   return qos;
 }
 
 dds_entity_t DdsTransport::make_writer(const std::string& topic, std::uint32_t lane) {
-  const auto* descriptor = options_.ros2 ? &sensor_msgs_msg_dds__Image__desc : &icom_dds_Envelope2_desc;
-  const auto made = participant_->topic(topic, descriptor);
+  const auto made = participant_->topic(topic, *format_);
   const dds_entity_t topic_handle = made.handle;
   dds_qos_t* qos = make_qos(lane, false);
   const dds_entity_t writer = dds_create_writer(participant_->handle(), topic_handle, qos, nullptr);
@@ -191,8 +179,7 @@ dds_entity_t DdsTransport::make_writer(const std::string& topic, std::uint32_t l
 }
 
 dds_entity_t DdsTransport::make_reader(const std::string& topic, std::uint32_t lane, std::string_view kind) {
-  const auto* descriptor = options_.ros2 ? &sensor_msgs_msg_dds__Image__desc : &icom_dds_Envelope2_desc;
-  const dds_entity_t topic_handle = participant_->topic(topic, descriptor).handle;
+  const dds_entity_t topic_handle = participant_->topic(topic, *format_).handle;
   dds_qos_t* qos = make_qos(lane, true);
   const std::string tag = reader_tag(kind, id_, type_id_[lane]);
   dds_qset_userdata(qos, tag.data(), tag.size());
@@ -409,124 +396,12 @@ bool DdsTransport::wait_for(Ready&& ready, Clock::time_point deadline) noexcept 
   }
 }
 
-static_assert(sizeof(icom_dds_Envelope2::fields) == dds::kEnvelopeFixed,
-              "icom/idl/icom_dds.idl and dds/decode.hpp disagree on the envelope's fixed block");
-
-void DdsTransport::encode_fields(const SlotView& slot, const Outgoing& message, std::uint64_t type_id,
-                                 std::uint64_t target, std::uint8_t* out) noexcept {
-  dds::Envelope fields;
-  fields.type_id = type_id;
-  fields.seq = slot.sequence;
-  fields.publish_time_ns = slot.publish_time_ns;
-  fields.correlation = slot.correlation;
-  fields.origin = slot.origin;
-  fields.target = target;
-  if (message.header != nullptr) {
-    fields.header = *message.header;
-    fields.flags = dds::kFlagFrame;
-  }
-  dds::encode_fixed(fields, std::span<std::uint8_t, dds::kEnvelopeFixed>(out, dds::kEnvelopeFixed));
-}
-
-Result<void> DdsTransport::write_serialised(const SlotView& slot, const Outgoing& message,
-                                            std::uint64_t target) noexcept {
-  auto& recycler = participant_->recycler();
-  dds::Block block;
-  {
-    std::lock_guard lock(pool_mutex_);
-    if (slot.index < pool_.size() && pool_[slot.index].data == slot.data) {
-      block = pool_[slot.index].block;
-      pool_[slot.index] = Buffer{};  // free, without memory: it takes another block at its next loan
-    }
-  }
-  if (block.data == nullptr) return write_envelope(slot, message, target);  // not our slot: copy
-  // The payload ends within the slot, the slot within the block's tailroom; the prefix starts
-  // within the headroom (a frame's header, read by now, may be overwritten).
-  std::uint8_t fields[dds::kEnvelopeFixed];
-  encode_fields(slot, message, type_id_[write_lane_], target, fields);
-  auto* payload = const_cast<std::byte*>(message.data);
-  std::byte* start = payload - dds::kEnvelopePrefix;
-  const auto length = static_cast<std::uint32_t>(message.size);
-  const std::uint32_t size = dds::write_prefix(start, fields, length);  // and the padding
-  ddsi_serdata* serdata =
-      dds::make_serialised(write_type_, &recycler, block, static_cast<std::size_t>(start - block.data), size);
-  if (serdata == nullptr) return Result<void>(Errc::closed, options_.name);
-  const dds_return_t written = dds_writecdr(writer_, serdata);  // takes our reference
-  if (written == DDS_RETCODE_TIMEOUT) return Result<void>(Errc::timeout, options_.name);
-  if (written < 0) return Result<void>(Errc::closed, options_.name);
-  return {};
-}
-
-Result<void> DdsTransport::write_envelope(const SlotView& slot, const Outgoing& message,
-                                          std::uint64_t target) noexcept {
-  // One octet array for all the fields: one copy of one block into the serialised sample (and
-  // one bounds check on receipt), not sixteen typed members.
-  icom_dds_Envelope2 envelope;
-  encode_fields(slot, message, type_id_[write_lane_], target, envelope.fields);
-  // Cyclone only reads the sequence (serialises it): the caller's bytes stay const.
-  envelope.data._buffer = reinterpret_cast<std::uint8_t*>(const_cast<std::byte*>(message.data));
-  envelope.data._length = static_cast<std::uint32_t>(message.size);
-  envelope.data._maximum = envelope.data._length;
-  envelope.data._release = false;
-  const dds_return_t written = dds_write(writer_, &envelope);
-  if (written == DDS_RETCODE_TIMEOUT) return Result<void>(Errc::timeout, options_.name);
-  if (written < 0) return Result<void>(Errc::closed, options_.name);
-  return {};
-}
-
-Result<void> DdsTransport::write_ros_image(const Outgoing& message) noexcept {
-  const auto& header = *message.header;
-  sensor_msgs_msg_dds__Image_ image{};
-  const std::int64_t stamp = header.timestamp_ns;
-  image.header.stamp.sec = static_cast<std::int32_t>(stamp / 1000000000);
-  image.header.stamp.nanosec = static_cast<std::uint32_t>(stamp % 1000000000);
-  if (stamp < 0 && image.header.stamp.nanosec != 0) {  // floor, so nanosec stays in 0 ... 1e9-1
-    image.header.stamp.sec -= 1;
-    image.header.stamp.nanosec = static_cast<std::uint32_t>(stamp % 1000000000 + 1000000000);
-  }
-  image.header.frame_id = const_cast<char*>(options_.ros2_frame_id.c_str());
-  image.height = header.height;
-  image.width = header.width;
-  const std::string_view encoding = dds::ros_encoding(header.pixel_format);
-  char encoding_text[32] = {};
-  std::memcpy(encoding_text, encoding.data(), std::min(encoding.size(), sizeof encoding_text - 1));
-  image.encoding = encoding_text;
-  image.is_bigendian = 0;
-  image.step = header.stride != 0 ? header.stride : header.width * dds::bytes_per_pixel(header.pixel_format);
-  // What every ROS reader would refuse is refused here (icom's own: dds::decode_ros_image): a
-  // ROS image's data is exactly `height` rows of `step` bytes, so a frame whose payload holds
-  // more than its image (a header before the rows, other images after them) cannot be sent as
-  // one; a ROS consumer would see the rows shifted.
-  dds::RosImage view;
-  view.sec = image.header.stamp.sec;
-  view.nanosec = image.header.stamp.nanosec;
-  view.height = image.height;
-  view.width = image.width;
-  view.encoding = encoding;
-  view.step = image.step;
-  view.data_size = message.size;
-  if (dds::check_ros_image(view, options_.max_payload) != dds::DecodeError::ok ||
-      stamp / 1000000000 > INT32_MAX || stamp / 1000000000 < INT32_MIN) {
-    if (participant_->next_log()) {
-      try {
-        participant_->emit("topic '" + options_.name + "' (ros2): not sent, not a valid sensor_msgs/Image: " +
-                           "step " + std::to_string(view.step) + " x height " + std::to_string(view.height) +
-                           " = " + std::to_string(std::uint64_t{view.step} * view.height) + " B, data " +
-                           std::to_string(view.data_size) + " B (" + std::string(encoding) + ", width " +
-                           std::to_string(view.width) + ")");
-      } catch (...) {
-      }
-    }
-    return Result<void>(Errc::type_mismatch, options_.name);
-  }
-  image.data._buffer = reinterpret_cast<std::uint8_t*>(const_cast<std::byte*>(message.data));
-  image.data._length = static_cast<std::uint32_t>(message.size);
-  image.data._maximum = image.data._length;
-  image.data._release = false;
-  const dds_return_t written = dds_write(writer_, &image);
-  if (written == DDS_RETCODE_TIMEOUT) return Result<void>(Errc::timeout, options_.name);
-  if (written < 0) return Result<void>(Errc::closed, options_.name);
-  return {};
+dds::Block DdsTransport::take_block(const SlotView& slot) noexcept {
+  std::lock_guard lock(pool_mutex_);
+  if (slot.index >= pool_.size() || pool_[slot.index].data != slot.data) return {};
+  const dds::Block block = pool_[slot.index].block;
+  pool_[slot.index] = Buffer{};  // free, without memory: it takes another block at its next loan
+  return block;
 }
 
 Result<void> DdsTransport::publish(SlotView& slot) noexcept {
@@ -559,10 +434,10 @@ Result<void> DdsTransport::publish_copy(Lane lane, const FrameHeader* header, co
   // An empty payload may come without memory (an empty span); Cyclone gets a valid pointer.
   static constexpr std::byte kNothing{};
   const auto* bytes = data != nullptr ? static_cast<const std::byte*>(data) : &kNothing;
-  if (!frame) return send(slot, Outgoing{nullptr, bytes, size});
+  if (!frame) return send(slot, dds::Outgoing{nullptr, bytes, size});
   FrameHeader stamped = *header;
   stamped.payload_size = size;
-  return send(slot, Outgoing{&stamped, bytes, size});
+  return send(slot, dds::Outgoing{&stamped, bytes, size});
 }
 
 Result<void> DdsTransport::write_from(const SlotView& slot) noexcept {
@@ -580,7 +455,7 @@ Result<void> DdsTransport::write_from(const SlotView& slot) noexcept {
 
 Result<void> DdsTransport::send(SlotView& slot, bool own) noexcept {
   if (slot.data == nullptr || writer_ == 0) return Result<void>(Errc::closed, options_.name);
-  Outgoing message;
+  dds::Outgoing message;
   if (expect_[write_lane_].frame) {
     const auto* header = reinterpret_cast<const FrameHeader*>(slot.data);
     if (header->payload_size > slot.capacity - kHeader) return Result<void>(Errc::too_large, options_.name);
@@ -591,7 +466,7 @@ Result<void> DdsTransport::send(SlotView& slot, bool own) noexcept {
   return send(slot, message, own);
 }
 
-Result<void> DdsTransport::send(SlotView& slot, const Outgoing& message, bool own) noexcept {
+Result<void> DdsTransport::send(SlotView& slot, const dds::Outgoing& message, bool own) noexcept {
   if (writer_ == 0) return Result<void>(Errc::closed, options_.name);
   if (message.header != nullptr) {
     const auto& header = *message.header;
@@ -607,7 +482,7 @@ Result<void> DdsTransport::send(SlotView& slot, const Outgoing& message, bool ow
     slot.size = kHeader + message.size;
   }
   slot.sequence = ++next_seq_;
-  slot.publish_time_ns = monotonic_ns();
+  slot.publish_time_ns = PublishClock::monotonic_ns();
   slot.dropped = 0;
   std::uint64_t target = 0;
   if (role_ == Role::requester) {
@@ -647,10 +522,10 @@ Result<void> DdsTransport::send(SlotView& slot, const Outgoing& message, bool ow
   // message that fills less than a quarter of its slot (a slot holds the topic's largest
   // message): its block would stay in Cyclone's history until acknowledged, mostly empty.
   constexpr std::size_t kFromSlot = 16 * 1024;
-  const bool from_slot = own && message.size >= kFromSlot && message.size >= slot.capacity / 4;
-  auto written = options_.ros2 ? write_ros_image(message)
-                 : from_slot   ? write_serialised(slot, message, target)
-                               : write_envelope(slot, message, target);
+  const bool from_slot =
+      own && format_->writes_from_slot() && message.size >= kFromSlot && message.size >= slot.capacity / 4;
+  auto written = format_->write(dds::Writer{writer_, write_type_, write_lane_}, slot, message, target,
+                                from_slot ? take_block(slot) : dds::Block{});
   if (!written) {
     if (written.error() == Errc::timeout) count(counters_.timeouts);
     return written;
@@ -675,63 +550,35 @@ void DdsTransport::withdraw(std::uint64_t) noexcept {
 dds::DecodeError DdsTransport::decode_into(std::span<const std::byte> cdr, std::uint32_t lane,
                                            std::uint64_t correlation, dds_instance_handle_t writer,
                                            Result<SlotView>& out, ddsi_serdata* source) noexcept {
-  SlotView slot;
-  if (options_.ros2) {
-    dds::RosImage image;
-    if (const auto error = dds::decode_ros_image(cdr, options_.max_payload, image);
-        error != dds::DecodeError::ok)
-      return error;
-    auto grabbed = grab(lane, kHeader + image.data_size, kHeader + image.data_size);
-    if (!grabbed) {
-      out = grabbed;
-      return dds::DecodeError::ok;
-    }
-    slot = *grabbed;
-    *reinterpret_cast<FrameHeader*>(slot.data) = dds::frame_header_of(image);
-    if (image.data_size != 0) std::memcpy(slot.data + kHeader, image.data, image.data_size);
-    slot.publish_time_ns = monotonic_ns();
-  } else {
-    dds::Envelope envelope;
-    if (const auto error = dds::decode_envelope(cdr, expect_[lane], envelope); error != dds::DecodeError::ok)
-      return error;
-    if (envelope.target != 0 && envelope.target != id_) {
-      out = Result<SlotView>(Errc::closed);  // not ours: skip silently
-      return dds::DecodeError::ok;
-    }
-    if (lane == 1 && envelope.correlation != correlation) {
-      out = Result<SlotView>(Errc::closed);  // a late reply to a request we gave up on
-      return dds::DecodeError::ok;
-    }
-    const bool frame = expect_[lane].frame;
-    const std::size_t size = frame ? kHeader + envelope.data_size : envelope.data_size;
-    // A large message stays where Cyclone received it: the slot adopts the serdata's block
-    // (a frame's header goes over the CDR prefix, decoded by now, just before the payload).
-    static_assert(kHeader <= dds::kEnvelopePrefix, "a frame header fits in the envelope's prefix");
-    Result<SlotView> grabbed(Errc::closed);
-    if (source != nullptr && envelope.data_size >= dds::Recycler::kMinKept &&
-        readers_on_topic_->load(std::memory_order_acquire) == 1) {
-      auto* message = const_cast<std::byte*>(envelope.data) - (frame ? kHeader : 0);
-      grabbed = adopt(lane, source, message, size);
-    }
-    const bool adopted = grabbed && grabbed->data != nullptr;
-    if (!adopted && (grabbed || grabbed.error() != Errc::would_block)) grabbed = grab(lane, size, size);
-    if (!grabbed) {
-      out = grabbed;
-      return dds::DecodeError::ok;
-    }
-    slot = *grabbed;
-    if (frame) {
-      *reinterpret_cast<FrameHeader*>(slot.data) = envelope.header;
-      if (!adopted && envelope.data_size != 0)
-        std::memcpy(slot.data + kHeader, envelope.data, envelope.data_size);
-    } else if (!adopted && envelope.data_size != 0) {
-      std::memcpy(slot.data, envelope.data, envelope.data_size);
-    }
-    slot.sequence = envelope.seq;
-    slot.publish_time_ns = envelope.publish_time_ns;
-    slot.correlation = envelope.correlation;
-    slot.origin = envelope.origin;
+  dds::Incoming in;
+  if (const auto error = format_->decode(cdr, lane, in); error != dds::DecodeError::ok) return error;
+  if (in.target != 0 && in.target != id_) {
+    out = Result<SlotView>(Errc::closed);  // not ours: skip silently
+    return dds::DecodeError::ok;
   }
+  if (lane == 1 && in.correlation != correlation) {
+    out = Result<SlotView>(Errc::closed);  // a late reply to a request we gave up on
+    return dds::DecodeError::ok;
+  }
+  // A large message stays where Cyclone received it: the slot adopts the serdata's block.
+  Result<SlotView> grabbed(Errc::closed);
+  if (source != nullptr && in.in_place && in.data_size >= dds::Recycler::kMinKept &&
+      readers_on_topic_->load(std::memory_order_acquire) == 1) {
+    auto* message = const_cast<std::byte*>(in.data) - (in.frame ? kHeader : 0);
+    grabbed = adopt(lane, source, message, in.size);
+  }
+  const bool adopted = grabbed && grabbed->data != nullptr;
+  if (!adopted && (grabbed || grabbed.error() != Errc::would_block)) grabbed = grab(lane, in.size, in.size);
+  if (!grabbed) {
+    out = grabbed;
+    return dds::DecodeError::ok;
+  }
+  SlotView slot = *grabbed;
+  format_->place(in, slot.data, adopted);
+  slot.sequence = in.sequence;
+  slot.publish_time_ns = in.publish_time_ns;
+  slot.correlation = in.correlation;
+  slot.origin = in.origin;
   // Messages this reader never saw from that writer (keep_latest: overwritten in its history).
   auto last = std::find_if(last_seq_.begin(), last_seq_.end(),
                            [&](const auto& item) { return item.first == writer; });

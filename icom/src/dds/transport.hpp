@@ -1,15 +1,16 @@
 #pragma once
 // DdsTransport: TopicTransport over Eclipse Cyclone DDS (C API), by deep copy.
 //
-// Wire: every icom topic is one DDS topic `icom/<name>` (REQ-REP: `icom/<name>/request` and
-// `icom/<name>/reply`) of type icom_dds::Envelope2 (a fixed block of little-endian fields,
-// then the bytes: icom/idl/icom_dds.idl) in partition `icom.<system>`; a topic marked ros2 is
-// `rt/<name>` of type sensor_msgs::msg::dds_::Image_ in the default partition.
+// Wire: every icom topic is one DDS topic `<prefix><name>` (REQ-REP: `<prefix><name>/request`
+// and `<prefix><name>/reply`) in the wire format the endpoint chose once (dds/wire_format.hpp:
+// icom's envelope, `icom/<name>`, or the ROS 2 image, `rt/<name>`), which writes and decodes
+// every sample; the rest (slots, routing, waiting, statistics) is this class's, for all formats.
 // Waiting: a DATA_AVAILABLE listener bumps a word the reader thread spins or sleeps on (one
 // futex wake, no lock shared with Cyclone's receive thread); see DdsTransport::receive. With
 // a handler (on_message) the listener itself takes, decodes and hands over every sample.
-// Copies: a published slot of 16 KiB or more that fills a quarter of it is the serialised
-// sample itself (icom's own serdata, dds/envelope_serdata.hpp: no copy before the socket); other
+// Copies (icom's envelope; Cyclone serialises the ROS 2 image): a published slot of 16 KiB or
+// more that fills a quarter of it is the serialised sample itself (icom's own serdata,
+// dds/envelope_serdata.hpp: no copy before the socket); other
 // loans, copying publish() and bridged slots are serialised once into a recycled block. The
 // reader takes the received CDR bytes (dds_takecdr: no Cyclone deserialisation; received into
 // a recycled block) and decodes them, validated; a frame of 64 KiB or more, received by the
@@ -32,6 +33,7 @@
 #include "dds/envelope_serdata.hpp"
 #include "dds/participant.hpp"
 #include "dds/router.hpp"
+#include "dds/wire_format.hpp"
 #include "icom/internal/topic_transport.hpp"
 
 namespace icom::internal {
@@ -100,26 +102,15 @@ class DdsTransport final : public TopicTransport {
   // Waits until `ready()` or the deadline (polling every ms); false on timeout or close.
   template <class Ready>
   bool wait_for(Ready&& ready, Clock::time_point deadline) noexcept;
-  // What goes on the wire: for frames a header and its payload, for structs the bytes;
-  // wherever they are (a slot of ours, a bridged slot, the caller's memory).
-  struct Outgoing {
-    const FrameHeader* header = nullptr;  // frames only
-    const std::byte* data = nullptr;      // the payload (frames), the message (structs)
-    std::size_t size = 0;                 // bytes at data
-  };
   // publish() after the slot checks: the frame checks of `message`, then stamps `slot`
   // (sequence, time, REQ-REP correlation), routes and writes.
-  // `own`: the slot is one of this transport's (publish()), so a large message goes out from
-  // the slot's own memory (write_serialised); otherwise (bridging) it is copied.
+  // `own`: the slot is one of this transport's (publish()), so a large message may go out from
+  // the slot's own memory (take_block, WireFormat::writes_from_slot); otherwise it is copied.
   Result<void> send(SlotView& slot, bool own) noexcept;
-  Result<void> send(SlotView& slot, const Outgoing& message, bool own = false) noexcept;
-  Result<void> write_envelope(const SlotView& slot, const Outgoing& message, std::uint64_t target) noexcept;
-  // The zero-copy write of a message in our slot `slot`: the CDR prefix goes just before the
-  // payload, the slot's block becomes the serdata's (dds_writecdr).
-  Result<void> write_serialised(const SlotView& slot, const Outgoing& message, std::uint64_t target) noexcept;
-  static void encode_fields(const SlotView& slot, const Outgoing& message, std::uint64_t type_id,
-                            std::uint64_t target, std::uint8_t* out) noexcept;
-  Result<void> write_ros_image(const Outgoing& message) noexcept;
+  Result<void> send(SlotView& slot, const dds::Outgoing& message, bool own = false) noexcept;
+  // The block of our slot `slot`, taken from the pool (whose buffer takes another block at its
+  // next loan); empty when `slot` is not one of ours.
+  dds::Block take_block(const SlotView& slot) noexcept;
   // What take_one() did: nothing there, Cyclone refused, or one sample taken that was
   // skipped (not ours, a stale reply, refused by the decoder: counted, logged) or is in `out`
   // (a slot, or Errc::would_block when every slot is held: counted, the sample is lost).
@@ -130,7 +121,7 @@ class DdsTransport final : public TopicTransport {
                std::uint64_t correlation, Result<SlotView>& out) noexcept;
   // Hands every sample there is to handler_ (under handler_mutex_).
   void deliver_all() noexcept;
-  // Decodes one received sample into a slot; an error says why it was refused. `source`: the
+  // Decodes one received sample (format_) into a slot; an error says why it was refused. `source`: the
   // taken serdata when it is one of ours (dds/envelope_serdata.hpp), whose block a large message's
   // slot may adopt instead of copying it.
   dds::DecodeError decode_into(std::span<const std::byte> cdr, std::uint32_t lane, std::uint64_t correlation,
@@ -156,9 +147,10 @@ class DdsTransport final : public TopicTransport {
   std::uint64_t id_;
   std::uint64_t type_id_[2] = {0, 0};
   dds::Expectation expect_[2];
+  std::unique_ptr<dds::WireFormat> format_;  // what the samples are on the wire, chosen once
   std::string dds_topic_[2];
   dds_entity_t writer_ = 0;                   // the lane we write
-  const ddsi_sertype* write_type_ = nullptr;  // the writer's envelope sertype (nullptr: ros2)
+  const ddsi_sertype* write_type_ = nullptr;  // the writer's topic's sertype (nullptr: Cyclone's)
   dds_entity_t reader_ = 0;                   // the lane we read
   std::shared_ptr<std::atomic<std::uint32_t>> readers_on_topic_;  // icom readers of reader_'s topic here
   // Samples of reader_'s topic that Cyclone could not deserialise (counted from its log, see
