@@ -21,6 +21,7 @@ add_library(icom SHARED
   src/dds/recycler.cpp
   src/dds/ros2_image_format.cpp
   src/dds/router.cpp
+  src/dds/slot_pool.cpp
   src/dds/transport.cpp
   src/dds/undecodable.cpp
   src/dds/wire_format.cpp

@@ -73,6 +73,7 @@ if(DDS_FUZZ_CLANG AND NOT COMPAGE_SANITIZE)
             -I${PROJECT_SOURCE_DIR}/icom/src -I${PROJECT_SOURCE_DIR}/icom/include
             ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_decode.cpp ${PROJECT_SOURCE_DIR}/icom/src/dds/decode.cpp -o ${_fuzz}
     DEPENDS fuzz/fuzz_decode.cpp ${PROJECT_SOURCE_DIR}/icom/src/dds/decode.cpp ${PROJECT_SOURCE_DIR}/icom/src/dds/decode.hpp
+            ${PROJECT_SOURCE_DIR}/icom/src/dds/cdr_reader.hpp
     COMMENT "libFuzzer target dds_fuzz_decode (clang)")
   add_custom_target(dds_fuzz_decode_target ALL DEPENDS ${_fuzz})
   set(_work ${CMAKE_CURRENT_BINARY_DIR}/fuzz-corpus)

@@ -23,7 +23,7 @@ static_assert(sizeof(FrameHeader) <= kEnvelopePrefix, "a frame header fits in th
 
 class EnvelopeFormat final : public WireFormat {
  public:
-  explicit EnvelopeFormat(const Carried& carried) : carried_(carried) {}
+  explicit EnvelopeFormat(const EndpointContext& endpoint) : endpoint_(endpoint) {}
 
   std::string_view topic_prefix() const noexcept override { return "icom/"; }
   const char* type_name() const noexcept override { return icom_dds_Envelope2_desc.m_typename; }
@@ -41,7 +41,7 @@ class EnvelopeFormat final : public WireFormat {
   }
 
   void set_qos(dds_qos_t* qos) const override {
-    dds_qset_partition1(qos, carried_.participant.partition().c_str());
+    dds_qset_partition1(qos, endpoint_.participant.partition().c_str());
   }
 
   bool writes_from_slot() const noexcept override { return true; }
@@ -54,7 +54,7 @@ class EnvelopeFormat final : public WireFormat {
 
   DecodeError decode(std::span<const std::byte> cdr, std::uint32_t lane,
                      Incoming& out) const noexcept override {
-    const Expectation& expect = carried_.expect[lane];
+    const Expectation& expect = endpoint_.expect[lane];
     Envelope envelope;
     if (const auto error = decode_envelope(cdr, expect, envelope); error != DecodeError::ok) return error;
     out.frame = expect.frame;
@@ -76,7 +76,7 @@ class EnvelopeFormat final : public WireFormat {
   void encode_fields(const Writer& writer, const SlotView& slot, const Outgoing& message,
                      std::uint64_t target, std::uint8_t* out) const noexcept {
     Envelope fields;
-    fields.type_id = carried_.expect[writer.lane].type_id;
+    fields.type_id = endpoint_.expect[writer.lane].type_id;
     fields.seq = slot.sequence;
     fields.publish_time_ns = slot.publish_time_ns;
     fields.correlation = slot.correlation;
@@ -101,11 +101,11 @@ class EnvelopeFormat final : public WireFormat {
     std::byte* start = payload - kEnvelopePrefix;
     const auto length = static_cast<std::uint32_t>(message.size);
     const std::uint32_t size = write_prefix(start, fields, length);  // and the padding
-    ddsi_serdata* serdata = make_serialised(writer.sertype, &carried_.participant.recycler(), block,
+    ddsi_serdata* serdata = make_serialised(writer.sertype, &endpoint_.participant.recycler(), block,
                                             static_cast<std::size_t>(start - block.data), size);
-    if (serdata == nullptr) return Result<void>(Errc::closed, carried_.options.name);
+    if (serdata == nullptr) return Result<void>(Errc::closed, endpoint_.options.name);
     const dds_return_t written = dds_writecdr(writer.handle, serdata);  // takes our reference
-    return write_result(written, carried_.options.name);
+    return write_result(written, endpoint_.options.name);
   }
 
   // The write of a message wherever it is, serialised by icom's sertype into a recycled block.
@@ -120,16 +120,16 @@ class EnvelopeFormat final : public WireFormat {
     envelope.data._length = static_cast<std::uint32_t>(message.size);
     envelope.data._maximum = envelope.data._length;
     envelope.data._release = false;
-    return write_result(dds_write(writer.handle, &envelope), carried_.options.name);
+    return write_result(dds_write(writer.handle, &envelope), endpoint_.options.name);
   }
 
-  Carried carried_;
+  EndpointContext endpoint_;
 };
 
 }  // namespace
 
-std::unique_ptr<WireFormat> make_envelope_format(const Carried& carried) {
-  return std::make_unique<EnvelopeFormat>(carried);
+std::unique_ptr<WireFormat> make_envelope_format(const EndpointContext& endpoint) {
+  return std::make_unique<EnvelopeFormat>(endpoint);
 }
 
 }  // namespace icom::internal::dds

@@ -19,7 +19,7 @@ namespace {
 
 class Ros2ImageFormat final : public WireFormat {
  public:
-  explicit Ros2ImageFormat(const Carried& carried) : carried_(carried) {}
+  explicit Ros2ImageFormat(const EndpointContext& endpoint) : endpoint_(endpoint) {}
 
   std::string_view topic_prefix() const noexcept override { return "rt/"; }
   const char* type_name() const noexcept override { return sensor_msgs_msg_dds__Image__desc.m_typename; }
@@ -35,7 +35,7 @@ class Ros2ImageFormat final : public WireFormat {
 
   Result<void> write(const Writer& writer, const SlotView&, const Outgoing& message, std::uint64_t,
                      Block) noexcept override {
-    const auto& options = carried_.options;
+    const auto& options = endpoint_.options;
     const auto& header = *message.header;
     sensor_msgs_msg_dds__Image_ image{};
     const std::int64_t stamp = header.timestamp_ns;
@@ -80,7 +80,7 @@ class Ros2ImageFormat final : public WireFormat {
 
   DecodeError decode(std::span<const std::byte> cdr, std::uint32_t, Incoming& out) const noexcept override {
     RosImage image;
-    if (const auto error = decode_ros_image(cdr, carried_.options.max_payload, image);
+    if (const auto error = decode_ros_image(cdr, endpoint_.options.max_payload, image);
         error != DecodeError::ok)
       return error;
     out.frame = true;
@@ -94,10 +94,10 @@ class Ros2ImageFormat final : public WireFormat {
 
  private:
   void log_refused(const RosImage& view, std::string_view encoding) noexcept {
-    auto& participant = carried_.participant;
+    auto& participant = endpoint_.participant;
     if (!participant.next_log()) return;
     try {
-      participant.emit("topic '" + carried_.options.name +
+      participant.emit("topic '" + endpoint_.options.name +
                        "' (ros2): not sent, not a valid sensor_msgs/Image: " + "step " +
                        std::to_string(view.step) + " x height " + std::to_string(view.height) + " = " +
                        std::to_string(std::uint64_t{view.step} * view.height) + " B, data " +
@@ -107,17 +107,17 @@ class Ros2ImageFormat final : public WireFormat {
     }
   }
 
-  Carried carried_;
+  EndpointContext endpoint_;
 };
 
 }  // namespace
 
-std::unique_ptr<WireFormat> make_ros2_image_format(const Carried& carried, const TopicSpec& spec) {
+std::unique_ptr<WireFormat> make_ros2_image_format(const EndpointContext& endpoint, const TopicSpec& spec) {
   if (!spec.frame) {
-    throw Error("topic '" + carried.options.name +
+    throw Error("topic '" + endpoint.options.name +
                 "': ros2 = true carries frames (sensor_msgs/Image), not '" + spec.identity + "'");
   }
-  return std::make_unique<Ros2ImageFormat>(carried);
+  return std::make_unique<Ros2ImageFormat>(endpoint);
 }
 
 }  // namespace icom::internal::dds

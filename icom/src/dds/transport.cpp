@@ -99,7 +99,8 @@ DdsTransport::DdsTransport(std::shared_ptr<DdsParticipant> participant, const To
       pattern_(pattern),
       role_(role),
       spec_(spec),
-      id_(random_id()) {
+      id_(random_id()),
+      pool_(participant_->recycler(), options_.name, options.depth + options.max_held) {
   for (std::uint32_t lane = 0; lane < 2; ++lane) {
     const std::string identity = spec.identity + (lane == 0 ? "" : " (reply)");
     type_id_[lane] = dds::type_id(identity, spec.message_size[0], spec.message_size[1], spec.frame,
@@ -107,7 +108,7 @@ DdsTransport::DdsTransport(std::shared_ptr<DdsParticipant> participant, const To
     expect_[lane] = dds::Expectation{type_id_[lane], spec.frame && lane == 0, spec.message_size[lane],
                                      options.max_payload};
   }
-  format_ = dds::WireFormat::of(dds::Carried{*participant_, options_, expect_}, spec);
+  format_ = dds::WireFormat::of(dds::EndpointContext{*participant_, options_, expect_}, spec);
   const std::string base = std::string(format_->topic_prefix()) + sanitise_topic(options.name);
   if (pattern == Pattern::req_rep) {
     dds_topic_[0] = base + "/request";
@@ -122,14 +123,12 @@ DdsTransport::DdsTransport(std::shared_ptr<DdsParticipant> participant, const To
     if (writer_ > 0) dds_delete(writer_);
     throw;
   }
-  pool_.resize(options_.depth + options_.max_held);
 }
 
 DdsTransport::~DdsTransport() {
   if (reader_ > 0) dds_delete(reader_);  // waits for a listener call in progress
   if (readers_on_topic_) readers_on_topic_->fetch_sub(1, std::memory_order_acq_rel);
   if (writer_ > 0) dds_delete(writer_);
-  for (auto& buffer : pool_) participant_->recycler().release(buffer.block);
 }
 
 dds_qos_t* DdsTransport::make_qos(std::uint32_t lane, bool reader) const {
@@ -294,77 +293,6 @@ void DdsTransport::create_entities(Role role) {
   }
 }
 
-// ---- slots ------------------------------------------------------------------------------------------
-
-Result<SlotView> DdsTransport::grab(std::uint32_t lane, std::size_t size, std::size_t capacity) noexcept {
-  std::lock_guard lock(pool_mutex_);
-  Buffer* chosen = nullptr;
-  for (auto& buffer : pool_) {
-    if (buffer.busy) continue;
-    if (buffer.capacity >= capacity) {
-      chosen = &buffer;
-      break;
-    }
-    if (chosen == nullptr) chosen = &buffer;
-  }
-  if (chosen == nullptr) return Result<SlotView>(Errc::would_block, options_.name);
-  if (chosen->block.data == nullptr || chosen->capacity < capacity) {
-    auto& recycler = participant_->recycler();
-    const dds::Block block = recycler.acquire(dds::kSlotHeadroom + capacity + dds::kSlotTailroom);
-    if (block.data == nullptr) return Result<SlotView>(Errc::too_large, options_.name);
-    recycler.release(chosen->block);
-    chosen->block = block;
-  }
-  // (Again after an adopted block, whose data pointed into the block elsewhere.)
-  chosen->data = chosen->block.data + dds::kSlotHeadroom;
-  chosen->capacity = chosen->block.capacity - dds::kSlotHeadroom - dds::kSlotTailroom;
-  chosen->busy = true;
-  SlotView slot;
-  slot.data = chosen->data;
-  slot.capacity = chosen->capacity;
-  slot.size = size;
-  slot.lane = lane;
-  slot.index = static_cast<std::uint32_t>(chosen - pool_.data());
-  return slot;
-}
-
-Result<SlotView> DdsTransport::adopt(std::uint32_t lane, ddsi_serdata* source, std::byte* message,
-                                     std::size_t size) noexcept {
-  std::lock_guard lock(pool_mutex_);
-  Buffer* chosen = nullptr;
-  for (auto& buffer : pool_) {
-    if (!buffer.busy) {
-      chosen = &buffer;
-      break;
-    }
-  }
-  if (chosen == nullptr) return Result<SlotView>(Errc::would_block, options_.name);
-  dds::Block taken;
-  // Ours (the only icom reader of the topic here) and referenced by us and at most the
-  // delivery in progress (in a handler: the very call we are in), else copied.
-  if (!dds::exchange_block(source, chosen->block, taken, 2)) return SlotView{};
-  chosen->block = taken;
-  chosen->data = message;
-  chosen->capacity = taken.capacity >= dds::kSlotHeadroom + dds::kSlotTailroom
-                         ? taken.capacity - dds::kSlotHeadroom - dds::kSlotTailroom
-                         : 0;
-  chosen->busy = true;
-  SlotView slot;
-  slot.data = message;
-  slot.capacity = size;
-  slot.size = size;
-  slot.lane = lane;
-  slot.index = static_cast<std::uint32_t>(chosen - pool_.data());
-  return slot;
-}
-
-void DdsTransport::give_back(const SlotView& slot) noexcept {
-  if (slot.data == nullptr) return;
-  std::lock_guard lock(pool_mutex_);
-  // A slot whose block went to Cyclone (write_serialised) has no block of that address any more.
-  if (slot.index < pool_.size() && pool_[slot.index].data == slot.data) pool_[slot.index].busy = false;
-}
-
 Result<SlotView> DdsTransport::loan(Lane lane, std::size_t size) noexcept {
   if (closed()) return Result<SlotView>(Errc::stopped, options_.name);
   const auto index = static_cast<std::uint32_t>(lane);
@@ -372,18 +300,18 @@ Result<SlotView> DdsTransport::loan(Lane lane, std::size_t size) noexcept {
   const std::size_t capacity =
       expect_[index].frame ? kHeader + options_.max_payload : spec_.message_size[index];
   if (size > capacity) return Result<SlotView>(Errc::too_large, options_.name);
-  auto slot = grab(index, size, capacity);
+  auto slot = pool_.grab(index, size, capacity);
   if (!slot && slot.error() == Errc::would_block) count(counters_.would_block);
   return slot;
 }
 
 void DdsTransport::discard(SlotView& slot) noexcept {
-  give_back(slot);
+  pool_.give_back(slot);
   slot = SlotView{};
 }
 
 void DdsTransport::release(SlotView& slot) noexcept {
-  give_back(slot);
+  pool_.give_back(slot);
   slot = SlotView{};
 }
 
@@ -396,20 +324,12 @@ bool DdsTransport::wait_for(Ready&& ready, Clock::time_point deadline) noexcept 
   }
 }
 
-dds::Block DdsTransport::take_block(const SlotView& slot) noexcept {
-  std::lock_guard lock(pool_mutex_);
-  if (slot.index >= pool_.size() || pool_[slot.index].data != slot.data) return {};
-  const dds::Block block = pool_[slot.index].block;
-  pool_[slot.index] = Buffer{};  // free, without memory: it takes another block at its next loan
-  return block;
-}
-
 Result<void> DdsTransport::publish(SlotView& slot) noexcept {
   struct Discard {
     DdsTransport* self;
     SlotView* slot;
     ~Discard() {  // the slot's buffer goes back; its stamps (correlation) stay for the caller
-      self->give_back(*slot);
+      self->pool_.give_back(*slot);
       slot->data = nullptr;
     }
   } discard_at_end{this, &slot};
@@ -523,9 +443,9 @@ Result<void> DdsTransport::send(SlotView& slot, const dds::Outgoing& message, bo
   // message): its block would stay in Cyclone's history until acknowledged, mostly empty.
   constexpr std::size_t kFromSlot = 16 * 1024;
   const bool from_slot =
-      own && format_->writes_from_slot() && message.size >= kFromSlot && message.size >= slot.capacity / 4;
+      own && message.size >= kFromSlot && message.size >= slot.capacity / 4 && format_->writes_from_slot();
   auto written = format_->write(dds::Writer{writer_, write_type_, write_lane_}, slot, message, target,
-                                from_slot ? take_block(slot) : dds::Block{});
+                                from_slot ? pool_.take_block(slot) : dds::Block{});
   if (!written) {
     if (written.error() == Errc::timeout) count(counters_.timeouts);
     return written;
@@ -565,10 +485,11 @@ dds::DecodeError DdsTransport::decode_into(std::span<const std::byte> cdr, std::
   if (source != nullptr && in.in_place && in.data_size >= dds::Recycler::kMinKept &&
       readers_on_topic_->load(std::memory_order_acquire) == 1) {
     auto* message = const_cast<std::byte*>(in.data) - (in.frame ? kHeader : 0);
-    grabbed = adopt(lane, source, message, in.size);
+    grabbed = pool_.adopt(lane, source, message, in.size);
   }
   const bool adopted = grabbed && grabbed->data != nullptr;
-  if (!adopted && (grabbed || grabbed.error() != Errc::would_block)) grabbed = grab(lane, in.size, in.size);
+  if (!adopted && (grabbed || grabbed.error() != Errc::would_block))
+    grabbed = pool_.grab(lane, in.size, in.size);
   if (!grabbed) {
     out = grabbed;
     return dds::DecodeError::ok;

@@ -14,7 +14,7 @@
 // loans, copying publish() and bridged slots are serialised once into a recycled block. The
 // reader takes the received CDR bytes (dds_takecdr: no Cyclone deserialisation; received into
 // a recycled block) and decodes them, validated; a frame of 64 KiB or more, received by the
-// topic's only icom reader in the process, becomes its slot (DdsTransport::adopt), the rest is
+// topic's only icom reader in the process, becomes its slot (SlotPool::adopt), the rest is
 // copied into the endpoint's slot.
 // Routing (PUSH-PULL, REQ-REP): see DdsRouter (dds/router.hpp) and docs/icom.md.
 
@@ -33,6 +33,7 @@
 #include "dds/envelope_serdata.hpp"
 #include "dds/participant.hpp"
 #include "dds/router.hpp"
+#include "dds/slot_pool.hpp"
 #include "dds/wire_format.hpp"
 #include "icom/internal/topic_transport.hpp"
 
@@ -59,9 +60,10 @@ class DdsTransport final : public TopicTransport {
   // on_message(): the DATA_AVAILABLE listener takes, decodes and hands over every sample
   // itself, in Cyclone's thread; receive() then returns Errc::closed.
   bool set_handler(std::function<void(const SlotView&)> handler) override;
-  // The copying publish() of writers: the envelope points at the caller's header and bytes
-  // and dds_write serialises them from there, as from a slot: no slot, no copy into one
-  // (that copy was one full pass over the payload per message more than a loaned publish).
+  // The copying publish() of writers: the wire format writes the caller's header and bytes
+  // from where they are (the envelope points at them and dds_write serialises them from
+  // there), as from a slot: no slot, no copy into one (that copy was one full pass over the
+  // payload per message more than a loaned publish).
   Result<void> publish_copy(Lane lane, const FrameHeader* header, const void* data,
                             std::size_t size) noexcept override;
   void close() noexcept override;
@@ -71,46 +73,29 @@ class DdsTransport final : public TopicTransport {
   std::size_t readers() noexcept override;
 
   // Bridging (TopicOptions::bridge_dds): writes the message in `slot`, a slot of another
-  // transport that stays the caller's, exactly as publish() would write one of ours: the
-  // envelope points at the slot's bytes and dds_write serialises them from there (Cyclone's
-  // one copy). PUB-SUB writers only. Without a matched reader a volatile topic skips the write
-  // (nobody would get it), so a bridge costs nothing until a remote subscriber appears.
+  // transport that stays the caller's, exactly as publish() would write one of ours but never
+  // from the slot's memory: the envelope points at the slot's bytes and dds_write serialises
+  // them from there (Cyclone's one copy). PUB-SUB writers only. Without a matched reader a volatile topic
+  // skips the write (nobody would get it), so a bridge costs nothing until a remote subscriber appears.
   Result<void> write_from(const SlotView& slot) noexcept;
 
   // This endpoint's id on the wire (PUSH-PULL / REQ-REP routing), for tests.
   std::uint64_t id() const noexcept { return id_; }
 
  private:
-  // A slot's memory: a recycler block with room for the envelope's CDR prefix before the slot's
-  // data and its padding after (dds::kSlotHeadroom, kSlotTailroom), so that publish() can hand
-  // the block to Cyclone as the serialised sample (see dds/envelope_serdata.hpp). Such a block is
-  // Cyclone's from then on; the slot gets another at its next loan.
-  // A reader's slot may instead be the block a large sample was received into (adopt()):
-  // `data` then points at the message inside it.
-  struct Buffer {
-    dds::Block block;
-    std::byte* data = nullptr;  // the slot's first byte
-    std::size_t capacity = 0;   // what a loan may use: block.capacity - headroom - tailroom
-    bool busy = false;
-  };
   void create_entities(Role role);
   dds_entity_t make_writer(const std::string& topic, std::uint32_t lane);
   dds_entity_t make_reader(const std::string& topic, std::uint32_t lane, std::string_view kind);
   dds_qos_t* make_qos(std::uint32_t lane, bool reader) const;
-  Result<SlotView> grab(std::uint32_t lane, std::size_t size, std::size_t capacity) noexcept;
-  void give_back(const SlotView& slot) noexcept;
   // Waits until `ready()` or the deadline (polling every ms); false on timeout or close.
   template <class Ready>
   bool wait_for(Ready&& ready, Clock::time_point deadline) noexcept;
   // publish() after the slot checks: the frame checks of `message`, then stamps `slot`
   // (sequence, time, REQ-REP correlation), routes and writes.
   // `own`: the slot is one of this transport's (publish()), so a large message may go out from
-  // the slot's own memory (take_block, WireFormat::writes_from_slot); otherwise it is copied.
+  // the slot's own memory (SlotPool::take_block, WireFormat::writes_from_slot); otherwise it is copied.
   Result<void> send(SlotView& slot, bool own) noexcept;
   Result<void> send(SlotView& slot, const dds::Outgoing& message, bool own = false) noexcept;
-  // The block of our slot `slot`, taken from the pool (whose buffer takes another block at its
-  // next loan); empty when `slot` is not one of ours.
-  dds::Block take_block(const SlotView& slot) noexcept;
   // What take_one() did: nothing there, Cyclone refused, or one sample taken that was
   // skipped (not ours, a stale reply, refused by the decoder: counted, logged) or is in `out`
   // (a slot, or Errc::would_block when every slot is held: counted, the sample is lost).
@@ -127,12 +112,6 @@ class DdsTransport final : public TopicTransport {
   dds::DecodeError decode_into(std::span<const std::byte> cdr, std::uint32_t lane, std::uint64_t correlation,
                                dds_instance_handle_t writer, Result<SlotView>& out,
                                ddsi_serdata* source = nullptr) noexcept;
-  // A free slot whose memory becomes the block of `source` (the slot's old block goes to the
-  // serdata, and to the recycler with it); `message` points into that block, `size` bytes of
-  // slot (a frame's header, written just before the payload, included). A slot with
-  // data == nullptr when `source` is not ours alone; Errc::would_block when every slot is held.
-  Result<SlotView> adopt(std::uint32_t lane, ddsi_serdata* source, std::byte* message,
-                         std::size_t size) noexcept;
   // Only the endpoint's one thread counts (endpoints are not thread-safe): a load and a store,
   // not a locked read-modify-write, five of which sat on every message's path.
   void count(std::atomic<std::uint64_t>& counter, std::uint64_t amount = 1) noexcept {
@@ -173,8 +152,7 @@ class DdsTransport final : public TopicTransport {
   std::uint64_t next_correlation_ = 0;
   std::vector<std::pair<dds_instance_handle_t, std::uint64_t>> last_seq_;  // per writer, for `skipped`
 
-  std::mutex pool_mutex_;
-  std::vector<Buffer> pool_;
+  dds::SlotPool pool_;
 
   std::atomic<bool> closed_{false};
   EndpointCounters counters_;

@@ -4,9 +4,9 @@
 
 namespace icom::internal::dds {
 
-std::unique_ptr<WireFormat> WireFormat::of(const Carried& carried, const TopicSpec& spec) {
-  if (carried.options.ros2) return make_ros2_image_format(carried, spec);
-  return make_envelope_format(carried);
+std::unique_ptr<WireFormat> WireFormat::of(const EndpointContext& endpoint, const TopicSpec& spec) {
+  if (endpoint.options.ros2) return make_ros2_image_format(endpoint, spec);
+  return make_envelope_format(endpoint);
 }
 
 Result<void> write_result(dds_return_t written, const std::string& topic) noexcept {

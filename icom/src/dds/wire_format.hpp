@@ -69,20 +69,20 @@ struct Incoming {
 
 // What a format serves: one endpoint's topic. The references outlive the format (its
 // DdsTransport holds them).
-struct Carried {
+struct EndpointContext {
   DdsParticipant& participant;
   const TopicOptions& options;
   const Expectation* expect;  // per lane: [0] messages or requests, [1] replies
 };
 
-// Called by the endpoint's one thread (write) and the thread that takes its samples (decode,
-// place), never concurrently for one lane; the creation functions under the participant's
-// lock.
+// One per endpoint, made with it. write() runs on the endpoint's thread, decode() and place()
+// on the thread that takes its samples (the endpoint's, or Cyclone's with a handler),
+// create_topic() under the participant's lock; the rest while the endpoint is made.
 class WireFormat {
  public:
-  // The format of the topic `carried` describes, carrying messages of `spec`.
+  // The format of the topic `endpoint` describes, carrying messages of `spec`.
   // @throws Error when the options ask for a format that cannot carry `spec`.
-  static std::unique_ptr<WireFormat> of(const Carried& carried, const TopicSpec& spec);
+  static std::unique_ptr<WireFormat> of(const EndpointContext& endpoint, const TopicSpec& spec);
   virtual ~WireFormat() = default;
 
   // ---- at creation ----
@@ -118,7 +118,7 @@ class WireFormat {
 Result<void> write_result(dds_return_t written, const std::string& topic) noexcept;
 
 // The formats, for WireFormat::of. @throws Error as WireFormat::of.
-std::unique_ptr<WireFormat> make_envelope_format(const Carried& carried);
-std::unique_ptr<WireFormat> make_ros2_image_format(const Carried& carried, const TopicSpec& spec);
+std::unique_ptr<WireFormat> make_envelope_format(const EndpointContext& endpoint);
+std::unique_ptr<WireFormat> make_ros2_image_format(const EndpointContext& endpoint, const TopicSpec& spec);
 
 }  // namespace icom::internal::dds
