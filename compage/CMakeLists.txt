@@ -1,4 +1,5 @@
-# libcompage: component API, plugin registry, .ini configuration, runtime.
+# libcompage: component API, plugin registry, .ini configuration, runtime (src/runtime/:
+# running a whole system, public entry point compage/runner.hpp).
 add_library(compage SHARED
   src/config.cpp
   src/context.cpp
@@ -10,12 +11,16 @@ add_library(compage SHARED
   src/system.cpp
   src/text.cpp
   src/thread_settings.cpp
+  src/runtime/control.cpp
+  src/runtime/launcher.cpp
+  src/runtime/run_lock.cpp
+  src/runtime/signal_waiter.cpp
 )
 add_library(compage::compage ALIAS compage)
 target_include_directories(compage PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(compage PUBLIC icom::icom spdlog::spdlog Threads::Threads PRIVATE PkgConfig::INIH ${CMAKE_DL_LIBS})
+target_link_libraries(compage PUBLIC icom::icom spdlog::spdlog Threads::Threads PRIVATE PkgConfig::INIH nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_compile_features(compage PUBLIC cxx_std_20)
 target_compile_definitions(compage PRIVATE
   COMPAGE_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/compage"
@@ -25,10 +30,10 @@ set_target_properties(compage PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${
 compage_target_warnings(compage)
 
 # The command-line tool.
-add_executable(compage_cli app/main.cpp app/control.cpp app/graph.cpp app/launcher.cpp app/run_lock.cpp
-  app/signal_waiter.cpp)
+add_executable(compage_cli app/main.cpp app/graph.cpp)
 set_target_properties(compage_cli PROPERTIES OUTPUT_NAME compage EXPORT_NAME cli)
 target_link_libraries(compage_cli PRIVATE compage::compage CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_include_directories(compage_cli PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")  # runtime/*.hpp
 
 compage_target_warnings(compage_cli)
 add_executable(compage::cli ALIAS compage_cli)

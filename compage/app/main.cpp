@@ -32,11 +32,11 @@
 #include "compage/error.hpp"
 #include "compage/registry.hpp"
 #include "compage/system.hpp"
-#include "control.hpp"
+#include "runtime/control.hpp"
 #include "graph.hpp"
-#include "launcher.hpp"
-#include "run_lock.hpp"
-#include "signal_waiter.hpp"
+#include "runtime/launcher.hpp"
+#include "runtime/run_lock.hpp"
+#include "runtime/signal_waiter.hpp"
 
 namespace fs = std::filesystem;
 
@@ -290,19 +290,19 @@ int command_run(const PluginOptions& plugins, const RunOptions& options) {
     return exit_bad_input;
   }
   // One run per system, host and user, unless the runs join on purpose (docs/placement.md).
-  std::unique_ptr<compage::cli::RunLock> lock;
+  std::unique_ptr<compage::runtime::RunLock> lock;
   try {
     // The parts of a multi-host system are runs of their own (tests run them on one machine).
     const std::string run = config.hosts.size() > 1 ? config.name + "." + config.host : config.name;
-    lock = std::make_unique<compage::cli::RunLock>(run, config.join || options.join);
+    lock = std::make_unique<compage::runtime::RunLock>(run, config.join || options.join);
   } catch (const compage::Error& e) {
     print_error(fmt::format("{}: {}", options.file, e.what()));
     return exit_bad_input;
   }
   // On one host, this run's control topics carry its pid: status finds each run's own.
-  if (config.hosts.size() <= 1) compage::cli::set_control_launcher(::getpid());
+  if (config.hosts.size() <= 1) compage::runtime::set_control_launcher(::getpid());
   if (!config.processes.empty()) {
-    compage::cli::ChildCommand child;
+    compage::runtime::ChildCommand child;
     std::error_code ec;
     child.executable = fs::read_symlink("/proc/self/exe", ec).string();
     if (ec) {
@@ -313,12 +313,12 @@ int command_run(const PluginOptions& plugins, const RunOptions& options) {
     child.plugin_paths = plugins.paths;
     child.overrides = all_overrides(options);
     child.host = options.host;
-    return compage::cli::run_launcher(config, child, lock.get());
+    return compage::runtime::run_launcher(config, child, lock.get());
   }
   // An exit at once (a second signal) runs no destructor: remove what this run owns first.
   const auto before_exit = [&config, &lock] {
-    compage::cli::remove_owned_segments(config);
-    compage::cli::release_run_lock(lock->fd(), lock->path().c_str());
+    compage::runtime::remove_owned_segments(config);
+    compage::runtime::release_run_lock(lock->fd(), lock->path().c_str());
   };
   return run_system(options.group, config, before_exit);
 }
@@ -339,7 +339,7 @@ int run_system(const std::string& group, compage::SystemConfig config, std::func
     if (running != nullptr && stop_signalled) running->request_stop();
   };
   // Blocks SIGINT/SIGTERM before any instance thread exists, so only the waiter sees them.
-  compage::cli::SignalWaiter signals(
+  compage::runtime::SignalWaiter signals(
       [&](int sig) {
         // Diagnostics go to stderr, like the system's log.
         fmt::print(stderr, "compage: received {}, stopping (send it again to exit at once)\n",
@@ -353,7 +353,7 @@ int run_system(const std::string& group, compage::SystemConfig config, std::func
   spdlog::sink_ptr sink;
   if (!group.empty()) {
     sink = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
-    sink->set_pattern(compage::cli::child_log_pattern(group));
+    sink->set_pattern(compage::runtime::child_log_pattern(group));
   }
   compage::System system(config, sink);
   set_running(&system);
@@ -373,10 +373,10 @@ int run_system(const std::string& group, compage::SystemConfig config, std::func
     print_error(e.what());
     return exit_bad_input;
   }
-  std::unique_ptr<compage::cli::ControlServer> control;  // destroyed before the system
+  std::unique_ptr<compage::runtime::ControlServer> control;  // destroyed before the system
   try {
-    control = std::make_unique<compage::cli::ControlServer>(system.config(), group,
-                                                            compage::cli::ProcessReport{&system, {}});
+    control = std::make_unique<compage::runtime::ControlServer>(system.config(), group,
+                                                            compage::runtime::ProcessReport{&system, {}});
   } catch (const std::exception& e) {
     fmt::print(stderr, "compage: warning: no control endpoint (`compage status` will not see this process): {}\n",
                e.what());
@@ -414,7 +414,7 @@ int command_status(const PluginOptions& plugins, const RunOptions& options, cons
   std::mutex mutex;
   std::condition_variable cv;
   bool stop = false;
-  compage::cli::SignalWaiter signals([&](int) {
+  compage::runtime::SignalWaiter signals([&](int) {
     const std::scoped_lock lock(mutex);
     stop = true;
     cv.notify_all();
@@ -437,11 +437,11 @@ int command_status(const PluginOptions& plugins, const RunOptions& options, cons
     return exit_bad_input;
   }
   for (;;) {
-    const auto doc = compage::cli::query_status(config, timeout);
+    const auto doc = compage::runtime::query_status(config, timeout);
     bool any = false;
     for (const auto& p : doc["processes"]) any = any || p.value("reachable", false);
     if (status.watch >= 0) fmt::print("\x1b[H\x1b[2J");
-    fmt::print("{}\n", status.json ? doc.dump(2) : compage::cli::format_status(doc));
+    fmt::print("{}\n", status.json ? doc.dump(2) : compage::runtime::format_status(doc));
     std::fflush(stdout);
     if (status.watch < 0) {
       if (!any) print_error(fmt::format("system '{}' is not running: no process answered", config.name));
@@ -508,7 +508,7 @@ int command_run_group(const PluginOptions& plugins, const RunOptions& options) {
   }
   config = compage::part_on_host(config);
   std::erase_if(config.instances, [&](const compage::InstanceConfig& i) { return i.process != options.group; });
-  if (config.hosts.size() <= 1) compage::cli::set_control_launcher(options.parent_pid);
+  if (config.hosts.size() <= 1) compage::runtime::set_control_launcher(options.parent_pid);
   install_crash_handlers(options.crash_fd);
   std::string system_stop_by;
   const int code = run_system(options.group, std::move(config), {}, &system_stop_by);

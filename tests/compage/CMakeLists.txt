@@ -23,7 +23,9 @@ compage_test_program(compage_unit_tests
   unit/config_test.cpp
   unit/parameter_test.cpp
   unit/placement_config_test.cpp
+  unit/restart_rule_test.cpp
   unit/statistics_test.cpp)
+target_include_directories(compage_unit_tests PRIVATE "${PROJECT_SOURCE_DIR}/compage/src")  # runtime/*.hpp
 gtest_discover_tests(compage_unit_tests
   TEST_PREFIX "compage.unit."
   DISCOVERY_MODE PRE_TEST
@@ -39,10 +41,9 @@ compage_test_program(compage_integration_tests
   integration/system_test.cpp
   integration/wiring_test.cpp)
 target_compile_definitions(compage_integration_tests PRIVATE COMPAGE_TEST_CLI="$<TARGET_FILE:compage_cli>")
-# status_test speaks the control protocol itself (compage/app/control.hpp, control.cpp).
-target_sources(compage_integration_tests PRIVATE "${PROJECT_SOURCE_DIR}/compage/app/control.cpp"
-  "${PROJECT_SOURCE_DIR}/compage/app/run_lock.cpp")
-target_include_directories(compage_integration_tests PRIVATE "${PROJECT_SOURCE_DIR}/compage/app")
+# status_test speaks the control protocol itself (compage/src/runtime/control.hpp, in libcompage
+# but not installed).
+target_include_directories(compage_integration_tests PRIVATE "${PROJECT_SOURCE_DIR}/compage/src")
 target_link_libraries(compage_integration_tests PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(compage_integration_tests compage_cli demo)  # the demo systems run too
 # DdsTopic.* runs Cyclone DDS in the test process: under TSan its uninstrumented internals are

@@ -17,7 +17,6 @@
 #include "compage/config.hpp"
 #include "compage/system.hpp"
 #include "icom/shm_names.hpp"
-#include "restart.hpp"
 #include "test_support.hpp"
 
 extern char** environ;
@@ -301,51 +300,6 @@ TEST(Supervision, OnFailureLeavesACleanExitDownAndTheBackoffDoubles) {
   EXPECT_THAT(text, HasSubstr("exited with code 3; restarting it in 160 ms (restart 3 of 3)"));
   EXPECT_THAT(text, HasSubstr("exited with code 3; max_restarts = 3 reached: it stays down"));
   EXPECT_TRUE(compage_test::eventually([&] { return segments_of(system).empty(); }, 5s));
-}
-
-// The restart rule itself (restart.hpp): policy, backoff value, doubling, cap, reset.
-TEST(RestartRule, PolicyBackoffDoublingCapAndReset) {
-  using compage::cli::decide_restart;
-  using compage::cli::RestartDecision;
-  using Action = RestartDecision::Action;
-  compage::ProcessConfig p;
-  p.restart_backoff = 100ms;
-  p.max_restarts = 0;  // no limit
-  const compage::Duration brief = 10ms;
-  p.restart = compage::RestartPolicy::never;
-  EXPECT_EQ(decide_restart(p, true, brief, 0).action, Action::stay_down);
-  p.restart = compage::RestartPolicy::on_failure;
-  EXPECT_EQ(decide_restart(p, false, brief, 0).action, Action::stay_down) << "a clean exit is not a failure";
-  EXPECT_EQ(decide_restart(p, true, brief, 0).action, Action::restart);
-  p.restart = compage::RestartPolicy::always;
-  EXPECT_EQ(decide_restart(p, false, brief, 0).action, Action::restart);
-
-  // 100, 200, 400, 800 ms ... doubling for each restart in a row, at most 30 s.
-  int restarts = 0;
-  compage::Duration expected = 100ms;
-  for (int i = 1; i <= 12; ++i) {
-    const auto d = decide_restart(p, true, brief, restarts);
-    ASSERT_EQ(d.action, Action::restart);
-    EXPECT_EQ(d.restarts, i);
-    EXPECT_EQ(d.delay, std::min<compage::Duration>(expected, 30s)) << "restart " << i;
-    restarts = d.restarts;
-    expected *= 2;
-  }
-  // A stable run (30 s, or 10 backoffs if longer) starts the backoff again.
-  const auto after_stable = decide_restart(p, true, compage::cli::stable_run(p), restarts);
-  EXPECT_EQ(after_stable.restarts, 1);
-  EXPECT_EQ(after_stable.delay, 100ms);
-  EXPECT_EQ(compage::cli::stable_run(p), 30s);
-  p.restart_backoff = 5s;
-  EXPECT_EQ(compage::cli::stable_run(p), 50s);
-  EXPECT_EQ(decide_restart(p, true, 49s, 3).restarts, 4) << "not stable yet: the count goes on";
-
-  // max_restarts counts restarts in a row; a stable run resets it too.
-  p.restart_backoff = 100ms;
-  p.max_restarts = 2;
-  EXPECT_EQ(decide_restart(p, true, brief, 1).action, Action::restart);
-  EXPECT_EQ(decide_restart(p, true, brief, 2).action, Action::limit_reached);
-  EXPECT_EQ(decide_restart(p, true, 30s, 2).action, Action::restart);
 }
 
 TEST(Supervision, InprocAcrossProcessesIsRefusedBeforeAnythingStarts) {

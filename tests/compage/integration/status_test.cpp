@@ -14,7 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "compage/config.hpp"
-#include "control.hpp"
+#include "runtime/control.hpp"
 #include "icom/shm_names.hpp"
 #include "test_support.hpp"
 
@@ -191,9 +191,9 @@ TEST(Status, MalformedRequestsGetErrorReplies) {
   registry.load(COMPAGE_TEST_PORTS_PLUGIN);
   const auto config = compage::load_system_config(ini, registry);
   icom::Domain domain(compage::icom_domain_name(system));
-  auto requester = domain.requester<compage::cli::ControlRequest, compage::cli::ControlReply>(
-      compage::cli::control_options(config, compage::cli::control_topic("", "", launcher)));
-  const auto ask = [&](compage::cli::ControlRequest request) {
+  auto requester = domain.requester<compage::runtime::ControlRequest, compage::runtime::ControlReply>(
+      compage::runtime::control_options(config, compage::runtime::control_topic("", "", launcher)));
+  const auto ask = [&](compage::runtime::ControlRequest request) {
     std::string text;
     EXPECT_TRUE(compage_test::eventually([&] {
       auto reply = requester.request(request, 500ms);
@@ -203,7 +203,7 @@ TEST(Status, MalformedRequestsGetErrorReplies) {
     })) << compage_test::read_file(log);
     return text;
   };
-  compage::cli::ControlRequest good;
+  compage::runtime::ControlRequest good;
   EXPECT_EQ(ask(good), "ok");
   auto bad = good;
   bad.magic = 0xdeadbeef;

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <cstring>
 
-namespace compage::cli {
+namespace compage::runtime {
 namespace {
 sigset_t waited_signals() {
   sigset_t set;
@@ -65,4 +65,4 @@ SignalWaiter::~SignalWaiter() {
   thread_.join();
 }
 
-}  // namespace compage::cli
+}  // namespace compage::runtime

@@ -9,7 +9,7 @@
 
 #include "compage/config.hpp"
 
-namespace compage::cli {
+namespace compage::runtime {
 
 /// What a child needs to configure itself exactly like the launcher did.
 struct ChildCommand {
@@ -39,4 +39,4 @@ std::string child_log_pattern(const std::string& group);
 /// owns on its host: shm there, not external. Used to clean up after children that were killed.
 std::vector<std::string> owned_segments(const SystemConfig& config);
 
-}  // namespace compage::cli
+}  // namespace compage::runtime

@@ -9,7 +9,7 @@
 #include <functional>
 #include <thread>
 
-namespace compage::cli {
+namespace compage::runtime {
 
 /// How long after the first stop signal a second one from the same sender counts as the same
 /// request delivered twice (timeout(1), systemd and container runtimes signal a process and
@@ -40,4 +40,4 @@ class SignalWaiter {
   std::thread thread_;
 };
 
-}  // namespace compage::cli
+}  // namespace compage::runtime

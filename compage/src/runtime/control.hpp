@@ -20,7 +20,7 @@
 #include "compage/config.hpp"
 #include "compage/system.hpp"
 
-namespace compage::cli {
+namespace compage::runtime {
 
 inline constexpr std::uint32_t control_magic = 0x43504743;  // "CGPC"
 inline constexpr std::uint32_t control_version = 1;
@@ -49,12 +49,12 @@ struct ControlReply {
   char text[control_page_bytes] = {};
 };
 
-}  // namespace compage::cli
+}  // namespace compage::runtime
 
-ICOM_MESSAGE(compage::cli::ControlRequest, "compage.ControlRequest");
-ICOM_MESSAGE(compage::cli::ControlReply, "compage.ControlReply");
+ICOM_MESSAGE(compage::runtime::ControlRequest, "compage.ControlRequest");
+ICOM_MESSAGE(compage::runtime::ControlReply, "compage.ControlReply");
 
-namespace compage::cli {
+namespace compage::runtime {
 
 /// Which run this process belongs to: the pid of its launcher (itself, or the launcher of
 /// its process group); 0 in a multi-host system, whose control topics are DDS and carry no
@@ -119,4 +119,4 @@ nlohmann::json query_status(const SystemConfig& config, std::chrono::millisecond
 /// The human-readable view of query_status()'s document.
 std::string format_status(const nlohmann::json& status);
 
-}  // namespace compage::cli
+}  // namespace compage::runtime

@@ -15,7 +15,7 @@
 
 #include "run_lock.hpp"
 
-namespace compage::cli {
+namespace compage::runtime {
 namespace {
 
 using json = nlohmann::json;
@@ -554,4 +554,4 @@ std::string format_status(const json& status) {
   return out;
 }
 
-}  // namespace compage::cli
+}  // namespace compage::runtime

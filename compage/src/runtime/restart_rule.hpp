@@ -1,13 +1,13 @@
 #pragma once
 // The restart rule of a process group (docs/placement.md, "Supervision"), as pure functions
-// of what happened, so that the rule itself is unit-tested (placement_test.cpp).
+// of what happened, so that the rule itself is unit-tested (tests/compage/unit/restart_rule_test.cpp).
 
 #include <algorithm>
 #include <chrono>
 
 #include "compage/config.hpp"
 
-namespace compage::cli {
+namespace compage::runtime {
 
 /// The longest wait before a restart: the backoff doubles up to this.
 inline constexpr Duration max_restart_delay = std::chrono::seconds(30);
@@ -51,4 +51,4 @@ inline RestartDecision decide_restart(const ProcessConfig& config, bool failed, 
   return d;
 }
 
-}  // namespace compage::cli
+}  // namespace compage::runtime

@@ -30,11 +30,11 @@
 #include "compage/system.hpp"
 #include "control.hpp"
 #include "icom/shm_names.hpp"
-#include "restart.hpp"
+#include "restart_rule.hpp"
 #include "run_lock.hpp"
 #include "signal_waiter.hpp"
 
-namespace compage::cli {
+namespace compage::runtime {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -554,4 +554,4 @@ int run_launcher(const SystemConfig& config, const ChildCommand& child, const Ru
   return ok ? 0 : 1;
 }
 
-}  // namespace compage::cli
+}  // namespace compage::runtime

@@ -19,7 +19,7 @@
 #include "compage/system.hpp"
 #include "icom/shm_names.hpp"
 
-namespace compage::cli {
+namespace compage::runtime {
 namespace {
 
 using namespace std::chrono_literals;
@@ -145,4 +145,4 @@ bool process_alive(pid_t pid) noexcept {
   return paren != nullptr && paren[1] != '\0' && paren[2] != 'Z' && paren[2] != 'X';
 }
 
-}  // namespace compage::cli
+}  // namespace compage::runtime

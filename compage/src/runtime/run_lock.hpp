@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace compage::cli {
+namespace compage::runtime {
 
 /// The lock file of system `system` on this host for this user. The one place its path is made.
 std::string run_lock_path(const std::string& system);
@@ -43,4 +43,4 @@ void release_run_lock(int fd, const char* path) noexcept;
 /// /proc/PID/stat. Only open/read/close: safe in a child forked from a threaded process.
 bool process_alive(pid_t pid) noexcept;
 
-}  // namespace compage::cli
+}  // namespace compage::runtime
