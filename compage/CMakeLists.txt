@@ -11,10 +11,15 @@ add_library(compage SHARED
   src/system.cpp
   src/text.cpp
   src/thread_settings.cpp
+  src/runtime/child_command.cpp
+  src/runtime/child_note.cpp
   src/runtime/control.cpp
-  src/runtime/launcher.cpp
+  src/runtime/in_process.cpp
+  src/runtime/janitor.cpp
   src/runtime/run_lock.cpp
+  src/runtime/runner.cpp
   src/runtime/signal_waiter.cpp
+  src/runtime/supervisor.cpp
 )
 add_library(compage::compage ALIAS compage)
 target_include_directories(compage PUBLIC

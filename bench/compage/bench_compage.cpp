@@ -756,7 +756,7 @@ void bench_restart(int reps, const Paths& paths, std::chrono::milliseconds backo
     }
     const auto t_kill = now_ns();
     if (::kill(victim, SIGKILL) != 0) throw std::runtime_error("kill(SIGKILL) failed");
-    // restart k (1-based) waits backoff * 2^(k-1), at most 30 s (compage/app/launcher.cpp)
+    // restart k (1-based) waits backoff * 2^(k-1), at most 30 s (compage/src/runtime/restart_rule.hpp)
     auto effective = std::chrono::duration<double, std::milli>(backoff) * (1 << std::min(r, 20));
     effective = std::min(effective, std::chrono::duration<double, std::milli>(30s));
     probe = wait_probe(

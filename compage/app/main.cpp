@@ -5,11 +5,6 @@
 
 #include <CLI/CLI.hpp>
 
-#include <fcntl.h>
-#include <sys/prctl.h>
-#include <unistd.h>
-#include <csignal>
-
 #include <condition_variable>
 #include <cstdio>
 #include <cstring>
@@ -31,11 +26,9 @@
 #include "compage/config.hpp"
 #include "compage/error.hpp"
 #include "compage/registry.hpp"
-#include "compage/system.hpp"
-#include "runtime/control.hpp"
+#include "compage/runner.hpp"
 #include "graph.hpp"
-#include "runtime/launcher.hpp"
-#include "runtime/run_lock.hpp"
+#include "runtime/control.hpp"
 #include "runtime/signal_waiter.hpp"
 
 namespace fs = std::filesystem;
@@ -154,86 +147,70 @@ struct RunOptions {
   std::vector<std::string> overrides;
   std::string log_level;
   std::string duration;
-  std::string host;       // --host: the part of a multi-host system to run
-  std::string group;      // run-group: the process group to run
-  int parent_pid = 0;     // run-group: the launcher; this process exits if it is not its parent
-  int crash_fd = -1;      // run-group: where a fatal signal's handler names the instance
-  bool join = false;      // run --join: meet a run of the same system already on this host
+  std::string host;    // --host: the part of a multi-host system to run
+  bool join = false;   // run --join: meet a run of the same system already on this host
 };
 
-std::vector<std::string> all_overrides(const RunOptions& options) {
-  std::vector<std::string> overrides;
-  if (!options.log_level.empty()) overrides.push_back("system.log_level=" + options.log_level);
-  if (!options.duration.empty()) overrides.push_back("system.duration=" + options.duration);
-  overrides.insert(overrides.end(), options.overrides.begin(), options.overrides.end());
-  return overrides;
+// What the command line asks of a run (and of every command that loads the .ini).
+compage::RunOptions run_options(const PluginOptions& plugins, const RunOptions& options) {
+  compage::RunOptions out;
+  out.file = options.file;
+  if (!options.log_level.empty()) out.overrides.push_back("system.log_level=" + options.log_level);
+  if (!options.duration.empty()) out.overrides.push_back("system.duration=" + options.duration);
+  out.overrides.insert(out.overrides.end(), options.overrides.begin(), options.overrides.end());
+  out.plugin_paths.assign(plugins.paths.begin(), plugins.paths.end());
+  out.host = options.host;
+  out.join = options.join;
+  return out;
 }
 
 compage::SystemConfig load(const PluginOptions& plugins, const RunOptions& options) {
-  // Only the plugins whose components the .ini uses are opened (ComponentRegistry::index):
-  // every process of a system starts without loading, say, OpenCV for a plugin it never uses.
-  auto& registry = compage::ComponentRegistry::global();
-  (void)registry.index(plugins.search_path());
-  compage::ConfigOptions config_options;
-  config_options.overrides = all_overrides(options);
-  config_options.host = options.host;
-  return compage::load_system_config(options.file, registry, config_options);
+  return compage::load_system(run_options(plugins, options));
 }
 
 int command_validate(const PluginOptions& plugins, const RunOptions& options) {
-  try {
-    const auto config = load(plugins, options);
-    fmt::print("{}: ok: system '{}' with {} instance{}{}\n", options.file, config.name, config.instances.size(),
-               config.instances.size() == 1 ? "" : "s",
-               config.hosts.size() > 1 ? fmt::format(" on {} hosts", config.hosts.size()) : std::string());
-    for (const auto& host : config.hosts) {
-      fmt::print("  host {:<29} address {}, DDS interfaces {}\n", host.name,
-                 host.address.empty() ? std::string("(none)") : host.address,
-                 host.interfaces.empty() ? (host.address.empty() ? std::string("(default)") : host.address)
-                                         : fmt::format("{}", fmt::join(host.interfaces, ", ")));
-    }
-    for (const auto& instance : config.instances) {
-      fmt::print("  {:<24} {:<16} {}{}{}\n", instance.name, instance.component,
-                 instance.period.count() > 0
-                     ? fmt::format("every {}", compage::format_value(compage::Value(instance.period)))
-                     : std::string("free-running"),
-                 instance.process.empty() ? std::string() : fmt::format(", process {}", instance.process),
-                 config.hosts.size() > 1 ? fmt::format(", host {}", instance.host) : std::string());
-    }
-    for (const auto& process : config.processes) {
-      fmt::print("  process {:<28} restart {}, backoff {}, max_restarts {}: {}\n", process.name,
-                 compage::to_string(process.restart),
-                 compage::format_value(compage::Value(process.restart_backoff)), process.max_restarts,
-                 fmt::join(process.instances, ", "));
-    }
-    for (const auto& topic : config.topics) {
-      std::string transport(icom::to_string(topic.options.transport));
-      if (config.hosts.size() > 1) {
-        std::vector<std::string> parts;
-        for (const auto& [host, t] : topic.host_transports) parts.push_back(fmt::format("{} on {}", icom::to_string(t), host));
-        transport = fmt::format("{}{}", fmt::join(parts, ", "), topic.bridge_dds ? " (bridged to dds)" : "");
-      }
-      fmt::print("  topic {:<30} {:<9} {:<8} depth {} {}{}\n", topic.name, icom::to_string(topic.options.pattern),
-                 transport, topic.options.depth, icom::to_string(topic.options.policy),
-                 topic.external ? ", external" : "");
-    }
-    return exit_ok;
-  } catch (const compage::Error& e) {
-    print_error(e.what());
-    return exit_bad_input;
+  const auto config = load(plugins, options);
+  fmt::print("{}: ok: system '{}' with {} instance{}{}\n", options.file, config.name, config.instances.size(),
+             config.instances.size() == 1 ? "" : "s",
+             config.hosts.size() > 1 ? fmt::format(" on {} hosts", config.hosts.size()) : std::string());
+  for (const auto& host : config.hosts) {
+    fmt::print("  host {:<29} address {}, DDS interfaces {}\n", host.name,
+               host.address.empty() ? std::string("(none)") : host.address,
+               host.interfaces.empty() ? (host.address.empty() ? std::string("(default)") : host.address)
+                                       : fmt::format("{}", fmt::join(host.interfaces, ", ")));
   }
+  for (const auto& instance : config.instances) {
+    fmt::print("  {:<24} {:<16} {}{}{}\n", instance.name, instance.component,
+               instance.period.count() > 0
+                   ? fmt::format("every {}", compage::format_value(compage::Value(instance.period)))
+                   : std::string("free-running"),
+               instance.process.empty() ? std::string() : fmt::format(", process {}", instance.process),
+               config.hosts.size() > 1 ? fmt::format(", host {}", instance.host) : std::string());
+  }
+  for (const auto& process : config.processes) {
+    fmt::print("  process {:<28} restart {}, backoff {}, max_restarts {}: {}\n", process.name,
+               compage::to_string(process.restart),
+               compage::format_value(compage::Value(process.restart_backoff)), process.max_restarts,
+               fmt::join(process.instances, ", "));
+  }
+  for (const auto& topic : config.topics) {
+    std::string transport(icom::to_string(topic.options.transport));
+    if (config.hosts.size() > 1) {
+      std::vector<std::string> parts;
+      for (const auto& [host, t] : topic.host_transports) parts.push_back(fmt::format("{} on {}", icom::to_string(t), host));
+      transport = fmt::format("{}{}", fmt::join(parts, ", "), topic.bridge_dds ? " (bridged to dds)" : "");
+    }
+    fmt::print("  topic {:<30} {:<9} {:<8} depth {} {}{}\n", topic.name, icom::to_string(topic.options.pattern),
+               transport, topic.options.depth, icom::to_string(topic.options.policy),
+               topic.external ? ", external" : "");
+  }
+  return exit_ok;
 }
 
 // `compage graph`: the system as Graphviz DOT (stdout or -o), and/or as SVG through `dot`.
 int command_graph(const PluginOptions& plugins, const RunOptions& options, const std::string& dot_file,
                   const std::string& svg_file) {
-  compage::SystemConfig config;
-  try {
-    config = load(plugins, options);
-  } catch (const compage::Error& e) {
-    print_error(e.what());
-    return exit_bad_input;
-  }
+  const compage::SystemConfig config = load(plugins, options);
   compage::cli::GraphOptions graph_options;
   graph_options.only_host = options.host;
   const std::string dot = compage::cli::graph_dot(config, graph_options);
@@ -250,156 +227,13 @@ int command_graph(const PluginOptions& plugins, const RunOptions& options, const
       return exit_runtime_failure;
     }
   }
-  if (svg_file.empty()) return exit_ok;
-  try {
-    compage::cli::render_svg(dot, svg_file);
-  } catch (const compage::cli::DotNotFound& e) {
-    print_error(e.what());
-    return exit_bad_input;
-  } catch (const std::exception& e) {
-    print_error(e.what());
-    return exit_runtime_failure;
-  }
+  if (!svg_file.empty()) compage::cli::render_svg(dot, svg_file);  // DotNotFound is a compage::Error
   return exit_ok;
 }
 
-int run_system(const std::string& group, compage::SystemConfig config, std::function<void()> before_exit = {},
-               std::string* system_stop_by = nullptr);
-
 int command_run(const PluginOptions& plugins, const RunOptions& options) {
-  compage::SystemConfig config;
-  try {
-    config = load(plugins, options);
-  } catch (const compage::Error& e) {
-    print_error(e.what());
-    return exit_bad_input;
-  }
-  if (config.hosts.size() > 1 && options.host.empty()) {
-    std::vector<std::string> names;
-    for (const auto& h : config.hosts) names.push_back(h.name);
-    print_error(fmt::format("{}: system '{}' runs on {} hosts ({}): start each part with `compage run {} --host NAME` "
-                            "on its machine",
-                            options.file, config.name, names.size(), fmt::join(names, ", "), options.file));
-    return exit_bad_input;
-  }
-  config = compage::part_on_host(config);
-  if (config.instances.empty()) {
-    print_error(config.host.empty() || config.hosts.size() < 2
-                    ? fmt::format("{}: no enabled instance to run", options.file)
-                    : fmt::format("{}: no enabled instance runs on host '{}'", options.file, config.host));
-    return exit_bad_input;
-  }
-  // One run per system, host and user, unless the runs join on purpose (docs/placement.md).
-  std::unique_ptr<compage::runtime::RunLock> lock;
-  try {
-    // The parts of a multi-host system are runs of their own (tests run them on one machine).
-    const std::string run = config.hosts.size() > 1 ? config.name + "." + config.host : config.name;
-    lock = std::make_unique<compage::runtime::RunLock>(run, config.join || options.join);
-  } catch (const compage::Error& e) {
-    print_error(fmt::format("{}: {}", options.file, e.what()));
-    return exit_bad_input;
-  }
-  // On one host, this run's control topics carry its pid: status finds each run's own.
-  if (config.hosts.size() <= 1) compage::runtime::set_control_launcher(::getpid());
-  if (!config.processes.empty()) {
-    compage::runtime::ChildCommand child;
-    std::error_code ec;
-    child.executable = fs::read_symlink("/proc/self/exe", ec).string();
-    if (ec) {
-      print_error(fmt::format("cannot find this program (/proc/self/exe): {}", ec.message()));
-      return exit_runtime_failure;
-    }
-    child.file = fs::absolute(options.file).string();
-    child.plugin_paths = plugins.paths;
-    child.overrides = all_overrides(options);
-    child.host = options.host;
-    return compage::runtime::run_launcher(config, child, lock.get());
-  }
-  // An exit at once (a second signal) runs no destructor: remove what this run owns first.
-  const auto before_exit = [&config, &lock] {
-    compage::runtime::remove_owned_segments(config);
-    compage::runtime::release_run_lock(lock->fd(), lock->path().c_str());
-  };
-  return run_system(options.group, config, before_exit);
-}
-
-// Runs `config`'s instances in this process until a signal, the duration, or all done.
-// `group`: this is a child of a launcher running that process group.
-int run_system(const std::string& group, compage::SystemConfig config, std::function<void()> before_exit,
-               std::string* system_stop_by) {
-  // The waiter thread and this one share `running` under a lock: a signal that arrives before
-  // the system exists is remembered rather than lost, and one that arrives while the system
-  // is destroyed never reaches it.
-  std::mutex running_mutex;
-  compage::System* running = nullptr;
-  bool stop_signalled = false;
-  const auto set_running = [&](compage::System* system) {
-    const std::scoped_lock lock(running_mutex);
-    running = system;
-    if (running != nullptr && stop_signalled) running->request_stop();
-  };
-  // Blocks SIGINT/SIGTERM before any instance thread exists, so only the waiter sees them.
-  compage::runtime::SignalWaiter signals(
-      [&](int sig) {
-        // Diagnostics go to stderr, like the system's log.
-        fmt::print(stderr, "compage: received {}, stopping (send it again to exit at once)\n",
-                   sig == SIGINT ? "SIGINT" : "SIGTERM");
-        std::fflush(stderr);
-        const std::scoped_lock lock(running_mutex);
-        stop_signalled = true;
-        if (running != nullptr) running->request_stop();
-      },
-      before_exit);
-  spdlog::sink_ptr sink;
-  if (!group.empty()) {
-    sink = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
-    sink->set_pattern(compage::runtime::child_log_pattern(group));
-  }
-  compage::System system(config, sink);
-  set_running(&system);
-  try {
-    system.start();
-  } catch (const compage::Error& e) {
-    set_running(nullptr);
-    {
-      // A stop signal while the instances were being constructed shuts the domain down, and
-      // the constructor that was running fails with it: that is a stop, not a failure.
-      const std::scoped_lock lock(running_mutex);
-      if (stop_signalled) {
-        fmt::print(stderr, "compage: stopped before every instance was constructed\n");
-        return exit_ok;
-      }
-    }
-    print_error(e.what());
-    return exit_bad_input;
-  }
-  std::unique_ptr<compage::runtime::ControlServer> control;  // destroyed before the system
-  try {
-    control = std::make_unique<compage::runtime::ControlServer>(system.config(), group,
-                                                            compage::runtime::ProcessReport{&system, {}});
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "compage: warning: no control endpoint (`compage status` will not see this process): {}\n",
-               e.what());
-  }
-  system.wait();
-  control.reset();
-  const auto report = system.stop();
-  if (system_stop_by != nullptr) *system_stop_by = system.system_stop_requested_by();
-  set_running(nullptr);
-  for (const auto& name : report.failed) {
-    fmt::print(stderr, "compage: instance '{}' failed: {}\n", name, system.status(name).error);
-  }
-  for (const auto& name : report.not_stopped) {
-    fmt::print(stderr, "compage: instance '{}' did not stop (its loop ignores the stop request)\n", name);
-  }
-  if (!report.not_stopped.empty()) {
-    // A thread that would not stop is still running: leave without running static destructors
-    // (and remove what this run owns first).
-    if (before_exit) before_exit();
-    std::fflush(nullptr);
-    std::_Exit(exit_runtime_failure);
-  }
-  return report.clean() ? exit_ok : exit_runtime_failure;
+  const auto run = run_options(plugins, options);
+  return compage::run(compage::load_system(run), run);
 }
 
 struct StatusOptions {
@@ -407,6 +241,19 @@ struct StatusOptions {
   double watch = -1;  // seconds between refreshes; < 0: once
   std::string timeout;  // empty: 1 s, or 3 s with hosts (DDS discovery comes first)
 };
+
+// --timeout TEXT of `compage status`, or its default: 1 s, 3 s with hosts (DDS discovery first).
+std::chrono::milliseconds status_timeout(const std::string& text, const compage::SystemConfig& config) {
+  std::chrono::milliseconds timeout{};
+  try {
+    timeout = std::chrono::duration_cast<std::chrono::milliseconds>(
+        icom::parse_duration(!text.empty() ? text : config.hosts.size() > 1 ? "3s" : "1s"));
+  } catch (const icom::Error& e) {
+    throw compage::Error(fmt::format("--timeout {}: {}", text, e.what()));
+  }
+  if (timeout.count() <= 0) throw compage::Error(fmt::format("--timeout {}: must be longer than 0", text));
+  return timeout;
+}
 
 // `compage status FILE`: asks every process of the running system (on every host) for its
 // status and shows it, once or refreshing.
@@ -419,23 +266,8 @@ int command_status(const PluginOptions& plugins, const RunOptions& options, cons
     stop = true;
     cv.notify_all();
   });
-  compage::SystemConfig config;
-  std::chrono::milliseconds timeout{};
-  try {
-    config = load(plugins, options);
-    const std::string text = !status.timeout.empty() ? status.timeout : config.hosts.size() > 1 ? "3s" : "1s";
-    timeout = std::chrono::duration_cast<std::chrono::milliseconds>(icom::parse_duration(text));
-  } catch (const compage::Error& e) {
-    print_error(e.what());
-    return exit_bad_input;
-  } catch (const icom::Error& e) {
-    print_error(fmt::format("--timeout {}: {}", status.timeout, e.what()));
-    return exit_bad_input;
-  }
-  if (timeout.count() <= 0) {
-    print_error(fmt::format("--timeout {}: must be longer than 0", status.timeout));
-    return exit_bad_input;
-  }
+  const compage::SystemConfig config = load(plugins, options);
+  const auto timeout = status_timeout(status.timeout, config);
   for (;;) {
     const auto doc = compage::runtime::query_status(config, timeout);
     bool any = false;
@@ -450,75 +282,6 @@ int command_status(const PluginOptions& plugins, const RunOptions& options, cons
     std::unique_lock lock(mutex);
     if (cv.wait_for(lock, std::chrono::duration<double>(std::max(status.watch, 0.1)), [&] { return stop; })) return exit_ok;
   }
-}
-
-// A fatal signal in a process group: name the instance whose thread it hit, and what it was
-// doing, in the crash pipe the launcher reads after the death ("loop cam\n"). Then die of it.
-int crash_fd = -1;
-void on_fatal_signal(int sig) {
-  const auto activity = compage::current_activity();
-  if (crash_fd >= 0 && activity.instance != nullptr && activity.phase != nullptr) {
-    char record[200];
-    std::size_t n = 0;
-    const auto put = [&](const char* text) {
-      while (*text != '\0' && n < sizeof record - 1) record[n++] = *text++;
-    };
-    put(activity.phase);
-    put(" ");
-    put(activity.instance);
-    record[n++] = '\n';
-    (void)!::write(crash_fd, record, n);
-  }
-  // SA_RESETHAND restored the default action: raise() is delivered when this returns, and a
-  // fault that returns here happens again.
-  std::raise(sig);
-}
-
-void install_crash_handlers(int fd) {
-  if (fd < 0 || ::fcntl(fd, F_SETFD, FD_CLOEXEC) != 0) return;  // not a valid descriptor
-  crash_fd = fd;
-  struct sigaction action {};
-  action.sa_handler = on_fatal_signal;
-  action.sa_flags = SA_RESETHAND;
-  sigemptyset(&action.sa_mask);
-  for (const int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) ::sigaction(sig, &action, nullptr);
-}
-
-// The hidden `run-group` subcommand: one process group of a system, started by the launcher.
-int command_run_group(const PluginOptions& plugins, const RunOptions& options) {
-  // Dies with the launcher (set before exec too; this covers a launcher that died before).
-  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-  if (options.parent_pid != 0 && ::getppid() != options.parent_pid) {
-    print_error(fmt::format("process group '{}': the launcher (pid {}) is gone", options.group, options.parent_pid));
-    return exit_runtime_failure;
-  }
-  compage::SystemConfig config;
-  try {
-    config = load(plugins, options);
-  } catch (const compage::Error& e) {
-    print_error(e.what());
-    return exit_bad_input;
-  }
-  if (config.process(options.group) == nullptr) {
-    std::vector<std::string> names;
-    for (const auto& p : config.processes) names.push_back(p.name);
-    print_error(fmt::format("{}: no process group '{}'{}", options.file, options.group,
-                            compage::did_you_mean(options.group, names)));
-    return exit_bad_input;
-  }
-  config = compage::part_on_host(config);
-  std::erase_if(config.instances, [&](const compage::InstanceConfig& i) { return i.process != options.group; });
-  if (config.hosts.size() <= 1) compage::runtime::set_control_launcher(options.parent_pid);
-  install_crash_handlers(options.crash_fd);
-  std::string system_stop_by;
-  const int code = run_system(options.group, std::move(config), {}, &system_stop_by);
-  // An instance here asked the whole system to stop: the launcher stops the other processes
-  // too when it reads this (launcher.cpp, stop_request_note).
-  if (!system_stop_by.empty() && crash_fd >= 0) {
-    const std::string record = "stop-system " + system_stop_by + "\n";
-    (void)!::write(crash_fd, record.data(), record.size());
-  }
-  return code;
 }
 
 }  // namespace
@@ -547,13 +310,7 @@ int main(int argc, char** argv) {
 
   auto* run_group = app.add_subcommand("run-group", "internal: run one process group of a system (started by run)");
   run_group->group("");  // hidden
-  run_group->add_option("file", options.file, "the system's .ini file")->required();
-  run_group->add_option("--group", options.group, "the process group")->required();
-  run_group->add_option("--parent-pid", options.parent_pid, "the launcher's pid");
-  run_group->add_option("--host", options.host, "the host the launcher runs");
-  run_group->add_option("--crash-fd", options.crash_fd, "where a fatal signal names the instance it hit");
-  run_group->add_option("-s,--set", options.overrides, "override a key")->allow_extra_args(false);
-  plugins.add_to(*run_group);
+  run_group->prefix_command();  // its arguments are the launcher's (compage::run_process_group reads them)
 
   auto* validate = app.add_subcommand("validate", "check a system's .ini file against the components' schemas, run nothing");
   validate->add_option("file", options.file, "the system's .ini file")->required();
@@ -599,21 +356,12 @@ int main(int argc, char** argv) {
   reference->add_flag("--components", with_components, "also every loaded component's parameters");
   plugins.add_to(*reference);
 
+  // The one error handler: every command throws what it cannot handle, and it is printed
+  // here once (exit codes at the top of this file).
   try {
     app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    (void)app.exit(e);
-    return exit_bad_input;
-  }
-  try {
     if (*run) return command_run(plugins, options);
-    if (*run_group) return command_run_group(plugins, options);
+    if (*run_group) return compage::run_process_group(run_group->remaining());
     if (*validate) return command_validate(plugins, options);
     if (*status) {
       if (status->count("--watch") > 0 && status_options.watch < 0) status_options.watch = 1;
@@ -623,6 +371,9 @@ int main(int argc, char** argv) {
     if (*list) return command_list(plugins);
     if (*config) return command_config(plugins, component);
     if (*reference) return command_reference(plugins, with_components);
+  } catch (const CLI::ParseError& e) {  // --help and --version too (exit code 0)
+    const int code = app.exit(e);
+    return e.get_exit_code() == 0 ? code : exit_bad_input;
   } catch (const compage::Error& e) {
     print_error(e.what());
     return exit_bad_input;

@@ -20,6 +20,7 @@ function(compage_test_program name)
 endfunction()
 
 compage_test_program(compage_unit_tests
+  unit/child_command_test.cpp
   unit/config_test.cpp
   unit/parameter_test.cpp
   unit/placement_config_test.cpp
