@@ -47,3 +47,10 @@ install(TARGETS compage compage_cli EXPORT compageTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/compage DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+# An example of embedding compage (docs/getting-started.md, "Embedding compage"): a program of
+# its own that runs a system through compage/runner.hpp. Built, tested (embed_test.cpp), not installed.
+add_executable(compage_embed_example examples/embed.cpp)
+set_target_properties(compage_embed_example PROPERTIES OUTPUT_NAME compage-embed)
+target_link_libraries(compage_embed_example PRIVATE compage::compage)
+compage_target_warnings(compage_embed_example)

@@ -34,6 +34,7 @@ gtest_discover_tests(compage_unit_tests
 
 compage_test_program(compage_integration_tests
   integration/cli_test.cpp
+  integration/embed_test.cpp
   integration/graph_test.cpp
   integration/loader_test.cpp
   integration/hosts_test.cpp
@@ -41,12 +42,13 @@ compage_test_program(compage_integration_tests
   integration/status_test.cpp
   integration/system_test.cpp
   integration/wiring_test.cpp)
-target_compile_definitions(compage_integration_tests PRIVATE COMPAGE_TEST_CLI="$<TARGET_FILE:compage_cli>")
+target_compile_definitions(compage_integration_tests PRIVATE COMPAGE_TEST_CLI="$<TARGET_FILE:compage_cli>"
+  COMPAGE_TEST_EMBED="$<TARGET_FILE:compage_embed_example>")
 # status_test speaks the control protocol itself (compage/src/runtime/control.hpp, in libcompage
 # but not installed).
 target_include_directories(compage_integration_tests PRIVATE "${PROJECT_SOURCE_DIR}/compage/src")
 target_link_libraries(compage_integration_tests PRIVATE nlohmann_json::nlohmann_json)
-add_dependencies(compage_integration_tests compage_cli demo)  # the demo systems run too
+add_dependencies(compage_integration_tests compage_cli compage_embed_example demo)  # the demo systems run too
 # DdsTopic.* runs Cyclone DDS in the test process: under TSan its uninstrumented internals are
 # suppressed with the DDS tests' file (which says why; reports involving our code still fail).
 set(COMPAGE_INTEGRATION_ENV "")
