@@ -147,8 +147,8 @@ struct RunOptions {
   std::vector<std::string> overrides;
   std::string log_level;
   std::string duration;
-  std::string host;    // --host: the part of a multi-host system to run
-  bool join = false;   // run --join: meet a run of the same system already on this host
+  std::string host;   // --host: the part of a multi-host system to run
+  bool join = false;  // run --join: meet a run of the same system already on this host
 };
 
 // What the command line asks of a run (and of every command that loads the .ini).
@@ -197,12 +197,13 @@ int command_validate(const PluginOptions& plugins, const RunOptions& options) {
     std::string transport(icom::to_string(topic.options.transport));
     if (config.hosts.size() > 1) {
       std::vector<std::string> parts;
-      for (const auto& [host, t] : topic.host_transports) parts.push_back(fmt::format("{} on {}", icom::to_string(t), host));
+      for (const auto& [host, t] : topic.host_transports)
+        parts.push_back(fmt::format("{} on {}", icom::to_string(t), host));
       transport = fmt::format("{}{}", fmt::join(parts, ", "), topic.bridge_dds ? " (bridged to dds)" : "");
     }
-    fmt::print("  topic {:<30} {:<9} {:<8} depth {} {}{}\n", topic.name, icom::to_string(topic.options.pattern),
-               transport, topic.options.depth, icom::to_string(topic.options.policy),
-               topic.external ? ", external" : "");
+    fmt::print("  topic {:<30} {:<9} {:<8} depth {} {}{}\n", topic.name,
+               icom::to_string(topic.options.pattern), transport, topic.options.depth,
+               icom::to_string(topic.options.policy), topic.external ? ", external" : "");
   }
   return exit_ok;
 }
@@ -247,7 +248,9 @@ std::chrono::milliseconds status_timeout(const std::string& text, const compage:
   std::chrono::milliseconds timeout{};
   try {
     timeout = std::chrono::duration_cast<std::chrono::milliseconds>(
-        icom::parse_duration(!text.empty() ? text : config.hosts.size() > 1 ? "3s" : "1s"));
+        icom::parse_duration(!text.empty()             ? text
+                             : config.hosts.size() > 1 ? "3s"
+                                                       : "1s"));
   } catch (const icom::Error& e) {
     throw compage::Error(fmt::format("--timeout {}: {}", text, e.what()));
   }

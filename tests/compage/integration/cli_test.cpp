@@ -16,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "compage/system.hpp"
 #include "icom/shm_names.hpp"
 #include "test_support.hpp"
 
@@ -315,12 +316,7 @@ INSTANTIATE_TEST_SUITE_P(Signals, CliSignalTest, testing::Values(SIGTERM, SIGINT
 // What a system leaves in icom's segment directory: its segments and its run lock, all named
 // icom.<uid>.<system>.*
 std::vector<std::string> files_of(const std::string& system) {
-  std::vector<std::string> out;
-  for (const auto& entry : fs::directory_iterator(icom::shm_directory())) {
-    const auto name = entry.path().filename().string();
-    if (name.find("." + system + ".") != std::string::npos) out.push_back(name);
-  }
-  return out;
+  return icom::shm_segments(compage::icom_domain_name(system));
 }
 
 TEST_F(CliTest, ASecondSignalExitsAtOnceAndLeavesNothing) {

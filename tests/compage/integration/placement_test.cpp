@@ -63,12 +63,9 @@ std::size_t count_of(const fs::path& file, const std::string& word) {
   return compage_test::events_named(file, word).size();
 }
 
+// The system's files in icom's segment directory: its segments and its run lock.
 std::vector<std::string> segments_of(const std::string& system) {
-  std::vector<std::string> out;
-  for (const auto& entry : fs::directory_iterator(icom::shm_directory())) {
-    if (entry.path().filename().string().find(system) != std::string::npos) out.push_back(entry.path().string());
-  }
-  return out;
+  return icom::shm_segments(compage::icom_domain_name(system));
 }
 
 std::size_t occurrences(const std::string& text, const std::string& what) {
@@ -233,7 +230,7 @@ TEST(Supervision, AKilledJanitorIsReplacedAndTheNextOneStillCleansUp) {
   ASSERT_EQ(kill(launcher, SIGKILL), 0);
   EXPECT_EQ(wait_exit(launcher, 10s), 128 + SIGKILL);
   EXPECT_TRUE(compage_test::eventually([&] { return segments_of(system).empty(); }, 15s))
-      << "left in /dev/shm: " << testing::PrintToString(segments_of(system));
+      << "left in " << icom::shm_directory() << ": " << testing::PrintToString(segments_of(system));
   compage_test::eventually(
       [] {
         while (waitpid(-1, nullptr, WNOHANG) > 0) {

@@ -9,13 +9,14 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "compage/config.hpp"
-#include "runtime/control.hpp"
 #include "icom/shm_names.hpp"
+#include "runtime/control.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -149,16 +150,12 @@ TEST(Status, WatchRefreshesUntilInterruptedAndTheControlSegmentIsOwnerOnly) {
   const pid_t launcher = spawn({COMPAGE_TEST_CLI, "run", ini.string(), "-P", plugins}, log);
   ASSERT_GT(launcher, 0);
   // Only the same user may ask: the control topics are shm segments created 0600.
-  std::vector<fs::path> control;
+  // The control segments of the launcher and of process group prod.
+  const std::vector<fs::path> control{
+      icom::shm_segment_path(system, compage::runtime::control_topic("", "", launcher)),
+      icom::shm_segment_path(system, compage::runtime::control_topic("", "prod", launcher))};
   ASSERT_TRUE(compage_test::eventually([&] {
-    control.clear();
-    for (const auto& entry : fs::directory_iterator(icom::shm_directory())) {
-      const auto name = entry.path().filename().string();
-      if (name.find(system) != std::string::npos && name.find("compage_control") != std::string::npos) {
-        control.push_back(entry.path());
-      }
-    }
-    return control.size() == 2;  // the launcher and process group prod
+    return std::all_of(control.begin(), control.end(), [](const fs::path& p) { return fs::exists(p); });
   })) << compage_test::read_file(log);
   for (const auto& path : control) {
     EXPECT_EQ(fs::status(path).permissions() & fs::perms::all, fs::perms::owner_read | fs::perms::owner_write) << path;
@@ -285,10 +282,7 @@ TEST(Status, TwoRunsThatJoinAnswerEachForItself) {
   EXPECT_EQ(wait_exit(consumer, 30s), 0) << logs();
   ASSERT_EQ(kill(producer, SIGTERM), 0);
   EXPECT_EQ(wait_exit(producer, 30s), 0) << logs();
-  for (const auto& entry : fs::directory_iterator(icom::shm_directory())) {
-    EXPECT_EQ(entry.path().filename().string().find(system), std::string::npos)
-        << "left behind: " << entry.path();
-  }
+  EXPECT_THAT(icom::shm_segments(system), testing::IsEmpty()) << "left behind";
 }
 
 TEST(Status, ASystemThatIsNotRunning) {
@@ -300,9 +294,7 @@ TEST(Status, ASystemThatIsNotRunning) {
   EXPECT_THAT(out.text,
               HasSubstr("not reachable: not running: no launcher of system '" + system + "' on this host"));
   EXPECT_THAT(out.text, HasSubstr("system '" + system + "' is not running"));
-  for (const auto& entry : fs::directory_iterator(icom::shm_directory())) {
-    EXPECT_EQ(entry.path().filename().string().find(system), std::string::npos) << entry.path();
-  }
+  EXPECT_THAT(icom::shm_segments(system), testing::IsEmpty());
   const auto bad = run_cli({"status", ini.string(), "--timeout", "soon", "-P", plugins}, dir / "bad.txt");
   EXPECT_EQ(bad.code, 2);
   EXPECT_THAT(bad.text, HasSubstr("--timeout soon"));

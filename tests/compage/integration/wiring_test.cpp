@@ -214,9 +214,7 @@ TEST(WiringRun, TwoProcessesOverSharedMemory) {
   kill(p, SIGTERM);
   EXPECT_EQ(wait_exit(p, std::chrono::seconds(30)), 0) << compage_test::read_file(dir / "producer.log");
   EXPECT_GT(compage_test::events_named(events, "got").size(), 100u) << "3 s at 200 Hz";
-  for (const auto& entry : compage_test::fs::directory_iterator(icom::shm_directory())) {
-    EXPECT_EQ(entry.path().filename().string().find(system), std::string::npos) << "left behind: " << entry.path();
-  }
+  EXPECT_THAT(icom::shm_segments(system), testing::IsEmpty()) << "left behind";
 }
 
 // The shipped demo systems, as a user runs them.
