@@ -39,6 +39,7 @@ compage_test_program(compage_integration_tests
   integration/loader_test.cpp
   integration/hosts_test.cpp
   integration/placement_test.cpp
+  integration/runner_test.cpp
   integration/status_test.cpp
   integration/system_test.cpp
   integration/wiring_test.cpp)
