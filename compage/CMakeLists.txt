@@ -13,12 +13,14 @@ add_library(compage SHARED
   src/thread_settings.cpp
   src/runtime/child_command.cpp
   src/runtime/child_note.cpp
-  src/runtime/control.cpp
+  src/runtime/control_protocol.cpp
+  src/runtime/control_server.cpp
   src/runtime/in_process.cpp
   src/runtime/janitor.cpp
   src/runtime/run_lock.cpp
   src/runtime/runner.cpp
   src/runtime/signal_waiter.cpp
+  src/runtime/status_query.cpp
   src/runtime/supervisor.cpp
 )
 add_library(compage::compage ALIAS compage)

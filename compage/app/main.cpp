@@ -9,8 +9,6 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <functional>
-#include <iostream>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -19,8 +17,6 @@
 
 #include <fmt/format.h>
 #include <icom/error.hpp>
-#include <spdlog/sinks/stdout_color_sinks.h>
-#include <spdlog/spdlog.h>
 
 #include "compage/component.hpp"
 #include "compage/config.hpp"
@@ -28,8 +24,8 @@
 #include "compage/registry.hpp"
 #include "compage/runner.hpp"
 #include "graph.hpp"
-#include "runtime/control.hpp"
 #include "runtime/signal_waiter.hpp"
+#include "runtime/status_query.hpp"
 
 namespace fs = std::filesystem;
 
@@ -142,7 +138,7 @@ int command_reference(const PluginOptions& plugins, bool with_components) {
   return exit_ok;
 }
 
-struct RunOptions {
+struct CommandOptions {
   std::string file;
   std::vector<std::string> overrides;
   std::string log_level;
@@ -152,7 +148,7 @@ struct RunOptions {
 };
 
 // What the command line asks of a run (and of every command that loads the .ini).
-compage::RunOptions run_options(const PluginOptions& plugins, const RunOptions& options) {
+compage::RunOptions run_options(const PluginOptions& plugins, const CommandOptions& options) {
   compage::RunOptions out;
   out.file = options.file;
   if (!options.log_level.empty()) out.overrides.push_back("system.log_level=" + options.log_level);
@@ -164,11 +160,11 @@ compage::RunOptions run_options(const PluginOptions& plugins, const RunOptions& 
   return out;
 }
 
-compage::SystemConfig load(const PluginOptions& plugins, const RunOptions& options) {
+compage::SystemConfig load(const PluginOptions& plugins, const CommandOptions& options) {
   return compage::load_system(run_options(plugins, options));
 }
 
-int command_validate(const PluginOptions& plugins, const RunOptions& options) {
+int command_validate(const PluginOptions& plugins, const CommandOptions& options) {
   const auto config = load(plugins, options);
   fmt::print("{}: ok: system '{}' with {} instance{}{}\n", options.file, config.name, config.instances.size(),
              config.instances.size() == 1 ? "" : "s",
@@ -209,7 +205,7 @@ int command_validate(const PluginOptions& plugins, const RunOptions& options) {
 }
 
 // `compage graph`: the system as Graphviz DOT (stdout or -o), and/or as SVG through `dot`.
-int command_graph(const PluginOptions& plugins, const RunOptions& options, const std::string& dot_file,
+int command_graph(const PluginOptions& plugins, const CommandOptions& options, const std::string& dot_file,
                   const std::string& svg_file) {
   const compage::SystemConfig config = load(plugins, options);
   compage::cli::GraphOptions graph_options;
@@ -232,7 +228,7 @@ int command_graph(const PluginOptions& plugins, const RunOptions& options, const
   return exit_ok;
 }
 
-int command_run(const PluginOptions& plugins, const RunOptions& options) {
+int command_run(const PluginOptions& plugins, const CommandOptions& options) {
   const auto run = run_options(plugins, options);
   return compage::run(compage::load_system(run), run);
 }
@@ -245,12 +241,10 @@ struct StatusOptions {
 
 // --timeout TEXT of `compage status`, or its default: 1 s, 3 s with hosts (DDS discovery first).
 std::chrono::milliseconds status_timeout(const std::string& text, const compage::SystemConfig& config) {
+  const std::string given = !text.empty() ? text : (config.hosts.size() > 1 ? "3s" : "1s");
   std::chrono::milliseconds timeout{};
   try {
-    timeout = std::chrono::duration_cast<std::chrono::milliseconds>(
-        icom::parse_duration(!text.empty()             ? text
-                             : config.hosts.size() > 1 ? "3s"
-                                                       : "1s"));
+    timeout = std::chrono::duration_cast<std::chrono::milliseconds>(icom::parse_duration(given));
   } catch (const icom::Error& e) {
     throw compage::Error(fmt::format("--timeout {}: {}", text, e.what()));
   }
@@ -260,7 +254,7 @@ std::chrono::milliseconds status_timeout(const std::string& text, const compage:
 
 // `compage status FILE`: asks every process of the running system (on every host) for its
 // status and shows it, once or refreshing.
-int command_status(const PluginOptions& plugins, const RunOptions& options, const StatusOptions& status) {
+int command_status(const PluginOptions& plugins, const CommandOptions& options, const StatusOptions& status) {
   std::mutex mutex;
   std::condition_variable cv;
   bool stop = false;
@@ -296,7 +290,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   PluginOptions plugins;
-  RunOptions options;
+  CommandOptions options;
   std::string component;
 
   auto* run = app.add_subcommand("run", "run a system until SIGINT/SIGTERM, its duration, or all instances are done");

@@ -45,7 +45,7 @@ compage_test_program(compage_integration_tests
   integration/wiring_test.cpp)
 target_compile_definitions(compage_integration_tests PRIVATE COMPAGE_TEST_CLI="$<TARGET_FILE:compage_cli>"
   COMPAGE_TEST_EMBED="$<TARGET_FILE:compage_embed_example>")
-# status_test speaks the control protocol itself (compage/src/runtime/control.hpp, in libcompage
+# status_test speaks the control protocol itself (compage/src/runtime/control_protocol.hpp, in libcompage
 # but not installed).
 target_include_directories(compage_integration_tests PRIVATE "${PROJECT_SOURCE_DIR}/compage/src")
 target_link_libraries(compage_integration_tests PRIVATE nlohmann_json::nlohmann_json)

@@ -9,7 +9,7 @@
 
 #include "compage/error.hpp"
 #include "compage/system.hpp"
-#include "control.hpp"
+#include "control_server.hpp"
 #include "signal_waiter.hpp"
 
 namespace compage::runtime {

@@ -16,7 +16,7 @@
 
 #include "compage/error.hpp"
 #include "compage/system.hpp"
-#include "control.hpp"
+#include "control_protocol.hpp"
 #include "icom/shm_names.hpp"
 #include "run_lock.hpp"
 

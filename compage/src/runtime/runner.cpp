@@ -17,7 +17,7 @@
 #include "child_note.hpp"
 #include "compage/error.hpp"
 #include "compage/registry.hpp"
-#include "control.hpp"
+#include "control_protocol.hpp"
 #include "in_process.hpp"
 #include "janitor.hpp"
 #include "run_lock.hpp"

@@ -21,7 +21,7 @@
 #include "child_command.hpp"
 #include "compage/config.hpp"
 #include "compage/system.hpp"
-#include "control.hpp"
+#include "control_server.hpp"
 #include "janitor.hpp"
 #include "signal_waiter.hpp"
 

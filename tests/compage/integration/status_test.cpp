@@ -15,8 +15,9 @@
 #include <nlohmann/json.hpp>
 
 #include "compage/config.hpp"
+#include "compage/system.hpp"
 #include "icom/shm_names.hpp"
-#include "runtime/control.hpp"
+#include "runtime/control_protocol.hpp"
 #include "test_support.hpp"
 
 namespace {

@@ -57,4 +57,16 @@ TEST(RestartRule, PolicyBackoffDoublingCapAndReset) {
   EXPECT_EQ(decide_restart(p, true, 30s, 2).action, Action::restart);
 }
 
+// The wait alone: the backoff doubled for each restart in a row before, never above 30 s.
+TEST(RestartRule, DelayDoublesUpToTheCap) {
+  using compage::runtime::max_restart_delay;
+  using compage::runtime::restart_delay;
+  EXPECT_EQ(restart_delay(100ms, 1), 100ms);
+  EXPECT_EQ(restart_delay(100ms, 2), 200ms);
+  EXPECT_EQ(restart_delay(100ms, 5), 1600ms);
+  EXPECT_EQ(restart_delay(100ms, 1000), max_restart_delay) << "no overflow for a long series";
+  EXPECT_EQ(restart_delay(20s, 2), 30s);
+  EXPECT_EQ(restart_delay(45s, 1), 30s) << "a backoff above the cap is cut to it";
+}
+
 }  // namespace
