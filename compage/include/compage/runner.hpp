@@ -47,8 +47,10 @@ SystemConfig load_system(const RunOptions& options);
 /// (options.executable run-group ...), supervised and restarted by its policy
 /// (docs/placement.md). A second run of the system on this host is refused unless both join.
 ///
-/// Call it from the main thread before any other thread is started: it forks, and blocks
-/// SIGINT/SIGTERM in the calling thread to wait for them in a thread of its own.
+/// SIGINT and SIGTERM are blocked in the calling thread and waited for in a thread of run()'s
+/// own: call it from the main thread, before other threads start (they would not have them
+/// blocked). With process groups it forks, and a child dies with the thread that forked it,
+/// so that thread must live until run() returns.
 /// @return the exit status of `compage run`: 0 a clean stop, 1 a failure at run time (an
 /// instance failed or did not stop, a process group failed).
 /// @throws Error when the system cannot run: several hosts without options.host, no instance,

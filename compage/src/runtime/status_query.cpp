@@ -92,72 +92,79 @@ double number(const json& object, const char* key) {
   return it != object.end() && it->is_number() ? it->get<double>() : 0.0;
 }
 
-}  // namespace
+// Asks every target at once; the documents in the targets' order.
+std::vector<json> ask_all(icom::Domain& domain, const SystemConfig& config,
+                          const std::vector<Target>& targets, std::chrono::milliseconds timeout) {
+  std::vector<std::future<json>> answers;
+  for (const auto& target : targets) {
+    answers.push_back(
+        std::async(std::launch::async, [&, target] { return ask(domain, config, target, timeout); }));
+  }
+  std::vector<json> out;
+  for (auto& a : answers) out.push_back(a.get());
+  return out;
+}
 
-json query_status(const SystemConfig& config, std::chrono::milliseconds timeout) {
-  icom::Domain domain(icom_domain_name(config.name), icom::Transport::shm, config.dds);
-  const auto ask_all = [&](const std::vector<Target>& targets) {
-    std::vector<std::future<json>> answers;
-    for (const auto& target : targets) {
-      answers.push_back(
-          std::async(std::launch::async, [&, target] { return ask(domain, config, target, timeout); }));
-    }
-    std::vector<json> out;
-    for (auto& a : answers) out.push_back(a.get());
-    return out;
-  };
+// One host: every run of the system there has a launcher in its lock file; its control
+// topics carry that pid. Ask each launcher, keep the runs of this .ini's instances (a
+// launcher that does not answer is kept: it says why), then ask their process groups.
+json processes_on_this_host(icom::Domain& domain, const SystemConfig& config,
+                            std::chrono::milliseconds timeout) {
   std::set<std::string> wanted;  // the instances of this .ini
   for (const auto& i : config.instances) wanted.insert(i.name);
-
   json processes = json::array();
-  if (config.hosts.size() <= 1) {
-    // One host: every run of the system there has a launcher in its lock file; its control
-    // topics carry that pid. Ask each launcher, keep the runs of this .ini's instances (a
-    // launcher that does not answer is kept: it says why), then ask their process groups.
-    std::vector<Target> launchers;
-    const std::string host = config.hosts.empty() ? std::string() : config.hosts.front().name;
-    for (const pid_t pid : running_launchers(config.name)) launchers.push_back({host, "", pid});
-    if (launchers.empty()) {
-      processes.push_back(
-          {{"host", host},
-           {"process", "main"},
-           {"reachable", false},
-           {"error", fmt::format("not running: no launcher of system '{}' on this host", config.name)}});
-    }
-    std::vector<Target> groups;
-    for (auto& doc : ask_all(launchers)) {
-      const pid_t pid = doc.value("launcher", 0);
-      bool mine = !doc.value("reachable", false);
-      std::vector<std::string> group_names;
-      for (const auto& i : doc.value("instances", json::array()))
-        mine = mine || (i.is_object() && wanted.count(i.value("name", "")) > 0);
-      for (const auto& g : doc.value("groups", json::array())) {
-        group_names.push_back(g.value("name", ""));
-        for (const auto& i : g.value("instances", json::array())) {
-          mine = mine || (i.is_string() && wanted.count(i.get<std::string>()) > 0);
-        }
-      }
-      if (!doc.value("reachable", false)) {
-        for (const auto& p : config.processes) group_names.push_back(p.name);
-      }
-      if (!mine) continue;
-      for (const auto& g : group_names) {
-        if (!g.empty()) groups.push_back({host, g, pid});
-      }
-      processes.push_back(std::move(doc));
-    }
-    for (auto& doc : ask_all(groups)) processes.push_back(std::move(doc));
-  } else {
-    std::vector<Target> targets;
-    for (const auto& h : config.hosts) {
-      targets.push_back({h.name, ""});
-      for (const auto& p : config.processes) {
-        if (p.host == h.name) targets.push_back({h.name, p.name});
-      }
-    }
-    for (auto& doc : ask_all(targets)) processes.push_back(std::move(doc));
+  std::vector<Target> launchers;
+  const std::string host = config.hosts.empty() ? std::string() : config.hosts.front().name;
+  for (const pid_t pid : running_launchers(config.name)) launchers.push_back({host, "", pid});
+  if (launchers.empty()) {
+    processes.push_back(
+        {{"host", host},
+         {"process", "main"},
+         {"reachable", false},
+         {"error", fmt::format("not running: no launcher of system '{}' on this host", config.name)}});
   }
+  std::vector<Target> groups;
+  for (auto& doc : ask_all(domain, config, launchers, timeout)) {
+    const pid_t pid = doc.value("launcher", 0);
+    bool mine = !doc.value("reachable", false);
+    std::vector<std::string> group_names;
+    for (const auto& i : doc.value("instances", json::array()))
+      mine = mine || (i.is_object() && wanted.count(i.value("name", "")) > 0);
+    for (const auto& g : doc.value("groups", json::array())) {
+      group_names.push_back(g.value("name", ""));
+      for (const auto& i : g.value("instances", json::array())) {
+        mine = mine || (i.is_string() && wanted.count(i.get<std::string>()) > 0);
+      }
+    }
+    if (!doc.value("reachable", false)) {
+      for (const auto& p : config.processes) group_names.push_back(p.name);
+    }
+    if (!mine) continue;
+    for (const auto& g : group_names) {
+      if (!g.empty()) groups.push_back({host, g, pid});
+    }
+    processes.push_back(std::move(doc));
+  }
+  for (auto& doc : ask_all(domain, config, groups, timeout)) processes.push_back(std::move(doc));
+  return processes;
+}
 
+// Several hosts: the main process and every process group of each host, over DDS.
+json processes_on_hosts(icom::Domain& domain, const SystemConfig& config, std::chrono::milliseconds timeout) {
+  json processes = json::array();
+  std::vector<Target> targets;
+  for (const auto& h : config.hosts) {
+    targets.push_back({h.name, ""});
+    for (const auto& p : config.processes) {
+      if (p.host == h.name) targets.push_back({h.name, p.name});
+    }
+  }
+  for (auto& doc : ask_all(domain, config, targets, timeout)) processes.push_back(std::move(doc));
+  return processes;
+}
+
+// Each instance of the .ini with the state its process reports.
+json instance_entries(const SystemConfig& config, const json& processes) {
   // Which document answers for which instance: a reachable process that reports it, else
   // the (unreachable) process the .ini places it in.
   std::map<std::string, const json*> doc_of;
@@ -215,77 +222,94 @@ json query_status(const SystemConfig& config, std::chrono::milliseconds timeout)
     }
     instances.push_back(std::move(out));
   }
-  json topics = json::array();
-  for (const auto& t : config.topics) {
-    const auto pattern = t.options.pattern;
-    json out{{"name", t.name},
-             {"pattern", pattern == icom::Pattern::pub_sub     ? "PUB-SUB"
-                         : pattern == icom::Pattern::push_pull ? "PUSH-PULL"
-                                                               : "REQ-REP"}};
-    std::string transport(icom::to_string(t.options.transport));
-    if (!t.host_transports.empty()) {
-      transport.clear();
-      for (const auto& [host, tr] : t.host_transports) {
-        transport += fmt::format("{}{} on {}", transport.empty() ? "" : ", ", icom::to_string(tr), host);
-      }
+  return instances;
+}
+
+// One topic's traffic, summed over the ports of `instances` on it.
+json topic_entry(const TopicConfig& t, const json& instances) {
+  const auto pattern = t.options.pattern;
+  json out{{"name", t.name},
+           {"pattern", pattern == icom::Pattern::pub_sub     ? "PUB-SUB"
+                       : pattern == icom::Pattern::push_pull ? "PUSH-PULL"
+                                                             : "REQ-REP"}};
+  std::string transport(icom::to_string(t.options.transport));
+  if (!t.host_transports.empty()) {
+    transport.clear();
+    for (const auto& [host, tr] : t.host_transports) {
+      transport += fmt::format("{}{} on {}", transport.empty() ? "" : ", ", icom::to_string(tr), host);
     }
-    out["transport"] = transport;
-    double rate = 0;
-    double bytes_rate = 0;
-    std::uint64_t messages = 0;
-    std::uint64_t dropped = 0;
-    std::uint64_t skipped = 0;
-    std::uint64_t timeouts = 0;
-    double latency_p50 = -1;
-    double latency_p99 = -1;
-    // A writer outside the system (an external topic): the readers' counts stand in, the
-    // busiest subscriber's (each sees every message) or every puller's together.
-    bool writer_seen = false;
-    double reader_rate = 0;
-    double reader_bytes_rate = 0;
-    std::uint64_t reader_messages = 0;
-    const bool each_reader_sees_all = pattern == icom::Pattern::pub_sub;
-    for (const auto& i : instances) {
-      if (!i.contains("ports")) continue;
-      for (const auto& p : i["ports"]) {
-        if (p.value("topic", std::string()) != t.name) continue;
-        const std::string kind = p.value("kind", std::string());
-        const bool writer = kind == "publisher" || kind == "pusher" || kind == "requester";
-        if (writer) {
-          writer_seen = true;
-          rate += number(p, "messages_per_s");
-          bytes_rate += number(p, "bytes_per_s");
-          messages += p.value("messages", std::uint64_t{0});
-          dropped += p.value("dropped", std::uint64_t{0});
-        } else {
-          skipped += p.value("skipped", std::uint64_t{0});
-          const auto m = p.value("messages", std::uint64_t{0});
-          reader_rate = each_reader_sees_all ? std::max(reader_rate, number(p, "messages_per_s"))
-                                             : reader_rate + number(p, "messages_per_s");
-          reader_bytes_rate = each_reader_sees_all ? std::max(reader_bytes_rate, number(p, "bytes_per_s"))
-                                                   : reader_bytes_rate + number(p, "bytes_per_s");
-          reader_messages = each_reader_sees_all ? std::max(reader_messages, m) : reader_messages + m;
-          if (p.contains("latency_p50_us")) latency_p50 = std::max(latency_p50, number(p, "latency_p50_us"));
-          if (p.contains("latency_p99_us")) latency_p99 = std::max(latency_p99, number(p, "latency_p99_us"));
-        }
-        timeouts += p.value("timeouts", std::uint64_t{0});
-      }
-    }
-    if (!writer_seen) {
-      rate = reader_rate;
-      bytes_rate = reader_bytes_rate;
-      messages = reader_messages;
-    }
-    out["messages"] = messages;
-    out["messages_per_s"] = rate;
-    out["bytes_per_s"] = bytes_rate;
-    out["dropped"] = dropped;
-    out["skipped"] = skipped;
-    out["timeouts"] = timeouts;
-    if (latency_p50 >= 0) out["latency_p50_us"] = latency_p50;  // the slowest reader's
-    if (latency_p99 >= 0) out["latency_p99_us"] = latency_p99;
-    topics.push_back(std::move(out));
   }
+  out["transport"] = transport;
+  double rate = 0;
+  double bytes_rate = 0;
+  std::uint64_t messages = 0;
+  std::uint64_t dropped = 0;
+  std::uint64_t skipped = 0;
+  std::uint64_t timeouts = 0;
+  double latency_p50 = -1;
+  double latency_p99 = -1;
+  // A writer outside the system (an external topic): the readers' counts stand in, the
+  // busiest subscriber's (each sees every message) or every puller's together.
+  bool writer_seen = false;
+  double reader_rate = 0;
+  double reader_bytes_rate = 0;
+  std::uint64_t reader_messages = 0;
+  const bool each_reader_sees_all = pattern == icom::Pattern::pub_sub;
+  for (const auto& i : instances) {
+    if (!i.contains("ports")) continue;
+    for (const auto& p : i["ports"]) {
+      if (p.value("topic", std::string()) != t.name) continue;
+      const std::string kind = p.value("kind", std::string());
+      const bool writer = kind == "publisher" || kind == "pusher" || kind == "requester";
+      if (writer) {
+        writer_seen = true;
+        rate += number(p, "messages_per_s");
+        bytes_rate += number(p, "bytes_per_s");
+        messages += p.value("messages", std::uint64_t{0});
+        dropped += p.value("dropped", std::uint64_t{0});
+      } else {
+        skipped += p.value("skipped", std::uint64_t{0});
+        const auto m = p.value("messages", std::uint64_t{0});
+        reader_rate = each_reader_sees_all ? std::max(reader_rate, number(p, "messages_per_s"))
+                                           : reader_rate + number(p, "messages_per_s");
+        reader_bytes_rate = each_reader_sees_all ? std::max(reader_bytes_rate, number(p, "bytes_per_s"))
+                                                 : reader_bytes_rate + number(p, "bytes_per_s");
+        reader_messages = each_reader_sees_all ? std::max(reader_messages, m) : reader_messages + m;
+        if (p.contains("latency_p50_us")) latency_p50 = std::max(latency_p50, number(p, "latency_p50_us"));
+        if (p.contains("latency_p99_us")) latency_p99 = std::max(latency_p99, number(p, "latency_p99_us"));
+      }
+      timeouts += p.value("timeouts", std::uint64_t{0});
+    }
+  }
+  if (!writer_seen) {
+    rate = reader_rate;
+    bytes_rate = reader_bytes_rate;
+    messages = reader_messages;
+  }
+  out["messages"] = messages;
+  out["messages_per_s"] = rate;
+  out["bytes_per_s"] = bytes_rate;
+  out["dropped"] = dropped;
+  out["skipped"] = skipped;
+  out["timeouts"] = timeouts;
+  if (latency_p50 >= 0) out["latency_p50_us"] = latency_p50;  // the slowest reader's
+  if (latency_p99 >= 0) out["latency_p99_us"] = latency_p99;
+  return out;
+}
+
+json processes_of(icom::Domain& domain, const SystemConfig& config, std::chrono::milliseconds timeout) {
+  return config.hosts.size() <= 1 ? processes_on_this_host(domain, config, timeout)
+                                  : processes_on_hosts(domain, config, timeout);
+}
+
+}  // namespace
+
+json query_status(const SystemConfig& config, std::chrono::milliseconds timeout) {
+  icom::Domain domain(icom_domain_name(config.name), icom::Transport::shm, config.dds);
+  json processes = processes_of(domain, config, timeout);
+  json instances = instance_entries(config, processes);
+  json topics = json::array();
+  for (const auto& t : config.topics) topics.push_back(topic_entry(t, instances));
   for (auto& p : processes) p.erase("instances");  // merged into `instances` above
   return json{{"system", config.name},
               {"processes", std::move(processes)},

@@ -342,6 +342,15 @@ int Supervisor::stop(const std::string& why) {
   }
   StopReport report;
   if (main_system_) report = main_system_->stop();
+  const bool killed = wait_for_children_or_kill();
+  const bool groups_ok = report_groups();
+  if (main_system_) report_main_system(report);
+  log_->flush();
+  return report.clean() && !killed && groups_ok ? 0 : 1;
+}
+
+// True when a child had to be killed.
+bool Supervisor::wait_for_children_or_kill() {
   const auto deadline = Clock::now() + 2 * config_.stop_timeout + 200ms;
   const auto any_running = [this] {
     return std::any_of(groups_.begin(), groups_.end(), [](const Group& g) { return g.pid > 0; });
@@ -359,24 +368,29 @@ int Supervisor::stop(const std::string& why) {
     killed = true;
   }
   reap(true);
-  bool ok = report.clean() && !killed;
+  return killed;
+}
+
+// One line per group; true when none failed.
+bool Supervisor::report_groups() {
+  bool ok = true;
   for (const auto& g : groups_) {
     if (g.failed) ok = false;
     log_->log(g.failed ? spdlog::level::err : spdlog::level::info, "process group '{}': {}, {} restart{}{}",
-              g.config->name, g.failed ? "failed" : "stopped", g.total_restarts,
-              g.total_restarts == 1 ? "" : "s", g.last_end.empty() ? "" : "; last it " + g.last_end);
+              g.config->name, g.failed ? "failed" : "stopped", g.total_restarts, g.total_restarts == 1 ? "" : "s",
+              g.last_end.empty() ? "" : "; last it " + g.last_end);
   }
-  if (main_system_) {
-    for (const auto& name : report.failed) {
-      fmt::print(stderr, "compage: instance '{}' failed: {}\n", name, main_system_->status(name).error);
-    }
-    if (!report.not_stopped.empty()) {
-      std::fflush(nullptr);
-      std::_Exit(1);  // a thread that would not stop is still running
-    }
+  return ok;
+}
+
+void Supervisor::report_main_system(const StopReport& report) {
+  for (const auto& name : report.failed) {
+    fmt::print(stderr, "compage: instance '{}' failed: {}\n", name, main_system_->status(name).error);
   }
-  log_->flush();
-  return ok ? 0 : 1;
+  if (!report.not_stopped.empty()) {
+    std::fflush(nullptr);
+    std::_Exit(1);  // a thread that would not stop is still running
+  }
 }
 
 }  // namespace compage::runtime

@@ -77,6 +77,9 @@ class Supervisor {
   bool main_failed_with_stop_policy() const;
   void publish_groups();
   int stop(const std::string& why);
+  bool wait_for_children_or_kill();
+  bool report_groups();
+  void report_main_system(const StopReport& report);
   void on_stop_signal(int sig);
 
   const SystemConfig& config_;
