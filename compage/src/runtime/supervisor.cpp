@@ -377,8 +377,8 @@ bool Supervisor::report_groups() {
   for (const auto& g : groups_) {
     if (g.failed) ok = false;
     log_->log(g.failed ? spdlog::level::err : spdlog::level::info, "process group '{}': {}, {} restart{}{}",
-              g.config->name, g.failed ? "failed" : "stopped", g.total_restarts, g.total_restarts == 1 ? "" : "s",
-              g.last_end.empty() ? "" : "; last it " + g.last_end);
+              g.config->name, g.failed ? "failed" : "stopped", g.total_restarts,
+              g.total_restarts == 1 ? "" : "s", g.last_end.empty() ? "" : "; last it " + g.last_end);
   }
   return ok;
 }

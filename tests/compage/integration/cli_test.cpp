@@ -313,8 +313,8 @@ INSTANTIATE_TEST_SUITE_P(Signals, CliSignalTest, testing::Values(SIGTERM, SIGINT
                            return std::string(param_info.param == SIGINT ? "SIGINT" : "SIGTERM");
                          });
 
-// What a system leaves in icom's segment directory: its segments and its run lock, all named
-// icom.<uid>.<system>.*
+// What a system leaves in icom's segment directory: its segments and its run lock (icom
+// names them and lists them).
 std::vector<std::string> files_of(const std::string& system) {
   return icom::shm_segments(compage::icom_domain_name(system));
 }
