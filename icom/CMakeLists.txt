@@ -23,6 +23,7 @@ add_library(icom SHARED
   src/shm_segment.cpp
   src/shm_transport.cpp
   src/topic_options.cpp
+  src/units.cpp
   src/wait.cpp
 )
 add_library(icom::icom ALIAS icom)

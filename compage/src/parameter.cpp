@@ -7,6 +7,9 @@
 
 #include <fmt/format.h>
 
+#include <icom/error.hpp>
+#include <icom/units.hpp>
+
 #include "text.hpp"
 
 namespace compage {
@@ -78,55 +81,13 @@ std::string parse_string(std::string_view text) {
   return std::string(text);
 }
 
-struct Unit {
-  std::string_view suffix;
-  double nanoseconds;
-};
-constexpr Unit duration_units[] = {{"ns", 1},   {"us", 1e3},   {"\xC2\xB5s", 1e3}, {"ms", 1e6},
-                                   {"s", 1e9},  {"min", 60e9}, {"h", 3600e9}};
-
+// The grammar of durations is icom's (icom/units.hpp): one for every key of an .ini file.
 Duration parse_duration(std::string_view text) {
-  text = trim(text);
-  std::size_t split = 0;
-  while (split < text.size() &&
-         (std::isdigit(static_cast<unsigned char>(text[split])) != 0 || text[split] == '.' ||
-          text[split] == '-' || text[split] == '+' || text[split] == 'e' || text[split] == 'E')) {
-    // 'e' belongs to an exponent only when a digit or sign follows ("1e3s"), not to a unit.
-    if ((text[split] == 'e' || text[split] == 'E') &&
-        (split + 1 >= text.size() ||
-         (std::isdigit(static_cast<unsigned char>(text[split + 1])) == 0 && text[split + 1] != '-' &&
-          text[split + 1] != '+'))) {
-      break;
-    }
-    ++split;
+  try {
+    return icom::parse_duration(text);
+  } catch (const icom::Error& e) {
+    throw Error(e.what());
   }
-  const std::string_view number = trim(text.substr(0, split));
-  const std::string_view unit = trim(text.substr(split));
-  if (number.empty()) {
-    throw Error(fmt::format("'{}' is not a duration (write a number and a unit: 10ms, 1.5s)", text));
-  }
-  const double amount = parse_real(number);
-  if (amount < 0) throw Error(fmt::format("'{}': a duration cannot be negative", text));
-  double scale = 0;
-  if (unit.empty()) {
-    if (amount != 0) {
-      throw Error(fmt::format("'{}' has no unit (write e.g. {}ms or {}s; units: ns, us, ms, s, min, h)",
-                              text, number, number));
-    }
-    scale = 1;
-  }
-  for (const auto& u : duration_units) {
-    if (unit == u.suffix) scale = u.nanoseconds;
-  }
-  if (scale == 0) {
-    throw Error(fmt::format("'{}': unknown unit '{}' (units: ns, us, ms, s, min, h)", text, unit));
-  }
-  const double ns = amount * scale;
-  // The int64 maximum is not a double: it rounds up to 2^63, which must be refused too.
-  if (ns >= static_cast<double>(std::numeric_limits<std::int64_t>::max())) {
-    throw Error(fmt::format("'{}' is too long a duration", text));
-  }
-  return Duration(static_cast<std::int64_t>(std::llround(ns)));
 }
 
 template <class T, class Parse>

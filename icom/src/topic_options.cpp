@@ -4,11 +4,11 @@
 #include <array>
 #include <cctype>
 #include <charconv>
-#include <cmath>
 #include <cstdlib>
 #include <utility>
 
 #include "icom/error.hpp"
+#include "icom/units.hpp"
 
 namespace icom {
 namespace {
@@ -62,17 +62,6 @@ std::string_view name_of(Enum value, const Names<Enum, N>& names) noexcept {
     if (item == value) return name;
   }
   return "?";
-}
-
-// A non-negative decimal number and the unit after it.
-std::pair<double, std::string_view> number_and_unit(std::string_view text, const char* what) {
-  const std::string_view value = trim(text);
-  double number = 0;
-  const auto [end, error] = std::from_chars(value.data(), value.data() + value.size(), number);
-  if (error != std::errc{} || !(number >= 0) || !std::isfinite(number)) {
-    throw Error("bad " + std::string(what) + " '" + std::string(text) + "'");
-  }
-  return {number, trim(std::string_view(end, static_cast<std::size_t>(value.data() + value.size() - end)))};
 }
 
 std::uint32_t parse_count(std::string_view text, const char* key) {
@@ -130,48 +119,6 @@ std::string_view to_string(Policy value) noexcept {
 }
 std::string_view to_string(WaitStrategy value) noexcept {
   return name_of(value, wait_names);
-}
-
-std::size_t parse_size(std::string_view text) {
-  const auto [number, unit] = number_and_unit(text, "size");
-  constexpr std::array<std::pair<std::string_view, double>, 12> units{{{"", 1},
-                                                                       {"B", 1},
-                                                                       {"KiB", 1024.0},
-                                                                       {"MiB", 1024.0 * 1024},
-                                                                       {"GiB", 1024.0 * 1024 * 1024},
-                                                                       {"k", 1e3},
-                                                                       {"kB", 1e3},
-                                                                       {"K", 1024.0},
-                                                                       {"M", 1024.0 * 1024},
-                                                                       {"MB", 1e6},
-                                                                       {"G", 1024.0 * 1024 * 1024},
-                                                                       {"GB", 1e9}}};
-  for (const auto& [name, factor] : units) {
-    if (name == unit) {
-      const double bytes = number * factor;
-      if (bytes > 1e15) throw Error("size '" + std::string(text) + "' is too large");
-      return static_cast<std::size_t>(std::llround(bytes));
-    }
-  }
-  throw Error("bad size '" + std::string(text) + "' (units: B, KiB, MiB, GiB, kB, MB, GB)");
-}
-
-std::chrono::nanoseconds parse_duration(std::string_view text) {
-  const auto [number, unit] = number_and_unit(text, "duration");
-  double factor = 0;
-  if (unit == "ns")
-    factor = 1;
-  else if (unit == "us")
-    factor = 1e3;
-  else if (unit == "ms")
-    factor = 1e6;
-  else if (unit == "s" || (unit.empty() && number == 0))
-    factor = 1e9;
-  else
-    throw Error("bad duration '" + std::string(text) + "' (units: ns, us, ms, s)");
-  const double nanoseconds = number * factor;
-  if (nanoseconds > 1e18) throw Error("duration '" + std::string(text) + "' is too long");
-  return std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(nanoseconds)));
 }
 
 std::string_view option_keys() noexcept {

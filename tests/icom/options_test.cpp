@@ -41,6 +41,49 @@ TEST(TopicOptions, ParsesSizesAndDurations) {
   EXPECT_THROW((void)icom::parse_duration("5"), icom::Error);
 }
 
+// The one grammar of durations (compage's parameters use it too): every unit, and the refusals.
+TEST(TopicOptions, DurationsTakeEveryUnit) {
+  EXPECT_EQ(icom::parse_duration("7ns"), 7ns);
+  EXPECT_EQ(icom::parse_duration("7us"), 7us);
+  EXPECT_EQ(icom::parse_duration("7\xC2\xB5s"), 7us);
+  EXPECT_EQ(icom::parse_duration("7ms"), 7ms);
+  EXPECT_EQ(icom::parse_duration("7 s"), 7s);
+  EXPECT_EQ(icom::parse_duration("1min"), 60s);
+  EXPECT_EQ(icom::parse_duration("1.5h"), 5400s);
+  EXPECT_EQ(icom::parse_duration("1e3us"), 1ms);
+  const auto message = [](std::string_view text) {
+    try {
+      (void)icom::parse_duration(text);
+    } catch (const icom::Error& error) {
+      return std::string(error.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(message("5"), "'5' has no unit (write e.g. 5ms or 5s; units: ns, us, ms, s, min, h)");
+  EXPECT_EQ(message("5m"), "'5m': unknown unit 'm' (units: ns, us, ms, s, min, h)");
+  EXPECT_EQ(message("-5ms"), "'-5ms': a duration cannot be negative");
+  EXPECT_EQ(message("ms"), "'ms' is not a duration (write a number and a unit: 10ms, 1.5s)");
+  EXPECT_EQ(message("1.2.3ms"), "'1.2.3' is not a number");
+  EXPECT_EQ(message("1e300h"), "'1e300h' is too long a duration");
+  icom::TopicOptions options{.name = "t"};
+  icom::set_option(options, "block_timeout", "1min");
+  EXPECT_EQ(options.block_timeout, 60s);
+}
+
+TEST(TopicOptions, SizesTakeEveryUnit) {
+  EXPECT_EQ(icom::parse_size("3B"), 3u);
+  EXPECT_EQ(icom::parse_size("3KiB"), 3u << 10);
+  EXPECT_EQ(icom::parse_size("3K"), 3u << 10);
+  EXPECT_EQ(icom::parse_size("3M"), 3u << 20);
+  EXPECT_EQ(icom::parse_size("3GiB"), std::size_t{3} << 30);
+  EXPECT_EQ(icom::parse_size("3G"), std::size_t{3} << 30);
+  EXPECT_EQ(icom::parse_size("3k"), 3'000u);
+  EXPECT_EQ(icom::parse_size("3kB"), 3'000u);
+  EXPECT_EQ(icom::parse_size("3MB"), 3'000'000u);
+  EXPECT_EQ(icom::parse_size("3GB"), 3'000'000'000u);
+  EXPECT_THROW((void)icom::parse_size("2PB"), icom::Error);
+}
+
 TEST(TopicOptions, SetOptionByKey) {
   icom::TopicOptions options{.name = "stereo/raw"};
   icom::set_option(options, "transport", "shm");

@@ -14,6 +14,8 @@
 #include <string_view>
 #include <vector>
 
+#include "icom/units.hpp"  // parse_duration, parse_size: the grammar of sizes and durations
+
 namespace icom {
 
 /// @brief Which transport carries a topic.
@@ -105,11 +107,10 @@ struct TopicOptions {
 /// @brief Sets one option from its configuration key and text value.
 ///
 /// Keys: `transport`, `depth`, `policy`, `max_payload` (bytes, or with KiB/MiB/GiB/kB/MB/GB),
-/// `wait`, `block_timeout` (ns/us/ms/s), `max_held`, `max_endpoints`, `timestamps` (true/false);
-/// DDS: `reliability`
-/// (reliable, best_effort), `durability` (volatile, transient_local), `deadline` (a
-/// duration), `ros2` (true/false), `ros2_frame_id`, `bridge_dds` (true/false);
-/// `dds_type = sensor_msgs/Image` is the same as `ros2 = true`.
+/// `wait`, `block_timeout` (a duration, see units.hpp), `max_held`, `max_endpoints`, `timestamps`
+/// (true/false); DDS: `reliability` (reliable, best_effort), `durability` (volatile, transient_local),
+/// `deadline` (a duration), `ros2` (true/false), `ros2_frame_id`, `bridge_dds` (true/false); `dds_type =
+/// sensor_msgs/Image` is the same as `ros2 = true`.
 /// @throws icom::Error for an unknown key or a bad value, naming both.
 void set_option(TopicOptions& options, std::string_view key, std::string_view value);
 
@@ -121,10 +122,6 @@ Transport parse_transport(std::string_view text);
 Pattern parse_pattern(std::string_view text);
 Policy parse_policy(std::string_view text);
 WaitStrategy parse_wait_strategy(std::string_view text);
-/// @brief "4194304", "64KiB", "4 MiB", "1.5MB"; throws icom::Error.
-std::size_t parse_size(std::string_view text);
-/// @brief "250ms", "2s", "100us", "0"; throws icom::Error.
-std::chrono::nanoseconds parse_duration(std::string_view text);
 
 std::string_view to_string(Transport value) noexcept;
 std::string_view to_string(Pattern value) noexcept;

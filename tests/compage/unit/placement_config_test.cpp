@@ -56,6 +56,20 @@ TEST(DdsSection, BadValueNamesTheKey) {
   EXPECT_THAT(message, HasSubstr("place.ini:3: [dds] domain_id:"));
 }
 
+// One grammar of durations for the whole file: icom's keys take compage's units too.
+TEST(TopicSection, DurationsTakeTheUnitsOfEveryDuration) {
+  const auto config = parse(pair + "[topic:numbers]\nblock_timeout = 1min\ndeadline = 1.5h\n");
+  EXPECT_EQ(config.topic("numbers")->options.block_timeout, std::chrono::seconds(60));
+  EXPECT_EQ(config.topic("numbers")->options.deadline, std::chrono::seconds(5400));
+  EXPECT_EQ(parse("[dds]\nmatch_grace = 2min\n" + pair).dds.match_grace, std::chrono::seconds(120));
+  EXPECT_THAT(parse_error(pair + "[topic:numbers]\nblock_timeout = 5\n"),
+              HasSubstr("place.ini:6: [topic:numbers] block_timeout: topic 'numbers', key 'block_timeout': "
+                        "'5' has no unit (write e.g. 5ms or 5s; units: ns, us, ms, s, min, h)"));
+  EXPECT_THAT(parse_error(pair + "[topic:numbers]\nblock_timeout = 5m\n"),
+              HasSubstr("place.ini:6: [topic:numbers] block_timeout: topic 'numbers', key 'block_timeout': "
+                        "'5m': unknown unit 'm'"));
+}
+
 // Integers are range-checked before they are narrowed: 4294967295 used to become -1, "unset",
 // and the default domain was used without a word.
 TEST(DdsSection, DomainIdOutOfRangeIsRefusedNotWrapped) {
