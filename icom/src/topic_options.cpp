@@ -121,53 +121,84 @@ std::string_view to_string(WaitStrategy value) noexcept {
   return name_of(value, wait_names);
 }
 
+namespace {
+
+void set_dds_type(TopicOptions& options, std::string_view value) {
+  const auto type = trim(value);
+  if (type == "sensor_msgs/Image" || type == "sensor_msgs/msg/Image")
+    options.ros2 = true;
+  else if (type == "icom" || type.empty())
+    options.ros2 = false;
+  else
+    throw Error("unknown dds_type '" + std::string(value) + "' (allowed: icom, sensor_msgs/Image)");
+}
+
+// Every key of a [topic:NAME] section, in the order of the documentation.
+const std::array<OptionKey<TopicOptions>, 16> topic_key_table{{
+    {"transport", "inproc, shm, dds or auto (the Domain's choice)",
+     [](TopicOptions& o, std::string_view v) { o.transport = parse_transport(v); }},
+    {"depth", "queue length, 1 ... 1024",
+     [](TopicOptions& o, std::string_view v) { o.depth = parse_count(v, "depth"); }},
+    {"policy", "keep_latest or block: what a writer does when the queue is full",
+     [](TopicOptions& o, std::string_view v) { o.policy = parse_policy(v); }},
+    {"max_payload", "frame payload bytes (a size: 4MiB, 64KiB, 1.5MB)",
+     [](TopicOptions& o, std::string_view v) { o.max_payload = parse_size(v); }},
+    {"wait", "block, spin_then_block or busy_poll: how an endpoint waits",
+     [](TopicOptions& o, std::string_view v) { o.wait = parse_wait_strategy(v); }},
+    {"block_timeout", "how long a writer waits under policy = block (a duration)",
+     [](TopicOptions& o, std::string_view v) { o.block_timeout = parse_duration(v); }},
+    {"max_held", "slots beyond depth for loans and held samples, 1 ... 1024",
+     [](TopicOptions& o, std::string_view v) { o.max_held = parse_count(v, "max_held"); }},
+    {"max_endpoints", "endpoints attached at once, 2 ... 1024",
+     [](TopicOptions& o, std::string_view v) { o.max_endpoints = parse_count(v, "max_endpoints"); }},
+    {"timestamps", "true/false: stamp publish times and time receives (latency statistics)",
+     [](TopicOptions& o, std::string_view v) { o.timestamps = parse_bool(v); }},
+    {"reliability", "DDS: reliable or best_effort",
+     [](TopicOptions& o, std::string_view v) { o.reliability = parse_reliability(v); }},
+    {"durability", "DDS: volatile or transient_local",
+     [](TopicOptions& o, std::string_view v) { o.durability = parse_durability(v); }},
+    {"deadline", "DDS deadline period (a duration); 0 = none",
+     [](TopicOptions& o, std::string_view v) { o.deadline = parse_duration(v); }},
+    {"ros2", "DDS: true/false, the topic is rt/NAME of sensor_msgs/Image for ROS 2",
+     [](TopicOptions& o, std::string_view v) { o.ros2 = parse_bool(v); }},
+    {"ros2_frame_id", "DDS, ros2: the header frame_id of published images",
+     [](TopicOptions& o, std::string_view v) { o.ros2_frame_id = std::string(trim(v)); }},
+    {"dds_type", "DDS: icom or sensor_msgs/Image (the same as ros2 = true)", set_dds_type},
+    {"bridge_dds", "true/false: PUB-SUB writers on inproc or shm also publish over DDS",
+     [](TopicOptions& o, std::string_view v) { o.bridge_dds = parse_bool(v); }},
+}};
+
+template <class Target, std::size_t N>
+std::string join_keys(const std::array<OptionKey<Target>, N>& table) {
+  std::string keys;
+  for (const auto& entry : table) keys += (keys.empty() ? "" : ", ") + std::string(entry.key);
+  return keys;
+}
+
+template <class Target, std::size_t N>
+const OptionKey<Target>* find_key(const std::array<OptionKey<Target>, N>& table, std::string_view key) {
+  for (const auto& entry : table) {
+    if (entry.key == key) return &entry;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+std::span<const OptionKey<TopicOptions>> topic_keys() noexcept {
+  return topic_key_table;
+}
+
 std::string_view option_keys() noexcept {
-  return "transport, depth, policy, max_payload, wait, block_timeout, max_held, max_endpoints, timestamps, "
-         "reliability, durability, deadline, ros2, ros2_frame_id, dds_type, bridge_dds";
+  static const std::string keys = join_keys(topic_key_table);
+  return keys;
 }
 
 void set_option(TopicOptions& options, std::string_view key, std::string_view value) {
   try {
-    if (key == "transport")
-      options.transport = parse_transport(value);
-    else if (key == "depth")
-      options.depth = parse_count(value, "depth");
-    else if (key == "policy")
-      options.policy = parse_policy(value);
-    else if (key == "max_payload")
-      options.max_payload = parse_size(value);
-    else if (key == "wait")
-      options.wait = parse_wait_strategy(value);
-    else if (key == "block_timeout")
-      options.block_timeout = parse_duration(value);
-    else if (key == "max_held")
-      options.max_held = parse_count(value, "max_held");
-    else if (key == "max_endpoints")
-      options.max_endpoints = parse_count(value, "max_endpoints");
-    else if (key == "reliability")
-      options.reliability = parse_reliability(value);
-    else if (key == "durability")
-      options.durability = parse_durability(value);
-    else if (key == "deadline")
-      options.deadline = parse_duration(value);
-    else if (key == "ros2")
-      options.ros2 = parse_bool(value);
-    else if (key == "bridge_dds")
-      options.bridge_dds = parse_bool(value);
-    else if (key == "timestamps")
-      options.timestamps = parse_bool(value);
-    else if (key == "ros2_frame_id")
-      options.ros2_frame_id = std::string(trim(value));
-    else if (key == "dds_type") {
-      const auto type = trim(value);
-      if (type == "sensor_msgs/Image" || type == "sensor_msgs/msg/Image")
-        options.ros2 = true;
-      else if (type == "icom" || type.empty())
-        options.ros2 = false;
-      else
-        throw Error("unknown dds_type '" + std::string(value) + "' (allowed: icom, sensor_msgs/Image)");
-    } else
-      throw Error("unknown key (allowed: " + std::string(option_keys()) + ")");
+    const auto* entry = find_key(topic_key_table, key);
+    if (entry == nullptr) throw Error("unknown key (allowed: " + std::string(option_keys()) + ")");
+    entry->set(options, value);
   } catch (const Error& error) {
     throw Error("topic '" + options.name + "', key '" + std::string(key) + "': " + error.what());
   }
@@ -250,36 +281,52 @@ void DdsSettings::validate() const {
   for (const auto& item : peers) check_token(item, "dds peer");
 }
 
+namespace {
+
+void set_domain_id(DdsSettings& settings, std::string_view value) {
+  // Range-checked before the cast: 4294967295 must not wrap to -1 ("unset").
+  const std::uint32_t id = parse_count(value, "domain_id");
+  if (id > 232) throw Error("dds: domain_id " + std::to_string(id) + " is outside 0 ... 232");
+  settings.domain_id = static_cast<int>(id);
+}
+
+// Every key of the [dds] section, in the order of the documentation.
+const std::array<OptionKey<DdsSettings>, 9> dds_key_table{{
+    {"domain_id", "Cyclone DDS domain id, 0 ... 232", set_domain_id},
+    {"interfaces", "network interfaces (names or addresses), comma-separated",
+     [](DdsSettings& d, std::string_view v) { d.interfaces = parse_list(v); }},
+    {"peers", "static unicast peers (addresses), comma-separated",
+     [](DdsSettings& d, std::string_view v) { d.peers = parse_list(v); }},
+    {"multicast", "true/false: allow multicast (discovery and data)",
+     [](DdsSettings& d, std::string_view v) { d.multicast = parse_bool(v); }},
+    {"max_participants", "processes per host and domain, 1 ... 120",
+     [](DdsSettings& d, std::string_view v) { d.max_participants = parse_count(v, "max_participants"); }},
+    {"fragment_size", "DDSI fragment (a size), 1024 ... 65000 bytes; 0 = tuned default",
+     [](DdsSettings& d, std::string_view v) { d.fragment_size = parse_size(v); }},
+    {"socket_buffer", "socket receive/send buffer (a size); 0 = tuned default",
+     [](DdsSettings& d, std::string_view v) { d.socket_buffer = parse_size(v); }},
+    {"config", "raw Cyclone XML or a file:// URI; replaces every other key",
+     [](DdsSettings& d, std::string_view v) { d.config = std::string(trim(v)); }},
+    {"match_grace", "how long a PUSH-PULL or REQ-REP reader is matched before it gets work (a duration)",
+     [](DdsSettings& d, std::string_view v) { d.match_grace = parse_duration(v); }},
+}};
+
+}  // namespace
+
+std::span<const OptionKey<DdsSettings>> dds_keys() noexcept {
+  return dds_key_table;
+}
+
 std::string_view dds_option_keys() noexcept {
-  return "domain_id, interfaces, peers, multicast, max_participants, fragment_size, socket_buffer, config, "
-         "match_grace";
+  static const std::string keys = join_keys(dds_key_table);
+  return keys;
 }
 
 void set_dds_option(DdsSettings& settings, std::string_view key, std::string_view value) {
   try {
-    if (key == "domain_id") {
-      // Range-checked before the cast: 4294967295 must not wrap to -1 ("unset").
-      const std::uint32_t id = parse_count(value, "domain_id");
-      if (id > 232) throw Error("dds: domain_id " + std::to_string(id) + " is outside 0 ... 232");
-      settings.domain_id = static_cast<int>(id);
-    } else if (key == "interfaces")
-      settings.interfaces = parse_list(value);
-    else if (key == "peers")
-      settings.peers = parse_list(value);
-    else if (key == "multicast")
-      settings.multicast = parse_bool(value);
-    else if (key == "max_participants")
-      settings.max_participants = parse_count(value, "max_participants");
-    else if (key == "fragment_size")
-      settings.fragment_size = parse_size(value);
-    else if (key == "socket_buffer")
-      settings.socket_buffer = parse_size(value);
-    else if (key == "config")
-      settings.config = std::string(trim(value));
-    else if (key == "match_grace")
-      settings.match_grace = parse_duration(value);
-    else
-      throw Error("unknown key (allowed: " + std::string(dds_option_keys()) + ")");
+    const auto* entry = find_key(dds_key_table, key);
+    if (entry == nullptr) throw Error("unknown key (allowed: " + std::string(dds_option_keys()) + ")");
+    entry->set(settings, value);
     settings.validate();
   } catch (const Error& error) {
     throw Error("dds key '" + std::string(key) + "': " + error.what());

@@ -84,6 +84,36 @@ TEST(TopicOptions, SizesTakeEveryUnit) {
   EXPECT_THROW((void)icom::parse_size("2PB"), icom::Error);
 }
 
+// One table per section: each key documented, set by set_option(), listed by option_keys().
+TEST(TopicOptions, KeyTablesAreWhatSetOptionAccepts) {
+  std::string listed;
+  for (const auto& entry : icom::topic_keys()) {
+    EXPECT_FALSE(entry.doc.empty()) << entry.key;
+    listed += (listed.empty() ? "" : ", ") + std::string(entry.key);
+  }
+  EXPECT_EQ(listed, icom::option_keys());
+  icom::TopicOptions options{.name = "t"};
+  icom::set_option(options, "depth", "7");
+  EXPECT_EQ(options.depth, 7u);
+  std::string dds_listed;
+  for (const auto& entry : icom::dds_keys()) {
+    EXPECT_FALSE(entry.doc.empty()) << entry.key;
+    dds_listed += (dds_listed.empty() ? "" : ", ") + std::string(entry.key);
+  }
+  EXPECT_EQ(dds_listed, icom::dds_option_keys());
+  EXPECT_EQ(
+      dds_listed,
+      "domain_id, interfaces, peers, multicast, max_participants, fragment_size, socket_buffer, config, "
+      "match_grace");
+  try {
+    icom::DdsSettings settings;
+    icom::set_dds_option(settings, "domian_id", "3");
+    FAIL() << "no exception";
+  } catch (const icom::Error& error) {
+    EXPECT_EQ(std::string(error.what()), "dds key 'domian_id': unknown key (allowed: " + dds_listed + ")");
+  }
+}
+
 TEST(TopicOptions, SetOptionByKey) {
   icom::TopicOptions options{.name = "stereo/raw"};
   icom::set_option(options, "transport", "shm");

@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -114,7 +115,18 @@ struct TopicOptions {
 /// @throws icom::Error for an unknown key or a bad value, naming both.
 void set_option(TopicOptions& options, std::string_view key, std::string_view value);
 
-/// @brief The configuration keys set_option() accepts.
+/// @brief A configuration key of `Target` (TopicOptions or DdsSettings): its name, one line of
+/// documentation, and the function that parses a value and stores it into `Target`.
+template <class Target>
+struct OptionKey {
+  std::string_view key;
+  std::string_view doc;
+  void (*set)(Target& target, std::string_view value);  ///< throws icom::Error naming the value
+};
+
+/// @brief Every key set_option() accepts, in the order of the documentation.
+std::span<const OptionKey<TopicOptions>> topic_keys() noexcept;
+/// @brief The keys of topic_keys(), comma-separated.
 std::string_view option_keys() noexcept;
 
 /// @throws icom::Error naming the bad value and the allowed ones.
@@ -172,7 +184,9 @@ struct DdsSettings {
 /// `fragment_size`, `socket_buffer` (sizes), `config`, `match_grace` (a duration).
 /// @throws icom::Error for an unknown key or a bad value, naming both.
 void set_dds_option(DdsSettings& settings, std::string_view key, std::string_view value);
-/// @brief The keys set_dds_option() accepts.
+/// @brief Every key set_dds_option() accepts, in the order of the documentation.
+std::span<const OptionKey<DdsSettings>> dds_keys() noexcept;
+/// @brief The keys of dds_keys(), comma-separated.
 std::string_view dds_option_keys() noexcept;
 /// @brief The Cyclone XML configuration `settings` stand for (case 2 and 4 above), or
 /// `settings.config` when set; empty when `$CYCLONEDDS_URI` is what will be used.
