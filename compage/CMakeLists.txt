@@ -1,6 +1,14 @@
 # libcompage: component API, plugin registry, .ini configuration, runtime.
 add_library(compage SHARED
-  src/config.cpp
+  src/config/builtin_keys.cpp
+  src/config/hosts.cpp
+  src/config/instance.cpp
+  src/config/process_groups.cpp
+  src/config/reference.cpp
+  src/config/system_config.cpp
+  src/config/system_section.cpp
+  src/config/topics.cpp
+  src/config/validator.cpp
   src/context.cpp
   src/ini_document.cpp
   src/parameter.cpp
