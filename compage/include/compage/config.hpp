@@ -180,6 +180,10 @@ const Schema& host_schema();
 /// used by `compage reference` and docs/configuration.md.
 std::string markdown_table(const Schema& schema);
 
+/// @brief The reference of every built-in section and key in Markdown: what `compage reference`
+/// prints before the components' parameters, and docs/configuration.md holds (generated).
+std::string builtin_reference();
+
 /// @brief " (did you mean 'x'?)" when `word` looks like a typo of a candidate, else "".
 std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates);
 

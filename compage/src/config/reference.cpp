@@ -111,6 +111,32 @@ void describe_ports(std::string& out, const ComponentInfo& component, const std:
 
 }  // namespace
 
+std::string builtin_reference() {
+  std::string out;
+  out += fmt::format("### [system]\n\n{}\n", markdown_table(system_schema()));
+  out += fmt::format("### Every instance section `[component:instance]`\n\n{}\n",
+                     markdown_table(builtin_instance_schema()));
+  out += fmt::format("### Periodic instances only\n\n{}\n", markdown_table(periodic_schema()));
+  out +=
+      "### Ports of an instance\n\n| key | value |\n|---|---|\n"
+      "| `out.PORT` | topic of an output port (publisher, pusher, requester); default `INSTANCE/PORT` |\n"
+      "| `in.PORT` | topic of an input port (subscriber, puller, replier); required |\n"
+      "| `wait.PORT` | the endpoint's wait strategy: block, spin_then_block, busy_poll |\n\n";
+  out += fmt::format("### [topic:NAME]\n\n{}\nand icom's topic keys: {} (see icom.md).\n",
+                     markdown_table(topic_schema()), icom::option_keys());
+  out += fmt::format(
+      "\n### [process:NAME]\n\nThe restart policy of a process group (also settable on its instances; see "
+      "placement.md).\n\n{}",
+      markdown_table(process_schema()));
+  out += fmt::format(
+      "\n### [host:NAME]\n\nA machine of a multi-host system (`host = NAME` on instances; `compage run FILE "
+      "--host NAME` on each machine; see placement.md).\n\n{}",
+      markdown_table(host_schema()));
+  out += fmt::format("\n### [dds]\n\nicom's DDS settings (icom::set_dds_option): {} (see icom.md).\n",
+                     icom::dds_option_keys());
+  return out;
+}
+
 std::string default_section(const ComponentInfo& component, const std::string& instance) {
   std::string out;
   out += comment(fmt::format("{} - {}", component.name, component.summary));

@@ -16,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "compage/config.hpp"
 #include "icom/shm_names.hpp"
 #include "test_support.hpp"
 
@@ -221,6 +222,13 @@ TEST_F(CliTest, ConfigPrintsASectionThatValidates) {
   const auto r = run({"config", "test_all_types", "--plugin-path", good});
   EXPECT_THAT(r.out, HasSubstr("[test_all_types:test_all_types]\n"));
   EXPECT_THAT(r.out, HasSubstr("\ndevice = /dev/null\n"));
+}
+
+// The reference `compage reference` prints (and docs/configuration.md holds) is the library's.
+TEST_F(CliTest, ReferenceIsTheLibrarysBuiltinReference) {
+  const auto r = run({"reference"});
+  EXPECT_EQ(r.exit_code, 0) << r;
+  EXPECT_EQ(r.out, compage::builtin_reference());
 }
 
 TEST_F(CliTest, ConfigOfAnUnknownComponent) {
