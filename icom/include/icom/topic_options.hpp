@@ -10,9 +10,12 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "icom/units.hpp"  // parse_duration, parse_size: the grammar of sizes and durations
 
 namespace icom {
 
@@ -105,15 +108,25 @@ struct TopicOptions {
 /// @brief Sets one option from its configuration key and text value.
 ///
 /// Keys: `transport`, `depth`, `policy`, `max_payload` (bytes, or with KiB/MiB/GiB/kB/MB/GB),
-/// `wait`, `block_timeout` (ns/us/ms/s), `max_held`, `max_endpoints`, `timestamps` (true/false);
-/// DDS: `reliability`
-/// (reliable, best_effort), `durability` (volatile, transient_local), `deadline` (a
-/// duration), `ros2` (true/false), `ros2_frame_id`, `bridge_dds` (true/false);
-/// `dds_type = sensor_msgs/Image` is the same as `ros2 = true`.
+/// `wait`, `block_timeout` (a duration, see units.hpp), `max_held`, `max_endpoints`, `timestamps`
+/// (true/false); DDS: `reliability` (reliable, best_effort), `durability` (volatile, transient_local),
+/// `deadline` (a duration), `ros2` (true/false), `ros2_frame_id`, `bridge_dds` (true/false); `dds_type =
+/// sensor_msgs/Image` is the same as `ros2 = true`.
 /// @throws icom::Error for an unknown key or a bad value, naming both.
 void set_option(TopicOptions& options, std::string_view key, std::string_view value);
 
-/// @brief The configuration keys set_option() accepts.
+/// @brief A configuration key of `Target` (TopicOptions or DdsSettings): its name, one line of
+/// documentation, and the function that parses a value and stores it into `Target`.
+template <class Target>
+struct OptionKey {
+  std::string_view key;
+  std::string_view doc;
+  void (*set)(Target& target, std::string_view value);  ///< throws icom::Error naming the value
+};
+
+/// @brief Every key set_option() accepts, in the order of the documentation.
+std::span<const OptionKey<TopicOptions>> topic_keys() noexcept;
+/// @brief The keys of topic_keys(), comma-separated.
 std::string_view option_keys() noexcept;
 
 /// @throws icom::Error naming the bad value and the allowed ones.
@@ -121,10 +134,6 @@ Transport parse_transport(std::string_view text);
 Pattern parse_pattern(std::string_view text);
 Policy parse_policy(std::string_view text);
 WaitStrategy parse_wait_strategy(std::string_view text);
-/// @brief "4194304", "64KiB", "4 MiB", "1.5MB"; throws icom::Error.
-std::size_t parse_size(std::string_view text);
-/// @brief "250ms", "2s", "100us", "0"; throws icom::Error.
-std::chrono::nanoseconds parse_duration(std::string_view text);
 
 std::string_view to_string(Transport value) noexcept;
 std::string_view to_string(Pattern value) noexcept;
@@ -175,7 +184,9 @@ struct DdsSettings {
 /// `fragment_size`, `socket_buffer` (sizes), `config`, `match_grace` (a duration).
 /// @throws icom::Error for an unknown key or a bad value, naming both.
 void set_dds_option(DdsSettings& settings, std::string_view key, std::string_view value);
-/// @brief The keys set_dds_option() accepts.
+/// @brief Every key set_dds_option() accepts, in the order of the documentation.
+std::span<const OptionKey<DdsSettings>> dds_keys() noexcept;
+/// @brief The keys of dds_keys(), comma-separated.
 std::string_view dds_option_keys() noexcept;
 /// @brief The Cyclone XML configuration `settings` stand for (case 2 and 4 above), or
 /// `settings.config` when set; empty when `$CYCLONEDDS_URI` is what will be used.
