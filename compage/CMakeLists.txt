@@ -35,6 +35,7 @@ add_library(compage::compage ALIAS compage)
 target_include_directories(compage PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(compage PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")  # private headers by room: "config/...", "runtime/..."
 target_link_libraries(compage PUBLIC icom::icom spdlog::spdlog Threads::Threads PRIVATE PkgConfig::INIH nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_compile_features(compage PUBLIC cxx_std_20)
 target_compile_definitions(compage PRIVATE

@@ -110,24 +110,7 @@ int command_config(const PluginOptions& plugins, const std::string& name) {
 }
 
 int command_reference(const PluginOptions& plugins, bool with_components) {
-  fmt::print("### [system]\n\n{}\n", compage::markdown_table(compage::system_schema()));
-  fmt::print("### Every instance section `[component:instance]`\n\n{}\n",
-             compage::markdown_table(compage::builtin_instance_schema()));
-  fmt::print("### Periodic instances only\n\n{}\n", compage::markdown_table(compage::periodic_schema()));
-  fmt::print("### Ports of an instance\n\n| key | value |\n|---|---|\n"
-             "| `out.PORT` | topic of an output port (publisher, pusher, requester); default `INSTANCE/PORT` |\n"
-             "| `in.PORT` | topic of an input port (subscriber, puller, replier); required |\n"
-             "| `wait.PORT` | the endpoint's wait strategy: block, spin_then_block, busy_poll |\n\n");
-  fmt::print("### [topic:NAME]\n\n{}\nand icom's topic keys: {} (see icom.md).\n",
-             compage::markdown_table(compage::topic_schema()), icom::option_keys());
-  fmt::print("\n### [process:NAME]\n\nThe restart policy of a process group (also settable on its instances; see "
-             "placement.md).\n\n{}",
-             compage::markdown_table(compage::process_schema()));
-  fmt::print("\n### [host:NAME]\n\nA machine of a multi-host system (`host = NAME` on instances; `compage run FILE "
-             "--host NAME` on each machine; see placement.md).\n\n{}",
-             compage::markdown_table(compage::host_schema()));
-  fmt::print("\n### [dds]\n\nicom's DDS settings (icom::set_dds_option): {} (see icom.md).\n",
-             icom::dds_option_keys());
+  fmt::print("{}", compage::builtin_reference());
   if (with_components) {
     auto& registry = load_plugins(plugins, true);
     for (const auto& c : registry.components()) {

@@ -7,7 +7,7 @@
 
 #include <fmt/format.h>
 
-#include "../text.hpp"
+#include "text.hpp"
 
 namespace compage {
 namespace config {

@@ -5,7 +5,7 @@
 
 #include <fmt/format.h>
 
-#include "../text.hpp"
+#include "text.hpp"
 #include "builtin_keys.hpp"
 
 namespace compage::config {

@@ -5,7 +5,7 @@
 
 #include <icom/error.hpp>
 
-#include "../text.hpp"
+#include "text.hpp"
 #include "builtin_keys.hpp"
 
 namespace compage::config {

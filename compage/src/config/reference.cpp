@@ -3,7 +3,7 @@
 
 #include <fmt/format.h>
 
-#include "../ini_document.hpp"
+#include "ini_document.hpp"
 #include "compage/config.hpp"
 
 namespace compage {

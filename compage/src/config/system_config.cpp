@@ -2,7 +2,7 @@
 
 #include <fmt/format.h>
 
-#include "../text.hpp"
+#include "text.hpp"
 #include "compage/config.hpp"
 
 namespace compage {

@@ -8,8 +8,8 @@
 
 #include <fmt/format.h>
 
-#include "../ini_document.hpp"
-#include "../text.hpp"
+#include "ini_document.hpp"
+#include "text.hpp"
 #include "compage/error.hpp"
 
 namespace compage {
