@@ -87,7 +87,10 @@ void census_band_pairs(const CensusBandArgs& a, int y0, int y1, CensusWorkspace&
   const int slots = 2 * r + 1;  // rows y - r - 1 and y + r share a slot
 
   const BandLayout lay = pairs_layout(a, r);
-  BandScratch s = lay_out(lay, ws);
+  const BandScratch s = lay_out(lay, ws);
+  // Copies, filled row by row (feature_rows_of): s itself never escapes to a call, so its
+  // pointers stay in registers.
+  FeatureRows left_rows = s.left, right_rows = s.right;
   const std::size_t wpad = lay.width_padded, pstride = lay.sum_stride, hstride = lay.h_stride;
   const std::size_t fpad = lay.feature_pad;
   const int np = static_cast<int>(wpad / 2);  // pairs per row, a multiple of L
@@ -136,9 +139,9 @@ void census_band_pairs(const CensusBandArgs& a, int y0, int y1, CensusWorkspace&
   for (int v = y0 - r; v <= y0 + r; ++v) {
     std::uint8_t* slot = slot_of(v);
     const int yy = clamp_row(v);
-    feature_rows_of(a, yy, static_cast<int>(fpad), s.left, s.right, ws);
+    feature_rows_of(a, yy, static_cast<int>(fpad), left_rows, right_rows, ws);
     for (int p = 0; p < D; ++p) {
-      cost_row_any<true>(variant, s.left, s.right, mind + p, w, xend, kw, slot + static_cast<std::size_t>(p) * wpad, prow(p),
+      cost_row_any<true>(variant, left_rows, right_rows, mind + p, w, xend, kw, slot + static_cast<std::size_t>(p) * wpad, prow(p),
                          orow(p));
     }
   }
@@ -149,7 +152,7 @@ void census_band_pairs(const CensusBandArgs& a, int y0, int y1, CensusWorkspace&
     if (y > y0) {
       s_ring = slot_of(y + r);
       const int yy = clamp_row(y + r);
-      feature_rows_of(a, yy, static_cast<int>(fpad), s.left, s.right, ws);
+      feature_rows_of(a, yy, static_cast<int>(fpad), left_rows, right_rows, ws);
     }
     for (int x = 0; x < xend; x += L) {
       WtaState::reset(wta, x);
@@ -162,7 +165,7 @@ void census_band_pairs(const CensusBandArgs& a, int y0, int y1, CensusWorkspace&
       for (int j = 0; j < kGroup; ++j) {
         const int p = p0 + j;
         if (s_ring) {
-          cost_row_any<false>(variant, s.left, s.right, mind + p, w, xend, kw, s_ring + static_cast<std::size_t>(p) * wpad,
+          cost_row_any<false>(variant, left_rows, right_rows, mind + p, w, xend, kw, s_ring + static_cast<std::size_t>(p) * wpad,
                               prow(p), orow(p));
         }
         fix_edges(prow(p), orow(p));
