@@ -16,6 +16,7 @@ add_library(icom SHARED
   src/dds_serdata.cpp
   src/dds_transport.cpp
   src/domain.cpp
+  src/futex.cpp
   src/inproc_transport.cpp
   src/process_identity.cpp
   src/result.cpp

@@ -1,14 +1,8 @@
 #pragma once
 // What a Context refers to: the state compage keeps for one instance (private).
 
-#include <linux/futex.h>
-#include <sys/syscall.h>
-#include <unistd.h>
-
 #include <atomic>
-#include <cerrno>
 #include <chrono>
-#include <ctime>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -16,8 +10,9 @@
 #include <string>
 #include <vector>
 
-#include <icom/domain.hpp>
 #include <spdlog/logger.h>
+#include <icom/domain.hpp>
+#include <icom/internal/futex.hpp>
 
 #include "compage/config.hpp"
 #include "compage/statistics.hpp"
@@ -36,8 +31,7 @@ class InstanceCore {
         on_system_stop_(std::move(on_system_stop)),
         wake_on_stop_(stop_.get_token(), [this] {
           stop_word_.store(1, std::memory_order_release);
-          syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&stop_word_), FUTEX_WAKE_PRIVATE, INT32_MAX, nullptr,
-                  nullptr, 0);
+          icom::internal::futex_wake(stop_word_, icom::internal::FutexScope::process);
         }) {}
 
   const SystemConfig& system() const noexcept { return system_; }
@@ -72,13 +66,9 @@ class InstanceCore {
   // One futex wait with an absolute CLOCK_MONOTONIC deadline (what clock_nanosleep would do,
   // so periodic loops keep its precision), woken at once by a stop request.
   bool sleep_until(std::chrono::steady_clock::time_point deadline) {
-    static_assert(std::chrono::steady_clock::is_steady);
     while (stop_word_.load(std::memory_order_acquire) == 0) {
       if (std::chrono::steady_clock::now() >= deadline) return true;
-      const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline.time_since_epoch()).count();
-      const timespec absolute{static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
-      syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&stop_word_), FUTEX_WAIT_BITSET_PRIVATE, 0U, &absolute,
-              nullptr, FUTEX_BITSET_MATCH_ANY);
+      icom::internal::futex_wait_until(stop_word_, 0, deadline, icom::internal::FutexScope::process);
     }
     return false;
   }

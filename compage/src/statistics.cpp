@@ -1,7 +1,6 @@
 #include "compage/statistics.hpp"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <cstdlib>
 
@@ -9,57 +8,33 @@
 
 namespace compage {
 
-std::size_t DurationHistogram::index_of(std::uint64_t value) noexcept {
-  if (value < static_cast<std::uint64_t>(sub_count)) return static_cast<std::size_t>(value);
-  const int exponent = 63 - std::countl_zero(value);  // >= sub_bits
-  const int shift = exponent - sub_bits;
-  const auto mantissa = static_cast<std::size_t>((value >> shift) & (sub_count - 1));
-  return static_cast<std::size_t>(sub_count) + static_cast<std::size_t>(shift) * sub_count + mantissa;
-}
-
-double DurationHistogram::value_at(std::size_t index) noexcept {
-  if (index < static_cast<std::size_t>(sub_count)) return static_cast<double>(index);
-  const std::size_t shift = (index - sub_count) / sub_count;
-  const std::size_t mantissa = (index - sub_count) % sub_count;
-  const double low = std::ldexp(static_cast<double>(sub_count + mantissa), static_cast<int>(shift));
-  const double width = std::ldexp(1.0, static_cast<int>(shift));
-  return low + width / 2;
-}
-
 void DurationHistogram::add(std::int64_t nanoseconds) noexcept {
   const std::int64_t v = std::max<std::int64_t>(nanoseconds, 0);
-  const std::size_t index = index_of(static_cast<std::uint64_t>(v));
-  if (buckets_[index] != UINT32_MAX) ++buckets_[index];
+  buckets_.record(v);
   ++count_;
   const double x = static_cast<double>(v);
   const double delta = x - mean_;
   mean_ += delta / static_cast<double>(count_);
   m2_ += delta * (x - mean_);
-  max_ = std::max(max_, v);
 }
 
-double DurationHistogram::quantile(double q) const noexcept {
-  if (count_ == 0) return 0;
-  const auto rank = static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(count_)));
-  std::uint64_t seen = 0;
-  for (std::size_t i = 0; i < buckets_.size(); ++i) {
-    seen += buckets_[i];
-    if (seen >= std::max<std::uint64_t>(rank, 1)) {
-      return std::min(value_at(i), static_cast<double>(max_));
-    }
-  }
-  return static_cast<double>(max_);
+void DurationHistogram::reset() noexcept {
+  buckets_.reset();
+  count_ = 0;
+  mean_ = 0;
+  m2_ = 0;
 }
 
 DurationSummary DurationHistogram::summary() const noexcept {
   DurationSummary s;
   s.count = count_;
   if (count_ == 0) return s;
+  const auto percentiles = buckets_.percentiles();
   s.mean_ns = mean_;
   s.stddev_ns = count_ > 1 ? std::sqrt(m2_ / static_cast<double>(count_ - 1)) : 0.0;
-  s.p50_ns = quantile(0.50);
-  s.p99_ns = quantile(0.99);
-  s.max_ns = static_cast<double>(max_);
+  s.p50_ns = static_cast<double>(percentiles.p50);
+  s.p99_ns = static_cast<double>(percentiles.p99);
+  s.max_ns = static_cast<double>(percentiles.max);
   return s;
 }
 

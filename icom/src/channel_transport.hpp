@@ -11,6 +11,7 @@
 
 #include "channel.hpp"
 #include "channel_memory.hpp"
+#include "endpoint_counters.hpp"
 #include "icom/internal/topic_transport.hpp"
 
 namespace icom::internal {

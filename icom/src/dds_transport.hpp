@@ -30,6 +30,7 @@
 
 #include "dds_decode.hpp"
 #include "dds_serdata.hpp"
+#include "endpoint_counters.hpp"
 #include "icom/internal/topic_transport.hpp"
 
 namespace icom::internal {

@@ -1,12 +1,8 @@
 #include "wait.hpp"
 
-#include <linux/futex.h>
 #include <pthread.h>
-#include <sys/syscall.h>
 #include <unistd.h>
 
-#include <climits>
-#include <ctime>
 #include <thread>
 
 #include "process_identity.hpp"
@@ -15,23 +11,6 @@ namespace icom::internal {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-// FutexScope::shared: the word may live in a segment mapped by other processes; the kernel
-// keys shared futexes on the page, so different mappings meet. FutexScope::process: private
-// futexes, keyed on the address (no page lookup).
-void futex_wait(std::atomic<std::uint32_t>& word, std::uint32_t seen, std::chrono::nanoseconds timeout,
-                FutexScope scope) noexcept {
-  timespec relative{};
-  relative.tv_sec = static_cast<time_t>(timeout.count() / 1'000'000'000);
-  relative.tv_nsec = static_cast<long>(timeout.count() % 1'000'000'000);
-  const int op = scope == FutexScope::shared ? FUTEX_WAIT : FUTEX_WAIT_PRIVATE;
-  syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), op, seen, &relative, nullptr, 0);
-}
-
-void futex_wake(std::atomic<std::uint32_t>& word, FutexScope scope, int count = INT_MAX) noexcept {
-  const int op = scope == FutexScope::shared ? FUTEX_WAKE : FUTEX_WAKE_PRIVATE;
-  syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), op, count, nullptr, nullptr, 0);
-}
 
 // lock_owner_id(): gettid() once per thread; a forked child (whose only thread inherited the
 // parent thread's cache) reads it again.

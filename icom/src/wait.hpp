@@ -1,19 +1,17 @@
 #pragma once
-// Waiting for a 32-bit word in (possibly shared) memory to change: futex, spin, or both.
+// Waiting for a 32-bit word in (possibly shared) memory to change: futex, spin, or both; and
+// the futex lock word of a segment.
 
 #include <atomic>
 #include <chrono>
 #include <cstdint>
 
+#include "icom/internal/futex.hpp"  // FutexScope and the futex calls
 #include "icom/topic_options.hpp"
 
 namespace icom::internal {
 
 enum class WaitOutcome { changed, timeout, slice, stopped };
-
-// Where the word lives: in memory other processes may map (a shm segment: shared futexes, keyed
-// on the page) or only in this process (private futexes: no page lookup per wait and wake).
-enum class FutexScope { shared, process };
 
 // Returns when `word` no longer holds `seen` (changed; spurious returns are allowed), at
 // `deadline` (timeout), at `slice_end` (slice: the caller does housekeeping and waits

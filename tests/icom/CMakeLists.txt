@@ -3,6 +3,8 @@
 
 add_executable(icom_unit_tests options_test.cpp patterns_test.cpp statistics_test.cpp)
 target_link_libraries(icom_unit_tests PRIVATE icom::icom GTest::gtest_main)
+# statistics_test.cpp tests the transports' latency histogram (icom/src/endpoint_counters.hpp).
+target_include_directories(icom_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/icom/src)
 compage_target_warnings(icom_unit_tests)
 # Labels for every test of this directory (gtest_discover_tests flattens a LABELS list).
 set_property(DIRECTORY PROPERTY LABELS core icom)

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <thread>
 
+#include "endpoint_counters.hpp"
 #include "test_support.hpp"
 
 namespace {

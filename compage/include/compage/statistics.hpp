@@ -2,10 +2,11 @@
 /// @file statistics.hpp
 /// @brief Timing statistics of a loop: period, execution time, lateness, jitter, overruns.
 
-#include <array>
 #include <cstdint>
 #include <mutex>
 #include <string>
+
+#include <icom/histogram.hpp>
 
 #include "compage/parameter.hpp"
 
@@ -45,27 +46,21 @@ struct LoopStatistics {
 std::string format_statistics(const LoopStatistics& stats);
 
 /// @brief Allocation-free accumulator of durations: exact mean, deviation and maximum, and
-/// percentiles from a log-linear histogram (relative error below 1/64, about 1.6%).
+/// percentiles from icom's log-linear histogram (icom::LogHistogram, relative error below
+/// 1/64, about 1.6%; values up to 2^64 ns).
 ///
 /// Thread-safety: not thread-safe; LoopRecorder wraps it with a lock.
 class DurationHistogram {
  public:
   void add(std::int64_t nanoseconds) noexcept;
   DurationSummary summary() const noexcept;
-  void reset() noexcept { *this = DurationHistogram{}; }
+  void reset() noexcept;
 
  private:
-  static constexpr int sub_bits = 6;                 // 64 sub-buckets per power of two
-  static constexpr int sub_count = 1 << sub_bits;
-  static constexpr int bucket_count = (64 - sub_bits + 1) * sub_count;
-  static std::size_t index_of(std::uint64_t value) noexcept;
-  static double value_at(std::size_t index) noexcept;
-  double quantile(double q) const noexcept;
-  std::array<std::uint32_t, bucket_count> buckets_{};
+  icom::LogHistogram<64> buckets_;  // percentiles and the maximum
   std::uint64_t count_ = 0;
   double mean_ = 0;
   double m2_ = 0;  // Welford
-  std::int64_t max_ = 0;
 };
 
 /// @brief Records the iterations of one loop; the owning thread writes, any thread reads.

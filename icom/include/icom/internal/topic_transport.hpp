@@ -6,8 +6,6 @@
 /// Not part of the stable API: included by the public headers because the endpoint
 /// templates call it.
 
-#include <array>
-#include <atomic>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
@@ -120,108 +118,6 @@ class TopicTransport {
   /// pullers it routes to, matched for match_grace). 0 for readers. Called by the owning
   /// endpoint's thread (WriterEndpoint::wait_for_readers).
   virtual std::size_t readers() noexcept { return 0; }
-};
-
-/// @brief Publish-to-receive latencies of one endpoint: a log-linear histogram in fixed
-/// storage (no allocation), 32 sub-buckets per power of two from 32 ns (exact below), up to
-/// 2^36 ns (larger values count in the top bucket), and the exact maximum.
-///
-/// Thread-safety: one thread records (the endpoint's), any thread may read a snapshot; a
-/// record is a few relaxed loads and stores, no locked read-modify-write.
-class LatencyHistogram {
- public:
-  static constexpr unsigned sub_bits = 5;
-  static constexpr std::uint64_t sub_count = std::uint64_t{1} << sub_bits;
-  static constexpr unsigned max_bits = 36;
-  static constexpr std::size_t bucket_count = sub_count + (max_bits - sub_bits) * sub_count;
-
-  /// The bucket of a latency of `ns` nanoseconds.
-  static constexpr std::size_t bucket_of(std::uint64_t ns) noexcept {
-    if (ns < sub_count) return static_cast<std::size_t>(ns);
-    const auto exponent = static_cast<unsigned>(63 - __builtin_clzll(ns));
-    if (exponent >= max_bits) return bucket_count - 1;
-    const unsigned group = exponent - sub_bits;
-    return static_cast<std::size_t>(sub_count + group * sub_count + ((ns >> group) - sub_count));
-  }
-  /// The value a bucket stands for: the middle of its range.
-  static constexpr std::uint64_t value_of(std::size_t bucket) noexcept {
-    if (bucket < sub_count) return bucket;
-    const auto group = static_cast<unsigned>((bucket - sub_count) / sub_count);
-    const std::uint64_t lower = (sub_count + (bucket - sub_count) % sub_count) << group;
-    return lower + ((std::uint64_t{1} << group) - 1) / 2;
-  }
-
-  /// Records one latency; a negative one (clocks a few ns apart) counts as 0.
-  void record(std::int64_t ns) noexcept {
-    const std::uint64_t value = ns > 0 ? static_cast<std::uint64_t>(ns) : 0;
-    auto& bucket = buckets_[bucket_of(value)];
-    bucket.store(bucket.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
-    if (value > max_.load(std::memory_order_relaxed)) max_.store(value, std::memory_order_relaxed);
-  }
-
-  /// Fills the latency fields of `stats` (count, p50, p99, max).
-  void snapshot(EndpointStatistics& stats) const noexcept {
-    std::uint64_t total = 0;
-    for (const auto& bucket : buckets_) total += bucket.load(std::memory_order_relaxed);
-    stats.latency_count = total;
-    stats.latency_max_ns = max_.load(std::memory_order_relaxed);
-    if (total == 0) return;
-    // Nearest rank: the smallest value with at least q * total samples at or below it.
-    const std::uint64_t rank50 = (total + 1) / 2;
-    const std::uint64_t rank99 = total - total / 100;
-    std::uint64_t seen = 0;
-    bool have50 = false;
-    for (std::size_t b = 0; b < bucket_count; ++b) {
-      seen += buckets_[b].load(std::memory_order_relaxed);
-      if (!have50 && seen >= rank50) {
-        stats.latency_p50_ns = value_of(b);
-        have50 = true;
-      }
-      if (seen >= rank99) {
-        stats.latency_p99_ns = value_of(b);
-        break;
-      }
-    }
-    // A bucket's middle may lie above the largest value in it.
-    if (stats.latency_p50_ns > stats.latency_max_ns) stats.latency_p50_ns = stats.latency_max_ns;
-    if (stats.latency_p99_ns > stats.latency_max_ns) stats.latency_p99_ns = stats.latency_max_ns;
-  }
-
- private:
-  std::array<std::atomic<std::uint64_t>, bucket_count> buckets_{};
-  std::atomic<std::uint64_t> max_{0};
-};
-
-/// @brief The counters every transport keeps per endpoint, and their snapshot.
-///
-/// Thread-safety: updated by the endpoint's thread, read by snapshot() from any thread.
-struct EndpointCounters {
-  std::atomic<std::uint64_t> messages{0};
-  std::atomic<std::uint64_t> bytes{0};
-  std::atomic<std::uint64_t> skipped{0};
-  std::atomic<std::uint64_t> dropped{0};
-  std::atomic<std::uint64_t> timeouts{0};
-  std::atomic<std::uint64_t> would_block{0};
-  LatencyHistogram latency;  ///< readers of transports that carry publish_time_ns across
-
-  /// Adds to a counter that only the calling thread updates: a load and a store, not a
-  /// locked read-modify-write (the hot path).
-  static void add(std::atomic<std::uint64_t>& counter, std::uint64_t amount = 1) noexcept {
-    if (amount != 0)
-      counter.store(counter.load(std::memory_order_relaxed) + amount, std::memory_order_relaxed);
-  }
-
-  EndpointStatistics snapshot() const noexcept {
-    EndpointStatistics stats;
-    stats.messages = messages.load(std::memory_order_relaxed);
-    stats.bytes = bytes.load(std::memory_order_relaxed);
-    stats.skipped = skipped.load(std::memory_order_relaxed);
-    stats.dropped = dropped.load(std::memory_order_relaxed);
-    stats.timeouts = timeouts.load(std::memory_order_relaxed);
-    stats.would_block = would_block.load(std::memory_order_relaxed);
-    latency.snapshot(stats);
-    return stats;
-  }
 };
 
 /// Deadline `timeout` from now, saturating instead of overflowing.
