@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <utility>
 
 #include <opencv2/imgproc.hpp>
 
@@ -87,16 +88,50 @@ struct Case {
   CensusCost cost;
 };
 
-class CensusMatching : public testing::TestWithParam<Isa> {};
-
-TEST_P(CensusMatching, MatchesThePlainReferenceBitExact) {
-  const cv::Size s(93, 37);
-  // A shifted smooth random pair: a real match exists, plus noise so costs vary.
+// A shifted smooth random pair of size s: a real match exists, plus noise so costs vary.
+std::pair<cv::Mat, cv::Mat> shifted_pair(cv::Size s) {
   cv::Mat left = test::smooth_random_image({s.width + 24, s.height}, 3);
   cv::Mat right = left(cv::Rect(11, 0, s.width, s.height)).clone();
   left = left(cv::Rect(0, 0, s.width, s.height)).clone();
   cv::Mat noise = test::random_image(s, 8);
   cv::addWeighted(right, 0.9, noise, 0.1, 0, right);
+  return {left, right};
+}
+
+// The census matcher on isa against the plain reference, for case k: disparities and right
+// disparities bit-exact.
+void expect_matches_reference(const cv::Mat& left, const cv::Mat& right, const Case& k, Isa isa) {
+  const cv::Size s = left.size();
+  MatcherParameters p;
+  p.min_disparity = k.min_disparity;
+  p.num_disparities = k.num_disparities;
+  p.window_size = k.window;
+  p.uniqueness_ratio = k.uniqueness;
+  p.lr_tolerance = k.lr;
+  p.subpixel = k.subpixel;
+  p.threads = 2;
+  CensusMatcher m(p, k.cost, isa);
+  FeatureImage fl, fr;
+  m.compute_features(view<const std::uint8_t>(left), fl);
+  m.compute_features(view<const std::uint8_t>(right), fr);
+  cv::Mat disp(s, CV_16UC1), rdisp(s, CV_16SC1);
+  m.match(fl, fr, view<std::uint16_t>(disp), view<std::int16_t>(rdisp));
+  const Reference ref = reference_match(fl, fr, p, k.cost);
+  EXPECT_EQ(cv::norm(disp, ref.disparity, cv::NORM_INF), 0.0)
+      << "case D=" << k.num_disparities << " min=" << k.min_disparity << " w=" << k.window;
+  int right_mismatch = 0;
+  for (int y = 0; y < s.height; ++y)
+    for (int x = 0; x < s.width; ++x)
+      right_mismatch += rdisp.at<std::int16_t>(y, x) != ref.right[static_cast<std::size_t>(y) * s.width + x];
+  EXPECT_EQ(right_mismatch, 0) << "case D=" << k.num_disparities;
+  EXPECT_GT(cv::countNonZero(disp), s.area() / 4);
+}
+
+class CensusMatching : public testing::TestWithParam<Isa> {};
+
+TEST_P(CensusMatching, MatchesThePlainReferenceBitExact) {
+  const cv::Size s(93, 37);
+  const auto [left, right] = shifted_pair(s);
   const std::vector<Case> cases = {
       {0, 32, 5, 10, 1, true, {}},
       {3, 48, 9, 0, 0, false, {}},
@@ -112,30 +147,22 @@ TEST_P(CensusMatching, MatchesThePlainReferenceBitExact) {
       {4, 48, 5, 10, 1, true, {2, 1, 20, 1, 39}},
       {0, 16, 7, 0, 1, false, {0, 1, 63, 1, 63}},
   };
-  for (const Case& k : cases) {
-    MatcherParameters p;
-    p.min_disparity = k.min_disparity;
-    p.num_disparities = k.num_disparities;
-    p.window_size = k.window;
-    p.uniqueness_ratio = k.uniqueness;
-    p.lr_tolerance = k.lr;
-    p.subpixel = k.subpixel;
-    p.threads = 2;
-    CensusMatcher m(p, k.cost, GetParam());
-    FeatureImage fl, fr;
-    m.compute_features(view<const std::uint8_t>(left), fl);
-    m.compute_features(view<const std::uint8_t>(right), fr);
-    cv::Mat disp(s, CV_16UC1), rdisp(s, CV_16SC1);
-    m.match(fl, fr, view<std::uint16_t>(disp), view<std::int16_t>(rdisp));
-    const Reference ref = reference_match(fl, fr, p, k.cost);
-    EXPECT_EQ(cv::norm(disp, ref.disparity, cv::NORM_INF), 0.0)
-        << "case D=" << k.num_disparities << " min=" << k.min_disparity << " w=" << k.window;
-    int right_mismatch = 0;
-    for (int y = 0; y < s.height; ++y)
-      for (int x = 0; x < s.width; ++x) right_mismatch += rdisp.at<std::int16_t>(y, x) != ref.right[static_cast<std::size_t>(y) * s.width + x];
-    EXPECT_EQ(right_mismatch, 0) << "case D=" << k.num_disparities;
-    EXPECT_GT(cv::countNonZero(disp), s.area() / 4);
-  }
+  for (const Case& k : cases) expect_matches_reference(left, right, k, GetParam());
+}
+
+// The cost terms the cases above leave out (census alone; census and intensity), each with the
+// column sums' cost difference in signed bytes (cost cap <= 127) and in 16 bits: every
+// compiled variant of the raw cost (CostVariant in kernels/census/cost.inc) is bit-exact.
+TEST_P(CensusMatching, EveryCostVariantMatchesThePlainReferenceBitExact) {
+  const cv::Size s(93, 37);
+  const auto [left, right] = shifted_pair(s);
+  const std::vector<Case> cases = {
+      {0, 32, 9, 10, 1, true, {2, 0, 32, 0, 32}},  // census, cap 48
+      {3, 48, 7, 10, 1, true, {8, 0, 32, 0, 32}},  // census, cap 192
+      {0, 32, 9, 10, 1, true, {2, 1, 40, 0, 32}},  // census and intensity, cap 88
+      {1, 48, 5, 5, 1, true, {4, 2, 40, 0, 32}},   // census and intensity, cap 176
+  };
+  for (const Case& k : cases) expect_matches_reference(left, right, k, GetParam());
 }
 
 TEST(CensusCostLimits, CapsAbove63AndCostsAbove255AreRejectedByName) {
