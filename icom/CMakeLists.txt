@@ -26,6 +26,7 @@ add_library(icom SHARED
   src/dds/undecodable.cpp
   src/dds/wire_format.cpp
   src/domain.cpp
+  src/futex.cpp
   src/inproc_transport.cpp
   src/process_identity.cpp
   src/result.cpp

@@ -35,6 +35,7 @@
 #include "dds/router.hpp"
 #include "dds/slot_pool.hpp"
 #include "dds/wire_format.hpp"
+#include "endpoint_counters.hpp"
 #include "icom/internal/topic_transport.hpp"
 
 namespace icom::internal {
