@@ -34,3 +34,11 @@ add_test(NAME docs_examples
           ${COMPAGE_DOC_PAGES}
   COMMAND_EXPAND_LISTS)
 set_tests_properties(docs_examples PROPERTIES TIMEOUT 600 LABELS docs)
+
+# The plots of docs/benchmarks.md, drawn again from the committed outputs (bench/results/) into
+# the build tree: the plot script keeps reading what the benchmarks print. Debian's python3 has
+# python3-matplotlib (scripts/setup); a Python found earlier on PATH may not.
+add_test(NAME bench_plots
+  COMMAND sh -c "for py in \"$0\" /usr/bin/python3; do \"$py\" -c 'import matplotlib' 2>/dev/null && exec \"$py\" \"$1\" --require-all --out \"$2\"; done; echo 'bench_plots: no python3 with matplotlib (scripts/setup installs python3-matplotlib)'; exit 1"
+          ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/bench/plot_benchmarks.py ${CMAKE_CURRENT_BINARY_DIR}/bench_plots)
+set_tests_properties(bench_plots PROPERTIES TIMEOUT 120 LABELS docs)
