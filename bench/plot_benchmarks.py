@@ -169,7 +169,7 @@ def plot_icom_throughput(machines, out, written):
                 have.append((m, rows))
     if not have:
         return
-    fig, axes = plt.subplots(1, len(have), figsize=(5.5 * len(have), 3.8), squeeze=False)
+    fig, axes = plt.subplots(1, len(have), figsize=(5.5 * len(have), 3.8), squeeze=False, sharey=True)
     for ax, (machine, rows) in zip(axes[0], have):
         payloads = sorted({r['payload'] for r in rows}, key=payload_key)
         x = range(len(payloads))
