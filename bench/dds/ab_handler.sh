@@ -1,6 +1,6 @@
 #!/bin/bash
-# Alternating before/after runs of bench_dds with handlers (docs/benchmarks.md, "icom over DDS":
-# "Copying publishes straight from the caller's bytes", "A compact envelope"): OLD holds the base commit's bench_dds
+# Alternating before/after runs of bench_dds with handlers (docs/benchmarks.md, "Reproducing";
+# the runs of "icom over DDS" in its history used it): OLD holds the base commit's bench_dds
 # and libicom (built from that commit and copied there: the endpoint templates of the new
 # headers call a virtual the old library does not have, so the old library needs the old
 # binary), the new ones are this tree's build/. Rounds alternate which goes first.
