@@ -271,10 +271,10 @@ def plot_stereo(machines, out, written):
             ax.barh(y_census, med[key], left=left, height=0.7, color=color, label=key if i == 0 else None)
             left += med[key]
         ax.text(left + 1, y_census, f'{med["end-to-end"]:.1f} ms end-to-end', va='center', fontsize=8)
-        cpu = f', CPU time {med["CPU / BM"]:.2f}' if med.get('CPU / BM') else ''
+        cpu = f', in CPU time {med["CPU / BM"]:.2f}' if med.get('CPU / BM') else ''
         ax.barh(y_bm, med['StereoBM'], height=0.7, color='grey', label='cv::StereoBM' if i == 0 else None)
         ax.text(med['StereoBM'] + 1, y_bm,
-                f'{med["StereoBM"]:.1f} ms (census / BM in the same run {med["/ BM"]:.2f}{cpu})',
+                f'{med["StereoBM"]:.1f} ms (census / BM {med["/ BM"]:.2f}{cpu})',
                 va='center', fontsize=8)
         title = machine.titled(*outputs).replace(', load', '\nload')
         labels += [(y_census, f'census, {title}, median of {runs} runs'), (y_bm, 'StereoBM, same runs')]
@@ -282,7 +282,7 @@ def plot_stereo(machines, out, written):
     ax.set_yticks([y for y, _ in labels], [t for _, t in labels], fontsize=7)
     ax.invert_yaxis()
     ax.set_xlabel('ms per frame, 1440x1080, 128 disparities, 2 threads')
-    ax.set_xlim(0, 1.6 * max(max(m['StereoBM'], m['end-to-end']) for _, m, _, _ in have))
+    ax.set_xlim(0, 1.8 * max(max(m['StereoBM'], m['end-to-end']) for _, m, _, _ in have))
     ax.legend(fontsize=7, loc='upper right')
     ax.grid(True, axis='x', alpha=0.3)
     save(fig, out, 'bench-stereo.png', written)
