@@ -5,7 +5,7 @@
 // Cyclone's default serdata (what a topic made from the idlc descriptor gets) serialises every
 // written sample into a fresh heap buffer and copies every received one into another; at 9 MiB
 // a fresh buffer is ~2300 page faults and a full pass over memory that was not in cache, per
-// message and side (docs/benchmarks.md, "icom's own serdata"). Here:
+// message and side (measured when this serdata replaced it: commit history of this file). Here:
 //  - A loaned, published slot goes out as it is: the slot's memory has room for the CDR prefix
 //    (the 4-byte encapsulation, the envelope's 100 fixed bytes, the sequence length) just
 //    before the payload and for the padding after it, so the serialised sample is one
