@@ -5,8 +5,8 @@
 
 #include <fmt/format.h>
 
-#include "text.hpp"
 #include "builtin_keys.hpp"
+#include "text.hpp"
 
 namespace compage::config {
 

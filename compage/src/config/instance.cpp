@@ -5,8 +5,8 @@
 
 #include <icom/error.hpp>
 
-#include "text.hpp"
 #include "builtin_keys.hpp"
+#include "text.hpp"
 
 namespace compage::config {
 namespace {

@@ -3,8 +3,8 @@
 
 #include <fmt/format.h>
 
-#include "ini_document.hpp"
 #include "compage/config.hpp"
+#include "ini_document.hpp"
 
 namespace compage {
 

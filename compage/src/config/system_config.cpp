@@ -2,8 +2,8 @@
 
 #include <fmt/format.h>
 
-#include "text.hpp"
 #include "compage/config.hpp"
+#include "text.hpp"
 
 namespace compage {
 

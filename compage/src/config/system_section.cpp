@@ -4,8 +4,8 @@
 
 #include <icom/error.hpp>
 
-#include "text.hpp"
 #include "builtin_keys.hpp"
+#include "text.hpp"
 
 namespace compage::config {
 

@@ -8,8 +8,8 @@
 
 #include <icom/error.hpp>
 
-#include "text.hpp"
 #include "builtin_keys.hpp"
+#include "text.hpp"
 
 namespace compage::config {
 namespace {

@@ -8,9 +8,9 @@
 
 #include <fmt/format.h>
 
+#include "compage/error.hpp"
 #include "ini_document.hpp"
 #include "text.hpp"
-#include "compage/error.hpp"
 
 namespace compage {
 namespace config {

@@ -24,7 +24,6 @@ namespace {
 
 using namespace std::chrono_literals;
 
-
 std::vector<pid_t> live_pids_in(int fd) {
   std::string text;
   char buffer[4096];
