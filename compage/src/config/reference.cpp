@@ -3,7 +3,11 @@
 
 #include <fmt/format.h>
 
+#include <span>
+#include <string>
+
 #include "compage/config.hpp"
+#include "icom/topic_options.hpp"
 #include "ini_document.hpp"
 
 namespace compage {
@@ -109,6 +113,15 @@ void describe_ports(std::string& out, const ComponentInfo& component, const std:
   }
 }
 
+// icom's keys of one section (icom::topic_keys(), icom::dds_keys()) as a table: icom parses and
+// checks them, compage only lists and forwards them.
+template <class Target>
+std::string key_table(std::span<const icom::OptionKey<Target>> keys) {
+  std::string out = "| key | meaning |\n|---|---|\n";
+  for (const auto& key : keys) out += fmt::format("| `{}` | {} |\n", key.key, key.doc);
+  return out;
+}
+
 }  // namespace
 
 std::string builtin_reference() {
@@ -122,8 +135,8 @@ std::string builtin_reference() {
       "| `out.PORT` | topic of an output port (publisher, pusher, requester); default `INSTANCE/PORT` |\n"
       "| `in.PORT` | topic of an input port (subscriber, puller, replier); required |\n"
       "| `wait.PORT` | the endpoint's wait strategy: block, spin_then_block, busy_poll |\n\n";
-  out += fmt::format("### [topic:NAME]\n\n{}\nand icom's topic keys: {} (see icom.md).\n",
-                     markdown_table(topic_schema()), icom::option_keys());
+  out += fmt::format("### [topic:NAME]\n\n{}\nand icom's topic keys (see icom.md):\n\n{}",
+                     markdown_table(topic_schema()), key_table(icom::topic_keys()));
   out += fmt::format(
       "\n### [process:NAME]\n\nThe restart policy of a process group (also settable on its instances; see "
       "placement.md).\n\n{}",
@@ -132,8 +145,8 @@ std::string builtin_reference() {
       "\n### [host:NAME]\n\nA machine of a multi-host system (`host = NAME` on instances; `compage run FILE "
       "--host NAME` on each machine; see placement.md).\n\n{}",
       markdown_table(host_schema()));
-  out += fmt::format("\n### [dds]\n\nicom's DDS settings (icom::set_dds_option): {} (see icom.md).\n",
-                     icom::dds_option_keys());
+  out += fmt::format("\n### [dds]\n\nicom's DDS settings (icom::set_dds_option; see icom.md):\n\n{}",
+                     key_table(icom::dds_keys()));
   return out;
 }
 
