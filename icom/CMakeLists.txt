@@ -10,8 +10,9 @@ find_package(CycloneDDS REQUIRED)   # Debian: cyclonedds-dev (libddsc), cycloned
 idlc_generate(TARGET icom_dds_types FILES idl/icom_dds.idl idl/ros2_image.idl NO_TYPE_INFO)
 
 add_library(icom SHARED
-  src/channel.cpp
-  src/channel_transport.cpp
+  src/channel/channel.cpp
+  src/channel/transport.cpp
+  src/channel/wait.cpp
   src/dds/cyclone_domain.cpp
   src/dds/decode.cpp
   src/dds/envelope_format.cpp
@@ -27,15 +28,14 @@ add_library(icom SHARED
   src/dds/wire_format.cpp
   src/domain.cpp
   src/futex.cpp
-  src/inproc_transport.cpp
+  src/inproc/transport.cpp
   src/process_identity.cpp
   src/result.cpp
-  src/shm_directory.cpp
-  src/shm_segment.cpp
-  src/shm_transport.cpp
+  src/shm/directory.cpp
+  src/shm/segment.cpp
+  src/shm/transport.cpp
   src/topic_options.cpp
   src/units.cpp
-  src/wait.cpp
 )
 add_library(icom::icom ALIAS icom)
 target_include_directories(icom PUBLIC

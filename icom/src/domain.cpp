@@ -7,8 +7,8 @@
 #include "dds/transport.hpp"
 #include "icom/error.hpp"
 #include "icom/shm_names.hpp"
-#include "inproc_transport.hpp"
-#include "shm_transport.hpp"
+#include "inproc/transport.hpp"
+#include "shm/transport.hpp"
 
 namespace icom {
 namespace internal {

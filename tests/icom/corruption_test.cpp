@@ -11,7 +11,7 @@
 #include <cstring>
 #include <random>
 
-#include "layout.hpp"  // white-box: where to scribble
+#include "channel/layout.hpp"  // white-box: where to scribble
 #include "peer_process.hpp"
 #include "test_support.hpp"
 

@@ -15,7 +15,7 @@
 #include <thread>
 #include <vector>
 
-#include "layout.hpp"         // white-box: the lane head
+#include "channel/layout.hpp"  // white-box: the lane head
 #include "publish_clock.hpp"  // white-box: the clock
 #include "test_support.hpp"
 

@@ -10,11 +10,11 @@
 #include <random>
 #include <thread>
 
+#include "channel/wait.hpp"
 #include "dds/undecodable.hpp"
 #include "icom/error.hpp"
 #include "icom/frame.hpp"
 #include "publish_clock.hpp"
-#include "wait.hpp"
 
 namespace icom::internal {
 

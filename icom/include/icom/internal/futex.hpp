@@ -1,6 +1,6 @@
 #pragma once
 /// @file futex.hpp
-/// @brief Internal: the futex calls of icom's waits and locks (icom/src/wait.hpp) and of
+/// @brief Internal: the futex calls of icom's waits and locks (icom/src/channel/wait.hpp) and of
 /// compage's instance sleep, defined once in libicom.
 ///
 /// Not part of the stable API: installed because compage, built on icom, sleeps on a futex too.

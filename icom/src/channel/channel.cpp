@@ -1,4 +1,4 @@
-#include "channel.hpp"
+#include "channel/channel.hpp"
 
 #include <unistd.h>
 
@@ -9,9 +9,9 @@
 #include <limits>
 #include <new>
 
+#include "channel/wait.hpp"
 #include "icom/error.hpp"
 #include "icom/frame.hpp"
-#include "wait.hpp"
 
 namespace icom::internal {
 namespace {
@@ -928,7 +928,8 @@ void Channel::release(std::uint32_t p, const SlotView& view) noexcept {
     if (!guard) return;
     freed = free_if_unheld_locked(view.lane, view.index);
   }
-  if (freed) wake_waiters(lane_header(view.lane).released, lane_header(view.lane).released_waiters, futex_scope_);
+  if (freed)
+    wake_waiters(lane_header(view.lane).released, lane_header(view.lane).released_waiters, futex_scope_);
 }
 
 void Channel::withdraw(std::uint32_t p, std::uint64_t correlation) noexcept {

@@ -9,8 +9,8 @@
 #include <memory>
 #include <string_view>
 
-#include "channel.hpp"
-#include "channel_memory.hpp"
+#include "channel/channel.hpp"
+#include "channel/memory.hpp"
 #include "endpoint_counters.hpp"
 #include "icom/internal/topic_transport.hpp"
 

@@ -48,12 +48,12 @@
 #include <string>
 #include <string_view>
 
+#include "channel/layout.hpp"
+#include "channel/wait.hpp"
 #include "icom/internal/topic_transport.hpp"
 #include "icom/result.hpp"
-#include "layout.hpp"
 #include "process_identity.hpp"
 #include "publish_clock.hpp"
-#include "wait.hpp"
 
 namespace icom::internal {
 
@@ -176,8 +176,8 @@ class __attribute__((visibility("hidden"))) Channel {
   std::uint32_t find_take_locked(std::uint32_t participant, std::uint32_t lane,
                                  std::uint64_t correlation) noexcept;
   enum class Take { took, empty, contended, corrupt };
-  Take take_lock_free(std::uint32_t participant, std::uint32_t lane, SlotView& view, bool& freed,
-                      bool locked, bool timed) noexcept;
+  Take take_lock_free(std::uint32_t participant, std::uint32_t lane, SlotView& view, bool& freed, bool locked,
+                      bool timed) noexcept;
   bool unhold(std::uint32_t participant, std::uint32_t lane, std::uint32_t slot) noexcept;
   Result<void> publish_lock_free(std::uint32_t participant, SlotView& view, bool stamp) noexcept;
   std::uint64_t advance_head(LaneHeader& lane, std::uint32_t index) noexcept;

@@ -7,7 +7,7 @@
 #include <mutex>
 #include <string>
 
-#include "channel_transport.hpp"
+#include "channel/transport.hpp"
 
 namespace icom::internal {
 

@@ -76,7 +76,7 @@ struct alignas(cache_line) SegmentHeader {
   std::uint64_t identity_hash;
   char identity[identity_capacity];
   std::atomic<std::uint32_t> closing;  // set (under the lock) by whoever unlinks the segment
-  std::uint32_t participants_used;    // highest participant index joined + 1; under the lock, clamped on use
+  std::uint32_t participants_used;     // highest participant index joined + 1; under the lock, clamped on use
   std::uint64_t incarnations;          // participants ever joined; under the lock
   // The lock (futex word, see lock_word() in wait.hpp): 0 free, else the holder's thread id
   // (| lock_waiters_bit while others sleep). Until layout 3 a robust pthread mutex, whose
@@ -108,7 +108,8 @@ struct alignas(cache_line) LaneHeader {
   std::uint32_t reserved;
   std::atomic<std::uint64_t> last_sequence;  // the last sequence handed out
   // Second cache line: what writers waiting for room poll.
-  alignas(cache_line) std::atomic<std::uint32_t> released;  // futex word: +1 when a slot or queue room frees up
+  alignas(
+      cache_line) std::atomic<std::uint32_t> released;  // futex word: +1 when a slot or queue room frees up
   std::atomic<std::uint32_t> released_waiters;
 };
 
@@ -117,11 +118,11 @@ struct alignas(cache_line) LaneHeader {
 // lock-free publish) and read after an acquire load of `state` saw it queued; `size` is also
 // read under the lock while loaned (checks), so it too goes through atomic_ref.
 struct alignas(cache_line) SlotHeader {
-  std::uint32_t state;    // SlotState (atomic_ref)
-  std::uint32_t owner;    // participant that loaned it (state loaned)
-  std::uint32_t holders;  // unused since layout 2: the hold matrix' column is the count
-  std::uint32_t peer;     // REQ-REP: requester of a request / destination of a reply
-  std::uint64_t sequence; // atomic_ref
+  std::uint32_t state;     // SlotState (atomic_ref)
+  std::uint32_t owner;     // participant that loaned it (state loaned)
+  std::uint32_t holders;   // unused since layout 2: the hold matrix' column is the count
+  std::uint32_t peer;      // REQ-REP: requester of a request / destination of a reply
+  std::uint64_t sequence;  // atomic_ref
   std::uint64_t size;
   std::uint64_t correlation;
   std::int64_t publish_time_ns;

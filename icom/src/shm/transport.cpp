@@ -1,4 +1,4 @@
-#include "shm_transport.hpp"
+#include "shm/transport.hpp"
 
 #include <unistd.h>
 
@@ -7,8 +7,8 @@
 #include <thread>
 
 #include "icom/error.hpp"
-#include "shm_directory.hpp"
-#include "shm_segment.hpp"
+#include "shm/directory.hpp"
+#include "shm/segment.hpp"
 
 namespace icom::internal {
 

@@ -1,6 +1,6 @@
 #pragma once
 // ShmSegment: one shared-memory segment (a file in the user's segment directory, see
-// shm_directory.hpp) mapped into this process.
+// shm/directory.hpp) mapped into this process.
 //
 // Every process attached to a segment holds a shared flock() on it for as long as it is
 // attached (the kernel drops it when the process dies, whatever it did to the segment's
@@ -13,7 +13,7 @@
 #include <string>
 #include <string_view>
 
-#include "channel_memory.hpp"
+#include "channel/memory.hpp"
 
 namespace icom::internal {
 
@@ -23,13 +23,15 @@ class ShmSegment final : public ChannelMemory {
 
   // Creates `name` exclusively (O_CREAT | O_EXCL | O_NOFOLLOW, mode 0600) with `size` zeroed
   // bytes; nullptr when it exists already. @throws Error on any other failure.
-  static std::shared_ptr<ShmSegment> create(const std::string& name, std::size_t size, std::string_view topic);
+  static std::shared_ptr<ShmSegment> create(const std::string& name, std::size_t size,
+                                            std::string_view topic);
   // Opens an existing segment and waits for its creator to finish initialising it. Status
   // `missing`: it vanished; `stale`: it was removed, as it never became ready (its creator
   // died) or has a corrupt header and no live process uses it; `busy`: another process is
   // replacing it. @throws Error when it belongs to another user, is accessible to others, or
   // is corrupt while live processes use it (the message says how to remove it).
-  static std::shared_ptr<ShmSegment> open(const std::string& name, std::string_view topic, OpenStatus& status);
+  static std::shared_ptr<ShmSegment> open(const std::string& name, std::string_view topic,
+                                          OpenStatus& status);
   // Removes the name if it still refers to this segment (not to a newer one).
   static void unlink_if_same(const std::string& name, ino_t inode) noexcept;
   // "remove it with: rm '<path>'": for the messages about corrupt segments.

@@ -1,4 +1,4 @@
-#include "wait.hpp"
+#include "channel/wait.hpp"
 
 #include <pthread.h>
 #include <unistd.h>
@@ -73,11 +73,13 @@ WaitOutcome wait_for_change(std::atomic<std::uint32_t>& word, std::atomic<std::u
   return now >= slice_end ? WaitOutcome::slice : WaitOutcome::changed;
 }
 
-void wake_waiters(std::atomic<std::uint32_t>& word, std::atomic<std::uint32_t>& waiters, FutexScope scope) noexcept {
+void wake_waiters(std::atomic<std::uint32_t>& word, std::atomic<std::uint32_t>& waiters,
+                  FutexScope scope) noexcept {
   if (waiters.load(std::memory_order_seq_cst) != 0) futex_wake(word, scope);
 }
 
-void bump_and_wake(std::atomic<std::uint32_t>& word, std::atomic<std::uint32_t>& waiters, FutexScope scope) noexcept {
+void bump_and_wake(std::atomic<std::uint32_t>& word, std::atomic<std::uint32_t>& waiters,
+                   FutexScope scope) noexcept {
   word.fetch_add(1, std::memory_order_seq_cst);
   wake_waiters(word, waiters, scope);
 }

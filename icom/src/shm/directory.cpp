@@ -1,4 +1,4 @@
-#include "shm_directory.hpp"
+#include "shm/directory.hpp"
 
 #include <dirent.h>
 #include <fcntl.h>
@@ -15,9 +15,9 @@
 #include <mutex>
 #include <vector>
 
+#include "channel/layout.hpp"
 #include "icom/error.hpp"
 #include "icom/shm_names.hpp"
-#include "layout.hpp"
 
 namespace icom::internal {
 namespace {

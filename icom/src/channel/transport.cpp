@@ -1,4 +1,4 @@
-#include "channel_transport.hpp"
+#include "channel/transport.hpp"
 
 #include "icom/frame.hpp"
 

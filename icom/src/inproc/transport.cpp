@@ -1,4 +1,4 @@
-#include "inproc_transport.hpp"
+#include "inproc/transport.hpp"
 
 #include "icom/error.hpp"
 

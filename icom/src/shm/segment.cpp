@@ -1,4 +1,4 @@
-#include "shm_segment.hpp"
+#include "shm/segment.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -12,9 +12,9 @@
 #include <thread>
 #include <utility>
 
-#include "channel.hpp"
+#include "channel/channel.hpp"
 #include "icom/error.hpp"
-#include "shm_directory.hpp"
+#include "shm/directory.hpp"
 
 namespace icom::internal {
 namespace {
@@ -81,7 +81,8 @@ bool ShmSegment::sole_user() noexcept {
   return ::flock(fd_, LOCK_EX | LOCK_NB) == 0;
 }
 
-std::shared_ptr<ShmSegment> ShmSegment::create(const std::string& name, std::size_t size, std::string_view topic) {
+std::shared_ptr<ShmSegment> ShmSegment::create(const std::string& name, std::size_t size,
+                                               std::string_view topic) {
   const std::string what = describe(name, topic);
   const int directory = segment_directory().fd;
   FileDescriptor fd(::openat(directory, name.c_str(), O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC,
@@ -108,7 +109,8 @@ std::shared_ptr<ShmSegment> ShmSegment::create(const std::string& name, std::siz
   }
 }
 
-std::shared_ptr<ShmSegment> ShmSegment::open(const std::string& name, std::string_view topic, OpenStatus& status) {
+std::shared_ptr<ShmSegment> ShmSegment::open(const std::string& name, std::string_view topic,
+                                             OpenStatus& status) {
   const std::string what = describe(name, topic);
   FileDescriptor fd(::openat(segment_directory().fd, name.c_str(), O_RDWR | O_NOFOLLOW | O_CLOEXEC));
   if (fd.get() < 0) {
@@ -121,9 +123,11 @@ std::shared_ptr<ShmSegment> ShmSegment::open(const std::string& name, std::strin
   }
   struct stat info {};
   if (::fstat(fd.get(), &info) != 0) fail(what, "fstat", errno);
-  if (info.st_uid != ::geteuid()) throw Error(what + " belongs to another user (uid " + std::to_string(info.st_uid) + ")");
+  if (info.st_uid != ::geteuid())
+    throw Error(what + " belongs to another user (uid " + std::to_string(info.st_uid) + ")");
   if (!S_ISREG(info.st_mode)) throw Error(what + " is not a regular file; refusing it");
-  if ((info.st_mode & (S_IRWXG | S_IRWXO)) != 0) throw Error(what + " is accessible to other users; refusing it");
+  if ((info.st_mode & (S_IRWXG | S_IRWXO)) != 0)
+    throw Error(what + " is accessible to other users; refusing it");
 
   // Wait until the creator has sized and initialised it.
   const auto give_up = std::chrono::steady_clock::now() + ready_timeout;
@@ -153,8 +157,7 @@ std::shared_ptr<ShmSegment> ShmSegment::open(const std::string& name, std::strin
           throw Error(what +
                       " is corrupt: bad magic (not an icom segment, or scribbled over) and still in use; " +
                       removal_hint(name));
-        case Channel::Readiness::initialising:
-          break;
+        case Channel::Readiness::initialising: break;
       }
     }
     if (std::chrono::steady_clock::now() > give_up) {

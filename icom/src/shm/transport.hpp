@@ -8,15 +8,15 @@
 #include <string>
 #include <string_view>
 
-#include "channel_transport.hpp"
+#include "channel/transport.hpp"
 
 namespace icom::internal {
 
 class __attribute__((visibility("hidden"))) ShmTransport final : public ChannelTransport {
  public:
   // Attaches to (or creates) the segment of `options.name` in `system`. @throws Error.
-  static std::shared_ptr<ShmTransport> open(std::string_view system, const TopicOptions& options, Pattern pattern,
-                                            Role role, const TopicSpec& spec);
+  static std::shared_ptr<ShmTransport> open(std::string_view system, const TopicOptions& options,
+                                            Pattern pattern, Role role, const TopicSpec& spec);
   // The segment's file name in the user's segment directory (segment_file_name(), see
   // icom/shm_names.hpp).
   static std::string segment_name(std::string_view system, std::string_view topic);
