@@ -7,6 +7,11 @@ set(COMPAGE_SANITIZE "" CACHE STRING "Sanitizers: '', 'address;undefined' or 'th
 
 # Warnings apply to our own targets only (compage_target_warnings), never to consumers.
 set(COMPAGE_WARNING_FLAGS -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Wno-sign-conversion)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 at -O3 (the release preset) reports -Wrestrict inside std::string's own operator+ and
+  # insert (GCC bug 105329, fixed in GCC 13): a false positive in the standard library, not ours.
+  list(APPEND COMPAGE_WARNING_FLAGS -Wno-restrict)
+endif()
 if(COMPAGE_WERROR)
   list(APPEND COMPAGE_WARNING_FLAGS -Werror)
 endif()
