@@ -37,7 +37,10 @@ struct RunOptions {
 
 /// @brief Loads `options.file` as every process of a run does: indexes the plugins of
 /// options.plugin_paths then the default search path (a plugin is opened when first used),
-/// applies options.overrides and resolves the system for options.host.
+/// applies options.overrides and resolves the system for options.host. Blocks SIGINT and
+/// SIGTERM in the calling thread first (run() waits for them), so that threads a plugin's
+/// libraries start while they are opened inherit the mask; call it from the thread that calls
+/// run(), before the program starts threads of its own.
 /// @throws Error naming the file, line and key of every problem.
 SystemConfig load_system(const RunOptions& options);
 

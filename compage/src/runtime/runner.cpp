@@ -21,6 +21,7 @@
 #include "in_process.hpp"
 #include "janitor.hpp"
 #include "run_lock.hpp"
+#include "signal_waiter.hpp"
 #include "supervisor.hpp"
 
 namespace compage {
@@ -92,6 +93,10 @@ SystemConfig group_part(const SystemConfig& loaded, const std::string& file, con
 }  // namespace
 
 SystemConfig load_system(const RunOptions& options) {
+  // A plugin may start threads while it is opened (OpenBLAS, which OpenCV pulls in, starts its
+  // pool): block the stop signals first, so that those threads inherit the mask and a SIGINT or
+  // SIGTERM reaches run()'s waiter instead of killing the process through their default action.
+  runtime::block_stop_signals();
   // Only the plugins whose components the .ini uses are opened (ComponentRegistry::index):
   // every process of a system starts without loading, say, OpenCV for a plugin it never uses.
   auto& registry = ComponentRegistry::global();

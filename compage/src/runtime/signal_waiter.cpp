@@ -24,10 +24,14 @@ bool exits_at_once(const siginfo_t& first, const siginfo_t& second, std::chrono:
   return second.si_code != first.si_code || second.si_pid != first.si_pid;
 }
 
-SignalWaiter::SignalWaiter(std::function<void(int)> on_signal, std::function<void()> before_exit)
-    : on_signal_(std::move(on_signal)), before_exit_(std::move(before_exit)) {
+void block_stop_signals() noexcept {
   const sigset_t set = waited_signals();
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
+}
+
+SignalWaiter::SignalWaiter(std::function<void(int)> on_signal, std::function<void()> before_exit)
+    : on_signal_(std::move(on_signal)), before_exit_(std::move(before_exit)) {
+  block_stop_signals();
   thread_ = std::thread([this] {
     const sigset_t waited = waited_signals();
     bool received = false;

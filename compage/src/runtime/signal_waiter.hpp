@@ -21,6 +21,11 @@ inline constexpr std::chrono::milliseconds duplicate_signal_grace{1000};
 /// from another sender, or a SIGINT from the terminal (the kernel's: a second Ctrl-C).
 bool exits_at_once(const siginfo_t& first, const siginfo_t& second, std::chrono::nanoseconds after) noexcept;
 
+/// Blocks SIGINT and SIGTERM in the calling thread, so that every thread started afterwards
+/// (by compage, or by a library a plugin pulls in while it is opened) inherits the mask and the
+/// signals reach the waiter only. Idempotent.
+void block_stop_signals() noexcept;
+
 /// Blocks SIGINT and SIGTERM in the calling thread (so every thread started afterwards
 /// inherits the mask) and waits for them in a thread of its own. The first signal calls
 /// `on_signal`; a second one that exits_at_once() calls `before_exit` (remove what the run

@@ -316,6 +316,24 @@ TEST_P(CliSignalTest, ABusySystemStopsCleanlyOnASignal) {
   EXPECT_THAT(named("destruct"), ElementsAre("c", "b#1", "b#0", "a")) << "each exactly once, in reverse order";
 }
 
+// A plugin that starts a thread while it is loaded (OpenBLAS does, under OpenCV): before the
+// fix that thread did not block SIGTERM, so the signal killed the process (exit by signal, no
+// orderly stop, the control segment and the run lock left behind).
+TEST_P(CliSignalTest, AThreadAPluginStartsWhileLoadedDoesNotTakeTheSignal) {
+  const std::string system = compage_test::unique("pool");
+  const auto file =
+      system_file(run_ini("pool"), "[system]\nname = " + system + "\n[test_idle_with_pool:idle]\n");
+  Cli cli(dir, {"run", file.string(), "--plugin-path", COMPAGE_TEST_THREAD_AT_LOAD_DIR});
+  ASSERT_TRUE(eventually([&] { return !icom::shm_segments(system).empty(); })) << cli.err();
+  cli.signal(GetParam());
+  const auto r = cli.wait();
+  EXPECT_EQ(r.signal, 0) << r;
+  EXPECT_EQ(r.exit_code, 0) << r;
+  EXPECT_THAT(r.err,
+              HasSubstr(GetParam() == SIGINT ? "received SIGINT, stopping" : "received SIGTERM, stopping"));
+  EXPECT_TRUE(icom::shm_segments(system).empty()) << testing::PrintToString(icom::shm_segments(system));
+}
+
 INSTANTIATE_TEST_SUITE_P(Signals, CliSignalTest, testing::Values(SIGTERM, SIGINT),
                          [](const testing::TestParamInfo<int>& param_info) {
                            return std::string(param_info.param == SIGINT ? "SIGINT" : "SIGTERM");

@@ -27,12 +27,17 @@ compage_add_component(compage_test_empty SOURCES empty/test_empty.cpp
 compage_add_component(compage_test_ports SOURCES ports/test_ports.cpp
   NO_INSTALL OUTPUT_DIRECTORY "${COMPAGE_TEST_PLUGIN_ROOT}/ports")
 
-add_custom_target(compage_test_plugins DEPENDS compage_test_components compage_test_more compage_test_ports
+# Starts a thread while it is loaded (like OpenBLAS's pool): stop signals must still reach compage.
+compage_add_component(compage_test_thread_at_load SOURCES thread_at_load/test_thread_at_load.cpp
+  NO_INSTALL OUTPUT_DIRECTORY "${COMPAGE_TEST_PLUGIN_ROOT}/thread_at_load")
+
+add_custom_target(compage_test_plugins DEPENDS compage_test_thread_at_load compage_test_components compage_test_more compage_test_ports
   compage_test_abi_mismatch compage_test_undefined_symbol compage_test_duplicate compage_test_empty)
 
 # Paths handed to the test programs as compile definitions.
 set(COMPAGE_TEST_PLUGIN_DEFINITIONS
   COMPAGE_TEST_GOOD_DIR="$<TARGET_FILE_DIR:compage_test_components>"
+  COMPAGE_TEST_THREAD_AT_LOAD_DIR="$<TARGET_FILE_DIR:compage_test_thread_at_load>"
   COMPAGE_TEST_GOOD_PLUGIN="$<TARGET_FILE:compage_test_components>"
   COMPAGE_TEST_MORE_PLUGIN="$<TARGET_FILE:compage_test_more>"
   COMPAGE_TEST_ABI_DIR="$<TARGET_FILE_DIR:compage_test_abi_mismatch>"
