@@ -28,6 +28,9 @@ add_library(icom SHARED
   src/dds/wire_format.cpp
   src/domain.cpp
   src/futex.cpp
+  src/idl/dynamic.cpp
+  src/idl/registry.cpp
+  src/idl/type_info.cpp
   src/inproc/transport.cpp
   src/process_identity.cpp
   src/result.cpp

@@ -8,6 +8,7 @@ include_directories(${CMAKE_CURRENT_SOURCE_DIR}/support)  # helpers shared by th
 
 add_subdirectory(compage)
 add_subdirectory(icom)
+add_subdirectory(idl)   # typed IDL messages: descriptions, registry, CDR codecs
 if(TARGET stereo_core)
   add_subdirectory(stereo)           # the pixel-processing library
   add_subdirectory(stereo_pipeline)  # the components, tools and configs, end to end

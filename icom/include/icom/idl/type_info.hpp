@@ -61,3 +61,5 @@ template <Struct T>
 std::shared_ptr<const TypeInfo> describe();
 
 }  // namespace icom::idl
+
+#include "icom/idl/type_info_impl.hpp"  // IWYU pragma: export

@@ -1,0 +1,113 @@
+// libFuzzer target for the CDR readers of generated types: every byte string, read as the body
+// of a registered type, must be either decoded into a value that writes back and reads back
+// the same, or refused; never a crash, an out-of-bounds read, undefined behaviour or an
+// allocation the bytes do not justify. Where the C++ type is known, the static codec
+// (cdr_read<T>) must give the same verdict as the dynamic one (same error, offset and member),
+// and write the same bytes for what it accepted.
+//
+// The input's first byte picks the type (modulo the number of types): 0 t::Sample, 1 t::Inner,
+// 2 t::Wide, 3 pkg::msg::Point, then every other registered type (by name); the rest is the
+// body. Built with clang (-fsanitize=fuzzer,address,undefined) as idl_fuzz_cdr when clang is
+// installed; run: build/tests/idl/fuzz/idl_fuzz_cdr tests/idl/fuzz/corpus -max_total_time=60
+// The same entry point runs in the normal test suite over the corpus (fuzz_corpus_test.cpp).
+// Seeds: tests/idl/fuzz/make_corpus.py.
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <span>
+#include <vector>
+
+#include "handwritten_sample.hpp"
+#include "test_types.hpp"
+#include "test_values.hpp"
+// HOOK (generator, task G): include the shipped ROS 2 types' generated headers here (or link
+// their registration into this target); they register themselves and are fuzzed with the
+// dynamic codec below; add them to known_types() to fuzz their static codec too.
+
+// The static codec (idl/cdr_codec.hpp, included by idl/cdr.hpp) is compared when present.
+#if __has_include("icom/idl/cdr_codec.hpp")
+#define IDL_FUZZ_STATIC_CODEC 1
+#else
+#define IDL_FUZZ_STATIC_CODEC 0
+#endif
+
+namespace {
+
+namespace idl = icom::idl;
+
+using StaticCheck = void (*)(std::span<const std::byte> in, const idl::CdrStatus& dynamic,
+                             const std::vector<std::byte>& dynamic_written);
+
+struct Target {
+  std::shared_ptr<const idl::TypeInfo> type;
+  StaticCheck check_static = nullptr;  // null: only the registry knows the type
+};
+
+template <class T>
+void check_static(std::span<const std::byte> in, const idl::CdrStatus& dynamic,
+                  const std::vector<std::byte>& dynamic_written) {
+#if IDL_FUZZ_STATIC_CODEC
+  T object{};
+  const idl::CdrStatus status = idl::cdr_read(in, object);
+  if (status.error != dynamic.error || status.offset != dynamic.offset || status.path != dynamic.path)
+    std::abort();
+  if (!status) return;
+  std::vector<std::byte> written(idl::cdr_size(object));
+  std::size_t size = 0;
+  if (!idl::cdr_write(object, written, size) || size != written.size()) std::abort();
+  if (written != dynamic_written) std::abort();
+#else
+  (void)in;
+  (void)dynamic;
+  (void)dynamic_written;
+#endif
+}
+
+template <class T>
+Target known() {
+  return Target{idl::describe<T>(), &check_static<T>};
+}
+
+std::vector<Target> known_types() {
+  return {known<t::Sample>(), known<t::Inner>(), known<t::Wide>(), known<pkg::msg::Point>()};
+}
+
+const std::vector<Target>& targets() {
+  static const std::vector<Target> list = [] {
+    std::vector<Target> all = known_types();
+    for (const auto& type : idl::registered_types()) {
+      bool listed = false;
+      for (const auto& target : all)
+        listed = listed || (target.type->name == type->name && target.type->hash == type->hash);
+      if (!listed) all.push_back(Target{type, nullptr});
+    }
+    return all;
+  }();
+  return list;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  if (size == 0) return 0;
+  const auto& list = targets();
+  const Target& target = list[data[0] % list.size()];
+  const std::span<const std::byte> body(reinterpret_cast<const std::byte*>(data) + 1, size - 1);
+
+  idl::Value value;
+  const idl::CdrStatus status = idl::dynamic_read(*target.type, body, value);
+  std::vector<std::byte> written;
+  if (status) {
+    // Accepted: the value writes (every value read is writable), and reads back the same.
+    if (!idl::dynamic_write(*target.type, value, written)) std::abort();
+    if (written.size() > body.size()) std::abort();
+    idl::Value again;
+    if (!idl::dynamic_read(*target.type, written, again)) std::abort();
+    if (!idl_test::same(value, again)) std::abort();
+  } else if (status.offset > body.size() || status.error == idl::CdrError::ok) {
+    std::abort();
+  }
+  if (target.check_static != nullptr) target.check_static(body, status, written);
+  return 0;
+}
