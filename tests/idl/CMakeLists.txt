@@ -3,7 +3,7 @@
 # entry point runs over its corpus here too, so the ASan/TSan runs (label core) cover it.
 set_property(DIRECTORY PROPERTY LABELS idl core)
 
-add_executable(icom_idl_tests type_info_test.cpp dynamic_test.cpp fuzz_corpus_test.cpp fuzz/fuzz_idl.cpp)
+add_executable(icom_idl_tests type_info_test.cpp dynamic_test.cpp agreement_test.cpp fuzz_corpus_test.cpp fuzz/fuzz_idl.cpp)
 target_link_libraries(icom_idl_tests PRIVATE icom::icom GTest::gtest_main)
 target_include_directories(icom_idl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # for fuzz/
 target_compile_definitions(icom_idl_tests PRIVATE IDL_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus")

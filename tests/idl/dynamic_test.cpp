@@ -200,6 +200,8 @@ TEST(IdlDynamic, WideRangesAndShapes) {
       {members({{"ch", vs("")}}), idl::CdrError::bad_value, "ch"},
       {members({{"f", v(true)}}), idl::CdrError::bad_value, "f"},
       {members({{"grid", list({vi(1)})}}), idl::CdrError::bad_value, "grid"},
+      {members({{"grid", list({vi(1), vi(2), vi(3), vd(4.5), vi(5), vi(6)})}}), idl::CdrError::bad_value,
+       "grid[1][0]"},
       {members({{"names", list({vs("abcde")})}}), idl::CdrError::over_bound, "names[0]"},
       {members({{"colors", list({vs("RED"), vs("RED"), vs("RED"), vs("RED")})}}), idl::CdrError::over_bound,
        "colors"},
@@ -228,12 +230,13 @@ TEST(IdlDynamic, TruncatedAtEveryLength) {
     EXPECT_FALSE(status.path.empty()) << size;
   }
   // Where: before the double's alignment, at a string's length, at a count the bytes cannot
-  // hold, at an array element, inside a nested struct and one in a sequence.
+  // hold, at an array of primitives, inside a nested struct and one in a sequence.
   expect_refused({body.begin(), body.begin() + 10}, idl::CdrError::truncated, 1, "d");
   expect_refused({body.begin(), body.begin() + 22}, idl::CdrError::truncated, 16, "name");
   expect_refused({body.begin(), body.begin() + 35}, idl::CdrError::truncated, 24, "v");  // 2 longs, 7 bytes
   expect_refused({body.begin(), body.begin() + 45}, idl::CdrError::truncated, 40, "in.d");
-  expect_refused({body.begin(), body.begin() + 53}, idl::CdrError::truncated, 52, "arr[1]");
+  expect_refused({body.begin(), body.begin() + 53}, idl::CdrError::truncated, 48,
+                 "arr");  // one block of floats
   expect_refused({body.begin(), body.begin() + 82}, idl::CdrError::truncated, 72, "inners");  // 6 < 10 bytes
   expect_refused({body.begin(), body.begin() + 86}, idl::CdrError::truncated, 78, "inners[0].d");
   expect_refused({body.begin(), body.begin() + 88}, idl::CdrError::truncated, 88, "last");
@@ -298,6 +301,35 @@ TEST(IdlDynamic, AHugeCountIsRefusedBeforeAllocating) {
   EXPECT_EQ(wide_status.error, idl::CdrError::truncated) << describe_status(wide_status);
   EXPECT_EQ(wide_status.offset, 52u);
   EXPECT_EQ(wide_status.path, "names");
+}
+
+TEST(IdlDynamic, AMultiDimensionalArrayIsRefusedByRow) {
+  // long grid[2][3] at 28..52 of t::Wide: rows of primitives are checked as one block each.
+  const auto& wide = *idl::describe<t::Wide>();
+  std::vector<std::byte> body;
+  ASSERT_TRUE(idl::dynamic_write(wide, idl::Value{}, body));
+  idl::Value out;
+  auto status = idl::dynamic_read(wide, {body.data(), 39}, out);
+  EXPECT_EQ(status.error, idl::CdrError::truncated);
+  EXPECT_EQ(status.offset, 28u);
+  EXPECT_EQ(status.path, "grid[0]");
+  status = idl::dynamic_read(wide, {body.data(), 45}, out);
+  EXPECT_EQ(status.offset, 40u);
+  EXPECT_EQ(status.path, "grid[1]");
+}
+
+TEST(IdlDynamic, FloatNaNsKeepTheirBits) {
+  // float32 members are doubles in a Value; a signalling NaN (and a NaN's payload) survives
+  // reading and writing back, as with the static codec, which copies the bytes.
+  auto body = sample_body();
+  put_u32(body, 48, 0x7F800001u);  // arr[0]: signalling NaN
+  put_u32(body, 52, 0xFFC12345u);  // arr[1]: negative quiet NaN with a payload
+  body.resize(kBodySize);
+  idl::Value value;
+  ASSERT_TRUE(read(body, value));
+  std::vector<std::byte> out;
+  ASSERT_TRUE(idl::dynamic_write(sample_type(), value, out));
+  EXPECT_EQ(out, body);
 }
 
 TEST(IdlDynamic, TrailingBytesAreIgnored) {

@@ -69,8 +69,47 @@ std::uint64_t min_struct_size(const TypeInfo& type, int depth) {
   return std::max<std::uint64_t>(1, total);  // as the static codec: never 0
 }
 
+// How the static codec nests an array's (or a sequence's) elements: the array's dimensions
+// when they multiply to its length, else one dimension.
+std::span<const std::uint32_t> dimensions_of(const MemberInfo& member, const std::uint32_t& count) {
+  if (member.shape == Shape::array && !member.dimensions.empty()) {
+    std::uint64_t product = 1;
+    for (std::uint32_t dimension : member.dimensions) product *= dimension;
+    if (product == count && product != 0) return member.dimensions;
+  }
+  return {&count, 1};
+}
+
 std::size_t align_of(Kind kind) {
   return std::min<std::size_t>(primitive_size(kind), 8);
+}
+
+// Values copied as their bytes: every primitive but bool (checked) and enums (checked).
+bool is_block(Kind kind) {
+  return kind != Kind::boolean && kind != Kind::string && kind != Kind::enumeration &&
+         kind != Kind::structure;
+}
+
+// float32 members are doubles in a Value. The hardware's conversions quiet a signalling NaN;
+// these keep a NaN's bits, so that a float written back is the float read (as the static codec,
+// which copies bytes).
+double float_to_double(std::uint32_t bits) {
+  if ((bits & 0x7F800000u) == 0x7F800000u && (bits & 0x007FFFFFu) != 0) {
+    const std::uint64_t sign = std::uint64_t{bits >> 31} << 63;
+    return std::bit_cast<double>(sign | (std::uint64_t{0x7FF} << 52) |
+                                 (std::uint64_t{bits & 0x007FFFFFu} << 29));
+  }
+  return double{std::bit_cast<float>(bits)};
+}
+
+std::uint32_t double_to_float(double value) {
+  if (std::isnan(value)) {
+    const auto bits = std::bit_cast<std::uint64_t>(value);
+    auto payload = static_cast<std::uint32_t>((bits >> 29) & 0x007FFFFFu);
+    if (payload == 0) payload = 0x00400000u;  // a NaN whose payload is all below a float's: quiet NaN
+    return static_cast<std::uint32_t>(bits >> 63) << 31 | 0x7F800000u | payload;
+  }
+  return std::bit_cast<std::uint32_t>(static_cast<float>(value));
 }
 
 // The dotted path of the member being read or written: `inners[1].d`.
@@ -82,11 +121,19 @@ class Path {
     text_ += name;
     return mark;
   }
-  std::size_t push_index(std::size_t index) {
+  // Element `flat` of an array of `dimensions` (outermost first) as `[i][j]`, its first
+  // `levels` indices only.
+  std::size_t push_element(std::uint64_t flat, std::span<const std::uint32_t> dimensions,
+                           std::size_t levels) {
     const std::size_t mark = text_.size();
-    text_ += '[';
-    text_ += std::to_string(index);
-    text_ += ']';
+    std::uint64_t inner = 1;
+    for (std::uint32_t dimension : dimensions) inner *= dimension;
+    for (std::size_t level = 0; level < levels && level < dimensions.size(); ++level) {
+      inner /= dimensions[level];
+      text_ += '[';
+      text_ += std::to_string(flat / inner % dimensions[level]);
+      text_ += ']';
+    }
     return mark;
   }
   void pop(std::size_t mark) { text_.resize(mark); }
@@ -164,10 +211,20 @@ class Reader {
         saturating_mul(count, std::max<std::uint64_t>(1, min_element_size(member, depth)));
     const bool fits = least <= remaining();
     if (!fits && member.shape == Shape::sequence) return fail(CdrError::truncated, count_at);
+    const auto length = static_cast<std::uint32_t>(count);
+    const std::span<const std::uint32_t> dimensions = dimensions_of(member, length);
+    const std::uint64_t row = dimensions.back();
     Value::List list;
     if (fits) list.reserve(static_cast<std::size_t>(count));
     for (std::uint64_t i = 0; i < count; ++i) {
-      const std::size_t mark = path_.push_index(static_cast<std::size_t>(i));
+      // Primitives other than bool are one block per innermost row to the static codec:
+      // checked as a whole, refused at the row (`grid[1]`, or the member), not at an element.
+      if (is_block(member.kind) && i % row == 0) {
+        const std::size_t mark = path_.push_element(i, dimensions, dimensions.size() - 1);
+        if (!need(align_of(member.kind), row * primitive_size(member.kind))) return false;
+        path_.pop(mark);
+      }
+      const std::size_t mark = path_.push_element(i, dimensions, dimensions.size());
       list.emplace_back();
       if (!read_element(member, list.back(), depth)) return false;
       path_.pop(mark);
@@ -214,7 +271,7 @@ class Reader {
       case Kind::int16: out.data = std::int64_t{static_cast<std::int16_t>(bits)}; break;
       case Kind::int32: out.data = std::int64_t{static_cast<std::int32_t>(bits)}; break;
       case Kind::int64: out.data = static_cast<std::int64_t>(bits); break;
-      case Kind::float32: out.data = double{std::bit_cast<float>(static_cast<std::uint32_t>(bits))}; break;
+      case Kind::float32: out.data = float_to_double(static_cast<std::uint32_t>(bits)); break;
       case Kind::float64: out.data = std::bit_cast<double>(bits); break;
       default: return fail(CdrError::bad_value, at);
     }
@@ -312,8 +369,10 @@ class Writer {
       if (given > std::numeric_limits<std::uint32_t>::max()) return fail(CdrError::bad_value);
       put(given, 4);
     }
+    const auto length = static_cast<std::uint32_t>(count);
+    const std::span<const std::uint32_t> dimensions = dimensions_of(member, length);
     for (std::size_t i = 0; i < count; ++i) {
-      const std::size_t mark = path_.push_index(i);
+      const std::size_t mark = path_.push_element(i, dimensions, dimensions.size());
       if (!write_element(member, list != nullptr ? &(*list)[i] : nullptr, depth)) return false;
       path_.pop(mark);
     }
@@ -437,7 +496,7 @@ class Writer {
         double value = 0.0;
         if (!floating(in, value)) return false;
         if (std::isfinite(value) && std::fabs(value) > double{FLT_MAX}) return fail(CdrError::bad_value);
-        bits = std::bit_cast<std::uint32_t>(static_cast<float>(value));
+        bits = double_to_float(value);
         break;
       }
       case Kind::float64: {

@@ -14,6 +14,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <span>
 #include <vector>
@@ -50,8 +51,12 @@ void check_static(std::span<const std::byte> in, const idl::CdrStatus& dynamic,
 #if IDL_FUZZ_STATIC_CODEC
   T object{};
   const idl::CdrStatus status = idl::cdr_read(in, object);
-  if (status.error != dynamic.error || status.offset != dynamic.offset || status.path != dynamic.path)
+  if (status.error != dynamic.error || status.offset != dynamic.offset || status.path != dynamic.path) {
+    std::fprintf(stderr, "%s: static codec: error %d at %zu '%s', dynamic codec: error %d at %zu '%s'\n",
+                 std::string(idl::Traits<T>::name).c_str(), static_cast<int>(status.error), status.offset,
+                 status.path.c_str(), static_cast<int>(dynamic.error), dynamic.offset, dynamic.path.c_str());
     std::abort();
+  }
   if (!status) return;
   std::vector<std::byte> written(idl::cdr_size(object));
   std::size_t size = 0;
