@@ -13,16 +13,23 @@
 #include "test_values.hpp"
 
 // The largest single allocation while `g_watch` is set: a claimed count must not allocate
-// for what the bytes cannot hold. (A replaced global operator new over malloc; GCC's
-// -Wmismatched-new-delete takes the free() in the matching delete for a mismatch.)
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+// for what the bytes cannot hold. A replaced global operator new over malloc, in plain builds
+// only: the sanitizers' own operator new is what their runs need (there, a count of
+// 0xFFFFFFFF that were allocated for would fail the allocation, ~170 GB, and the test with it).
+// GCC's -Wmismatched-new-delete takes the free() in the matching delete for a mismatch.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define IDL_TEST_COUNT_ALLOCATIONS 0
+#else
+#define IDL_TEST_COUNT_ALLOCATIONS 1
 #endif
 namespace {
 std::atomic<bool> g_watch{false};
 std::atomic<std::size_t> g_largest{0};
 }  // namespace
-
+#if IDL_TEST_COUNT_ALLOCATIONS
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 void* operator new(std::size_t size) {
   if (g_watch.load(std::memory_order_relaxed)) {
     std::size_t seen = g_largest.load(std::memory_order_relaxed);
@@ -38,6 +45,7 @@ void operator delete(void* p) noexcept {
 void operator delete(void* p, std::size_t) noexcept {
   std::free(p);
 }
+#endif
 
 namespace {
 
