@@ -56,6 +56,12 @@ class BridgedWriter final : public TopicTransport {
 
 }  // namespace
 
+static bool is_variable(const TopicSpec& spec) noexcept {
+  for (const TypeOps* ops : spec.ops)
+    if (ops != nullptr && !ops->fixed) return true;
+  return false;
+}
+
 // What a Domain's endpoints share: kept alive by the Domain and by every endpoint.
 class DomainState {
  public:
@@ -63,10 +69,16 @@ class DomainState {
       : system_(std::move(system)), automatic_(automatic), dds_settings_(std::move(dds)) {}
 
   std::shared_ptr<TopicTransport> open(TopicOptions options, Pattern pattern, Role role,
-                                       const TopicSpec& spec) {
+                                       const TopicSpec& generic_spec) {
     options.pattern = pattern;
     if (options.transport == Transport::automatic) options.transport = automatic_;
     options.validate();
+    TopicSpec spec = generic_spec;
+    size_variable_lanes(spec, options.transport, options.max_payload);
+    if (options.bridge_dds && options.transport == Transport::inproc && is_variable(spec)) {
+      throw Error("topic '" + options.name + "': bridge_dds on inproc carries no serialised '" +
+                  spec.identity + "' to bridge; use transport = shm (or dds)");
+    }
     if (shut_down()) throw Error("topic '" + options.name + "': domain '" + system_ + "' is shut down");
     std::shared_ptr<TopicTransport> transport;
     switch (options.transport) {

@@ -1,7 +1,7 @@
 # icom tests: unit tests (one process, threads) and integration tests (real processes
 # started from icom_test_peer). Every name they create includes the test process' pid.
 
-add_executable(icom_unit_tests options_test.cpp patterns_test.cpp statistics_test.cpp)
+add_executable(icom_unit_tests options_test.cpp patterns_test.cpp statistics_test.cpp typed_messages_test.cpp)
 target_link_libraries(icom_unit_tests PRIVATE icom::icom GTest::gtest_main)
 # statistics_test.cpp tests the transports' latency histogram (icom/src/endpoint_counters.hpp).
 target_include_directories(icom_unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/icom/src)

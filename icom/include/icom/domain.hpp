@@ -8,6 +8,7 @@
 #include <type_traits>
 
 #include "icom/internal/topic_transport.hpp"
+#include "icom/internal/type_ops.hpp"
 #include "icom/message_traits.hpp"
 #include "icom/publisher.hpp"
 #include "icom/puller.hpp"
@@ -86,11 +87,13 @@ class Domain {
   }
   template <class Req, class Rep>
   Requester<Req, Rep> requester(TopicOptions options) {
-    return Requester<Req, Rep>(open(std::move(options), Pattern::req_rep, internal::Role::requester, spec_of<Req, Rep>()));
+    auto spec = spec_of<Req, Rep>(options);
+    return Requester<Req, Rep>(open(std::move(options), Pattern::req_rep, internal::Role::requester, spec));
   }
   template <class Req, class Rep>
   Replier<Req, Rep> replier(TopicOptions options) {
-    return Replier<Req, Rep>(open(std::move(options), Pattern::req_rep, internal::Role::replier, spec_of<Req, Rep>()));
+    auto spec = spec_of<Req, Rep>(options);
+    return Replier<Req, Rep>(open(std::move(options), Pattern::req_rep, internal::Role::replier, spec));
   }
   /// @}
 
@@ -103,25 +106,44 @@ class Domain {
   std::string segment_name(std::string_view topic) const;
 
  private:
+  // The name a topic remembers its type by: a generated type's IDL name with the hash of its
+  // definition (two builds with different definitions of one name do not share a topic).
+  template <class T>
+  static std::string identity_of() {
+    if constexpr (idl::Struct<T>) {
+      return std::string(idl::Traits<T>::name) + " #" + internal::hex_hash(idl::describe<T>()->hash);
+    } else {
+      return std::string(MessageTraits<T>::name);
+    }
+  }
+  // The lane's part of a spec: its largest message and, for generated types, their ops.
+  template <class T>
+  static void lane_of(internal::TopicSpec& spec, int lane, const TopicOptions& options) {
+    if constexpr (idl::Struct<T>) spec.ops[lane] = &internal::type_ops<T>();
+    // Variable types: sized by open() once the transport is known (see sized_for).
+    spec.message_size[lane] = idl::Variable<T> ? 0 : sizeof(T);
+    (void)options;
+  }
   template <class T>
   static internal::TopicSpec spec_of(const TopicOptions& options) {
-    static_assert(Message<T>, "icom messages are icom::Frame or trivially copyable structs");
+    static_assert(Message<T>,
+                  "icom messages are icom::Frame, trivially copyable structs or generated (IDL) types");
     internal::TopicSpec spec;
-    spec.identity = std::string(MessageTraits<T>::name);
+    spec.identity = identity_of<T>();
     if constexpr (std::is_same_v<T, Frame>) {
       spec.frame = true;
       spec.message_size[0] = sizeof(FrameHeader) + options.max_payload;
     } else {
-      spec.message_size[0] = sizeof(T);
+      lane_of<T>(spec, 0, options);
     }
     return spec;
   }
   template <class Req, class Rep>
-  static internal::TopicSpec spec_of() {
+  static internal::TopicSpec spec_of(const TopicOptions& options) {
     internal::TopicSpec spec;
-    spec.identity = std::string(MessageTraits<Req>::name) + " -> " + std::string(MessageTraits<Rep>::name);
-    spec.message_size[0] = sizeof(Req);
-    spec.message_size[1] = sizeof(Rep);
+    spec.identity = identity_of<Req>() + " -> " + identity_of<Rep>();
+    lane_of<Req>(spec, 0, options);
+    lane_of<Rep>(spec, 1, options);
     return spec;
   }
   std::shared_ptr<internal::TopicTransport> open(TopicOptions options, Pattern pattern, internal::Role role,

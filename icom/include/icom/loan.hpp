@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "icom/frame.hpp"
+#include "icom/idl/traits.hpp"
 #include "icom/internal/topic_transport.hpp"
 
 namespace icom {
@@ -21,6 +22,8 @@ class Replier;
 namespace internal {
 template <class T>
 class WriterEndpoint;
+template <class T>
+struct TypedWrite;
 /// Owns a loaned slot; gives it back unless it was published. Move-only.
 class LoanHandle {
  public:
@@ -57,6 +60,9 @@ class LoanHandle {
     return result;
   }
   bool valid() const noexcept { return transport_ != nullptr; }
+  std::string_view topic() const noexcept {
+    return transport_ ? std::string_view(transport_->options().name) : "";
+  }
   SlotView& slot() noexcept { return slot_; }
   const SlotView& slot() const noexcept { return slot_; }
 
@@ -126,5 +132,44 @@ class Loan<Frame> {
 };
 
 using FrameLoan = Loan<Frame>;
+
+/// @brief A writable message of a generated type with strings or sequences (docs/messages.md):
+/// on inproc the object in the slot itself, handed to the readers as it is; on shm and DDS an
+/// object of the loan's own, serialised straight into a slot of its exact size when published.
+///
+/// The value starts as T{} (every member zero or empty, or its IDL @default).
+/// Thread-safety: not thread-safe; may be moved to and dropped in another thread.
+template <class T>
+requires idl::Variable<T>
+class Loan<T> {
+ public:
+  Loan() noexcept = default;
+  Loan(Loan&& other) noexcept
+      : handle_(std::move(other.handle_)),
+        transport_(std::move(other.transport_)),
+        owned_(std::move(other.owned_)),
+        object_(std::exchange(other.object_, nullptr)) {}
+  Loan& operator=(Loan&& other) noexcept {
+    if (this != &other) {
+      handle_ = std::move(other.handle_);
+      transport_ = std::move(other.transport_);
+      owned_ = std::move(other.owned_);
+      object_ = std::exchange(other.object_, nullptr);
+    }
+    return *this;
+  }
+  T* get() const noexcept { return object_; }
+  T& operator*() const noexcept { return *object_; }
+  T* operator->() const noexcept { return object_; }
+  explicit operator bool() const noexcept { return object_ != nullptr; }
+
+ private:
+  template <class>
+  friend struct internal::TypedWrite;
+  internal::LoanHandle handle_;                          // inproc: the slot the object is in
+  std::shared_ptr<internal::TopicTransport> transport_;  // shm, DDS: where it is published
+  std::unique_ptr<T> owned_;                             // shm, DDS: the object
+  T* object_ = nullptr;
+};
 
 }  // namespace icom

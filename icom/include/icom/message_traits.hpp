@@ -10,6 +10,7 @@
 #include <type_traits>
 
 #include "icom/frame.hpp"
+#include "icom/idl/traits.hpp"
 
 namespace icom {
 
@@ -35,12 +36,15 @@ struct MessageTraits<Frame> {
   static constexpr std::string_view name = "icom::Frame";
 };
 
-/// @brief A type icom can carry: Frame, or a trivially copyable struct that fits a cache
-/// line's alignment (it is placed, not serialised, in the slot).
+/// @brief A type icom can carry: Frame, a trivially copyable struct that fits a cache
+/// line's alignment (it is placed, not serialised, in the slot), or a type generated from IDL
+/// with strings or sequences in it (docs/messages.md: serialised on shm and DDS, handed over
+/// as an object on inproc).
 template <class T>
 concept Message = std::is_same_v<T, Frame> ||
-                  (std::is_trivially_copyable_v<T> && std::is_default_constructible_v<T> &&
-                   !std::is_pointer_v<T> && alignof(T) <= 64);
+                  (std::is_trivially_copyable_v<T>&& std::is_default_constructible_v<T> &&
+                   !std::is_pointer_v<T> && alignof(T) <= 64) ||
+                  (idl::Variable<T> && alignof(T) <= 64);
 
 }  // namespace icom
 

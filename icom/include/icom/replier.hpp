@@ -17,7 +17,7 @@ template <class Req>
 class Request : public Sample<Req> {
  public:
   Request() noexcept = default;
-  explicit Request(internal::SampleHandle handle) noexcept : Sample<Req>(std::move(handle)) {}
+  explicit Request(Sample<Req>&& sample) noexcept : Sample<Req>(std::move(sample)) {}
   /// The id that pairs the reply with this request.
   std::uint64_t correlation() const noexcept { return this->handle_.slot().correlation; }
   std::uint64_t origin() const noexcept { return this->handle_.slot().origin; }
@@ -31,8 +31,10 @@ class Request : public Sample<Req> {
 /// which any thread may call.
 template <class Req, class Rep>
 class Replier : public internal::EndpointBase {
-  static_assert(Message<Req> && !std::is_same_v<Req, Frame>, "requests are trivially copyable structs");
-  static_assert(Message<Rep> && !std::is_same_v<Rep, Frame>, "replies are trivially copyable structs");
+  static_assert(Message<Req> && !std::is_same_v<Req, Frame>,
+                "requests are structs or generated types, not frames");
+  static_assert(Message<Rep> && !std::is_same_v<Rep, Frame>,
+                "replies are structs or generated types, not frames");
 
  public:
   Replier() noexcept = default;
@@ -46,25 +48,37 @@ class Replier : public internal::EndpointBase {
   /// @brief Loans a reply slot to fill in place.
   Result<Loan<Rep>> loan_reply() noexcept {
     if (!transport_) return Result<Loan<Rep>>(Errc::closed);
-    auto slot = transport_->loan(internal::Lane::reply, sizeof(Rep));
-    if (!slot) return Result<Loan<Rep>>(slot.error());
-    return Loan<Rep>(internal::LoanHandle(transport_, *slot));
+    if constexpr (idl::Variable<Rep>) {
+      return internal::TypedWrite<Rep>::loan(transport_, internal::Lane::reply);
+    } else {
+      auto slot = transport_->loan(internal::Lane::reply, sizeof(Rep));
+      if (!slot) return Result<Loan<Rep>>(slot.error());
+      return Loan<Rep>(internal::LoanHandle(transport_, *slot));
+    }
   }
   /// @brief Sends a loaned reply to the requester of `to`. A requester that is gone (or
   /// gave up) is not an error: the reply is dropped and counted.
   Result<void> reply(const Request<Req>& to, Loan<Rep>&& reply) noexcept {
-    auto handle = std::move(reply.handle_);
-    if (!handle.valid()) return Result<void>(Errc::closed);
-    handle.slot().correlation = to.correlation();
-    handle.slot().origin = to.origin();
-    return handle.publish();
+    if constexpr (idl::Variable<Rep>) {
+      return internal::TypedWrite<Rep>::publish(std::move(reply), internal::Lane::reply, &stamp, &to);
+    } else {
+      auto handle = std::move(reply.handle_);
+      if (!handle.valid()) return Result<void>(Errc::closed);
+      stamp(handle.slot(), &to);
+      return handle.publish();
+    }
   }
   /// @brief Copies `value` into a reply to `to` and sends it.
   Result<void> reply(const Request<Req>& to, const Rep& value) noexcept {
-    auto slot = loan_reply();
-    if (!slot) return Result<void>(slot.error());
-    std::memcpy(static_cast<void*>(slot->get()), &value, sizeof(Rep));
-    return reply(to, std::move(*slot));
+    if constexpr (idl::Variable<Rep>) {
+      if (!transport_) return Result<void>(Errc::closed);
+      return internal::TypedWrite<Rep>::publish_value(*transport_, internal::Lane::reply, value, &stamp, &to);
+    } else {
+      auto slot = loan_reply();
+      if (!slot) return Result<void>(slot.error());
+      std::memcpy(static_cast<void*>(slot->get()), &value, sizeof(Rep));
+      return reply(to, std::move(*slot));
+    }
   }
   /// @brief Waits for one request, answers it with `handler(const Req&) -> Rep`.
   template <class Handler>
@@ -81,9 +95,23 @@ class Replier : public internal::EndpointBase {
       : EndpointBase(std::move(transport)) {}
   Result<Request<Req>> receive_until(internal::Clock::time_point deadline) noexcept {
     if (!transport_) return Result<Request<Req>>(Errc::closed);
-    auto slot = transport_->receive(internal::Lane::primary, 0, deadline);
-    if (!slot) return Result<Request<Req>>(slot.error());
-    return Request<Req>(internal::SampleHandle(transport_, *slot));
+    for (;;) {
+      auto slot = transport_->receive(internal::Lane::primary, 0, deadline);
+      if (!slot) return Result<Request<Req>>(slot.error());
+      if constexpr (idl::Variable<Req>) {
+        // A request whose CDR does not decode is refused (counted, logged); the next is taken.
+        if (auto sample = internal::TypedRead<Req>::sample(transport_, *slot))
+          return Request<Req>(std::move(sample));
+      } else {
+        return Request<Req>(Sample<Req>(internal::SampleHandle(transport_, *slot)));
+      }
+    }
+  }
+  // Addresses a reply to the requester of the Request at `to`.
+  static void stamp(internal::SlotView& slot, const void* to) noexcept {
+    const auto& request = *static_cast<const Request<Req>*>(to);
+    slot.correlation = request.correlation();
+    slot.origin = request.origin();
   }
 };
 

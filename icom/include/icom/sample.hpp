@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "icom/frame.hpp"
+#include "icom/idl/traits.hpp"
 #include "icom/internal/topic_transport.hpp"
 
 namespace icom {
@@ -100,5 +101,40 @@ class Sample<Frame> : public internal::SampleBase {
 };
 
 using FrameSample = Sample<Frame>;
+
+namespace internal {
+template <class T>
+struct TypedRead;
+}
+
+/// @brief A received message of a generated type with strings or sequences: on inproc the
+/// writer's object itself, in its slot (read-only); on shm and DDS the object decoded from the
+/// slot's CDR, which the sample keeps (serialized()) until it is destroyed.
+///
+/// Thread-safety: not thread-safe; may be moved to and dropped in another thread.
+template <class T>
+requires idl::Variable<T>
+class Sample<T> : public internal::SampleBase {
+ public:
+  Sample() noexcept = default;
+  const T* get() const noexcept { return object_; }
+  const T& operator*() const noexcept { return *object_; }
+  const T* operator->() const noexcept { return object_; }
+  /// shm and DDS: the message's CDR body (idl/cdr.hpp), in the slot; empty on inproc.
+  std::span<const std::byte> serialized() const noexcept {
+    if (owned_ == nullptr) return {};
+    return {data(), handle_.slot().size};
+  }
+
+ private:
+  template <class>
+  friend struct internal::TypedRead;
+  Sample(internal::SampleHandle handle, std::unique_ptr<T> owned) noexcept
+      : SampleBase(std::move(handle)), owned_(std::move(owned)) {
+    object_ = owned_ != nullptr ? owned_.get() : std::launder(reinterpret_cast<const T*>(data()));
+  }
+  std::unique_ptr<T> owned_;
+  const T* object_ = nullptr;
+};
 
 }  // namespace icom

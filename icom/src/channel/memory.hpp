@@ -17,6 +17,8 @@ class ChannelMemory {
   std::size_t size() const noexcept { return size_; }
   // Called after the last participant left: a segment removes its name.
   virtual void on_last_leave() noexcept {}
+  // For messages: "shm segment <path>" or "in-process".
+  virtual const char* kind() const noexcept { return "in-process"; }
 
  protected:
   ChannelMemory() noexcept = default;

@@ -1,5 +1,7 @@
 #include "channel/transport.hpp"
 
+#include <cstdio>
+
 #include "icom/frame.hpp"
 
 namespace icom::internal {
@@ -80,6 +82,19 @@ Result<SlotView> ChannelTransport::receive(Lane lane, std::uint64_t correlation,
 
 void ChannelTransport::release(SlotView& slot) noexcept {
   channel_.release(participant_, slot);
+}
+
+void ChannelTransport::refuse(SlotView& slot, std::string_view why) noexcept {
+  // Counted as the reader's, the message's slot given back; logged like DDS's rejected
+  // samples (the first 20, then every 1000th per endpoint).
+  count(counters_.dropped);
+  const std::uint64_t refused = refused_.fetch_add(1, std::memory_order_relaxed);
+  if (refused < 20 || refused % 1000 == 0) {
+    std::fprintf(stderr, "icom: topic '%s' (%s): refused a message of %zu bytes in slot %u: %.*s\n",
+                 options_.name.c_str(), memory_->kind(), slot.size, slot.index, static_cast<int>(why.size()),
+                 why.data());
+  }
+  release(slot);
 }
 
 void ChannelTransport::withdraw(std::uint64_t correlation) noexcept {

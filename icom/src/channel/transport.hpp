@@ -30,6 +30,7 @@ class __attribute__((visibility("hidden"))) ChannelTransport : public TopicTrans
   Result<SlotView> receive(Lane lane, std::uint64_t correlation,
                            Clock::time_point deadline) noexcept override;
   void release(SlotView& slot) noexcept override;
+  void refuse(SlotView& slot, std::string_view why) noexcept override;
   void withdraw(std::uint64_t correlation) noexcept override;
   void close() noexcept override;
   bool closed() const noexcept override { return closed_.load(std::memory_order_acquire); }
@@ -57,6 +58,7 @@ class __attribute__((visibility("hidden"))) ChannelTransport : public TopicTrans
   std::uint32_t participant_;
   std::atomic<bool> closed_{false};
   EndpointCounters counters_;
+  std::atomic<std::uint64_t> refused_{0};
 };
 
 }  // namespace icom::internal

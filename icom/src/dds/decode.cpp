@@ -78,6 +78,7 @@ std::string_view to_string(DecodeError error) noexcept {
     case DecodeError::size_mismatch:
       return "size mismatch (struct size or frame payload_size vs payload length)";
     case DecodeError::too_large: return "payload above the topic's max_payload";
+    case DecodeError::bad_cdr: return "its CDR does not decode as the topic's type";
     case DecodeError::bad_dimensions:
       return "absurd frame dimensions for its payload or unknown pixel format";
     case DecodeError::bad_string: return "bad string (no terminator or too long)";
@@ -202,6 +203,8 @@ DecodeError decode_envelope(std::span<const std::byte> cdr, const Expectation& e
     if (const auto checked = check_frame(e.header, e.data_size, expect.max_payload);
         checked != DecodeError::ok)
       return checked;
+  } else if (expect.variable) {
+    if (e.data_size > expect.max_payload) return DecodeError::too_large;
   } else if (e.data_size != expect.message_size) {
     return DecodeError::size_mismatch;
   }

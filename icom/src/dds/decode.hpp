@@ -16,6 +16,10 @@
 
 #include "icom/frame.hpp"
 
+namespace icom::internal {
+struct TypeOps;  // icom/internal/type_ops.hpp
+}
+
 namespace icom::internal::dds {
 
 enum class DecodeError : std::uint8_t {
@@ -29,6 +33,7 @@ enum class DecodeError : std::uint8_t {
   bad_string,      // a string without terminator or too long
   trailing,        // bytes after the last field (beyond CDR padding)
   version,         // an envelope version (or reserved bytes) this icom does not write
+  bad_cdr,         // a generated type's CDR that does not decode (idl/cdr.hpp's checks)
 };
 std::string_view to_string(DecodeError error) noexcept;
 
@@ -43,7 +48,9 @@ struct Expectation {
   std::uint64_t type_id = 0;
   bool frame = false;
   std::size_t message_size = 0;  // structs: exactly this many bytes
-  std::size_t max_payload = 0;   // frames: at most this many payload bytes
+  std::size_t max_payload = 0;   // frames, variable types: at most this many payload bytes
+  bool variable = false;         // a generated type's CDR body of any size up to max_payload
+  const TypeOps* ops = nullptr;  // a generated type: its CDR checks (variable types)
 };
 
 // The fields of an icom_dds::Envelope2; `data` points into the decoded bytes (no copy).

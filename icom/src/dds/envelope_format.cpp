@@ -12,6 +12,7 @@
 #include "dds/envelope_serdata.hpp"
 #include "dds/wire_format.hpp"
 #include "icom/error.hpp"
+#include "icom/internal/type_ops.hpp"
 #include "icom_dds.h"
 
 namespace icom::internal::dds {
@@ -57,6 +58,10 @@ class EnvelopeFormat final : public WireFormat {
     const Expectation& expect = endpoint_.expect[lane];
     Envelope envelope;
     if (const auto error = decode_envelope(cdr, expect, envelope); error != DecodeError::ok) return error;
+    // A generated type's body is checked here, where a refusal is counted and logged with
+    // the peer; the reader decodes it again into its object.
+    if (expect.variable && !expect.ops->cdr_check({envelope.data, envelope.data_size}))
+      return DecodeError::bad_cdr;
     out.frame = expect.frame;
     out.header = envelope.header;
     out.data = envelope.data;

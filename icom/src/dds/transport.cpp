@@ -14,6 +14,7 @@
 #include "dds/undecodable.hpp"
 #include "icom/error.hpp"
 #include "icom/frame.hpp"
+#include "icom/internal/type_ops.hpp"
 #include "publish_clock.hpp"
 
 namespace icom::internal {
@@ -105,8 +106,10 @@ DdsTransport::DdsTransport(std::shared_ptr<DdsParticipant> participant, const To
     const std::string identity = spec.identity + (lane == 0 ? "" : " (reply)");
     type_id_[lane] = dds::type_id(identity, spec.message_size[0], spec.message_size[1], spec.frame,
                                   static_cast<int>(pattern));
-    expect_[lane] = dds::Expectation{type_id_[lane], spec.frame && lane == 0, spec.message_size[lane],
-                                     options.max_payload};
+    const TypeOps* ops = spec.ops[lane];
+    expect_[lane] =
+        dds::Expectation{type_id_[lane],      spec.frame && lane == 0,       spec.message_size[lane],
+                         options.max_payload, ops != nullptr && !ops->fixed, ops};
   }
   format_ = dds::WireFormat::of(dds::EndpointContext{*participant_, options_, expect_}, spec);
   const std::string base = std::string(format_->topic_prefix()) + sanitise_topic(options.name);
@@ -300,7 +303,8 @@ Result<SlotView> DdsTransport::loan(Lane lane, std::size_t size) noexcept {
   const std::size_t capacity =
       expect_[index].frame ? kHeader + options_.max_payload : spec_.message_size[index];
   if (size > capacity) return Result<SlotView>(Errc::too_large, options_.name);
-  auto slot = pool_.grab(index, size, capacity);
+  // A variable type's loan is made for its serialised size, known by then (typed_slots.hpp).
+  auto slot = pool_.grab(index, size, expect_[index].variable ? size : capacity);
   if (!slot && slot.error() == Errc::would_block) count(counters_.would_block);
   return slot;
 }
@@ -313,6 +317,16 @@ void DdsTransport::discard(SlotView& slot) noexcept {
 void DdsTransport::release(SlotView& slot) noexcept {
   pool_.give_back(slot);
   slot = SlotView{};
+}
+
+void DdsTransport::refuse(SlotView& slot, std::string_view why) noexcept {
+  // Checked on receipt already (the format's decode): only a defect gets here.
+  count(counters_.dropped);
+  try {
+    participant_->log("topic '" + options_.name + "': refused a received message: " + std::string(why));
+  } catch (...) {
+  }
+  release(slot);
 }
 
 template <class Ready>

@@ -57,6 +57,7 @@ class DdsTransport final : public TopicTransport {
   Result<SlotView> receive(Lane lane, std::uint64_t correlation,
                            Clock::time_point deadline) noexcept override;
   void release(SlotView& slot) noexcept override;
+  void refuse(SlotView& slot, std::string_view why) noexcept override;
   void withdraw(std::uint64_t correlation) noexcept override;
   // on_message(): the DATA_AVAILABLE listener takes, decodes and hands over every sample
   // itself, in Cyclone's thread; receive() then returns Errc::closed.

@@ -20,6 +20,7 @@ namespace icom::internal {
 class ShmSegment final : public ChannelMemory {
  public:
   enum class OpenStatus { opened, missing, stale, busy };
+  const char* kind() const noexcept override { return "shm"; }
 
   // Creates `name` exclusively (O_CREAT | O_EXCL | O_NOFOLLOW, mode 0600) with `size` zeroed
   // bytes; nullptr when it exists already. @throws Error on any other failure.

@@ -11,10 +11,18 @@
 ///
 /// CONTRACT (issue 16, step 1): these declarations are fixed.
 
+#include <algorithm>
+#include <array>
+#include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <limits>
 #include <span>
+#include <string>
 #include <string_view>
+#include <type_traits>
+#include <vector>
 
 #include "icom/idl/traits.hpp"
 
@@ -31,7 +39,7 @@ enum class CdrError : std::uint8_t {
   trailing,     ///< (strict reading only) bytes after the last member beyond padding to 4
   bad_value,    ///< (dynamic writing) a value of the wrong kind, out of range, or an unknown member
 };
-std::string_view to_string(CdrError error) noexcept;
+inline std::string_view to_string(CdrError error) noexcept;
 
 /// What went wrong and where: the byte offset in the body and the member's dotted path
 /// (`header.frame_id`, `fields[2].name`; empty when ok).
@@ -45,6 +53,11 @@ struct CdrStatus {
 /// @brief The exact size of `value`'s CDR body.
 template <Struct T>
 std::size_t cdr_size(const T& value) noexcept;
+
+/// @brief Whether every string and sequence of `value` is within its bound (what cdr_write
+/// checks; inproc, which hands objects over unserialised, checks it too).
+template <Struct T>
+CdrStatus cdr_check_bounds(const T& value) noexcept;
 
 /// @brief Writes `value`'s body into `out` (at least cdr_size(value) bytes); `written` gets its
 /// size. Refuses a string or sequence above its bound (over_bound, naming the member) and a
@@ -60,3 +73,5 @@ template <Struct T>
 CdrStatus cdr_read(std::span<const std::byte> in, T& out);
 
 }  // namespace icom::idl
+
+#include "icom/idl/cdr_codec.hpp"

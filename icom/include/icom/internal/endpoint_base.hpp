@@ -16,6 +16,7 @@
 #include "icom/error.hpp"
 #include "icom/frame.hpp"
 #include "icom/internal/topic_transport.hpp"
+#include "icom/internal/typed_slots.hpp"
 #include "icom/loan.hpp"
 #include "icom/message_traits.hpp"
 #include "icom/sample.hpp"
@@ -62,13 +63,21 @@ template <class T>
 class WriterEndpoint : public EndpointBase {
   static_assert(Message<T>, "icom messages are icom::Frame or trivially copyable structs");
   static constexpr bool is_frame = std::is_same_v<T, Frame>;
+  static constexpr bool is_variable = idl::Variable<T>;
 
  public:
   /// @brief Loans a slot to fill in place (waits up to block_timeout under Policy::block).
+  /// A generated type with strings or sequences: see Loan<T> (in place on inproc; an object
+  /// serialised at publish() elsewhere, where the wait for a slot then happens).
   Result<Loan<T>> loan() noexcept
     requires(!is_frame)
   {
-    return wrap(loan_slot(sizeof(T)));
+    if constexpr (is_variable) {
+      if (!transport_) return Result<Loan<T>>(Errc::closed);
+      return TypedWrite<T>::loan(transport_, Lane::primary);
+    } else {
+      return wrap(loan_slot(sizeof(T)));
+    }
   }
   /// @brief Loans a frame with room for `payload_bytes` (Errc::too_large above max_payload).
   Result<Loan<Frame>> loan(std::size_t payload_bytes) noexcept
@@ -79,15 +88,32 @@ class WriterEndpoint : public EndpointBase {
   }
   /// @brief Publishes a loan without copying it. The loan is consumed in every case.
   Result<void> publish(Loan<T>&& loan) noexcept {
-    auto handle = std::move(loan.handle_);
-    return handle.publish();
+    if constexpr (is_variable) {
+      return TypedWrite<T>::publish(std::move(loan), Lane::primary);
+    } else {
+      auto handle = std::move(loan.handle_);
+      return handle.publish();
+    }
   }
-  /// @brief Copies `value` and publishes it (DDS: serialised straight from `value`).
+  /// @brief Copies `value` and publishes it (DDS: serialised straight from `value`; a
+  /// generated type with strings or sequences: serialised into the slot on shm and DDS,
+  /// copy-constructed in it on inproc). Errc::too_large for a string or sequence above its
+  /// bound or a message above max_payload.
   Result<void> publish(const T& value) noexcept
     requires(!is_frame)
   {
     if (!transport_) return Result<void>(Errc::closed);
-    return transport_->publish_copy(Lane::primary, nullptr, &value, sizeof(T));
+    if constexpr (is_variable) {
+      return TypedWrite<T>::publish_value(*transport_, Lane::primary, value);
+    } else {
+      return transport_->publish_copy(Lane::primary, nullptr, &value, sizeof(T));
+    }
+  }
+  /// @brief A generated type with strings or sequences, moved into the slot on inproc (its
+  /// strings and vectors are handed over, not copied); serialised elsewhere.
+  Result<void> publish(T&& value) noexcept requires(is_variable) {
+    if (!transport_) return Result<void>(Errc::closed);
+    return TypedWrite<T>::publish_value(*transport_, Lane::primary, std::move(value));
   }
   /// @brief Copies a header and payload and publishes them (DDS: serialised straight from
   /// the caller's bytes); the header's payload_size is payload.size().
@@ -213,16 +239,16 @@ class ReaderEndpoint : public EndpointBase {
     // a call in progress before it goes): a non-owning pointer to it, no reference cycle.
     TopicTransport* transport = transport_.get();
     auto deliver = [transport, handler](const SlotView& slot) {
-      const Sample<T> sample(
-          SampleHandle(std::shared_ptr<TopicTransport>(std::shared_ptr<TopicTransport>(), transport), slot));
-      handler(sample);
+      const Sample<T> sample =
+          make_sample(std::shared_ptr<TopicTransport>(std::shared_ptr<TopicTransport>(), transport), slot);
+      if (sample) handler(sample);
     };
     if (transport_->set_handler(std::move(deliver))) return;
     // inproc, shm: a thread of our own. It holds the transport: samples share its ownership.
     handler_thread_ =
         std::make_unique<HandlerThread>(transport_, [transport = transport_, handler](const SlotView& slot) {
-          const Sample<T> sample(SampleHandle(transport, slot));
-          handler(sample);
+          const Sample<T> sample = make_sample(transport, slot);
+          if (sample) handler(sample);
         });
   }
 
@@ -231,11 +257,22 @@ class ReaderEndpoint : public EndpointBase {
   ReaderEndpoint() noexcept = default;
 
  private:
+  // A generated type's CDR that does not decode is refused (counted, logged) and the next
+  // message taken, within the same deadline.
+  static Sample<T> make_sample(std::shared_ptr<TopicTransport> transport, SlotView slot) noexcept {
+    if constexpr (idl::Variable<T>) {
+      return TypedRead<T>::sample(std::move(transport), slot);
+    } else {
+      return Sample<T>(SampleHandle(std::move(transport), slot));
+    }
+  }
   Result<Sample<T>> receive_until(Clock::time_point deadline) noexcept {
     if (!transport_ || handler_thread_) return Result<Sample<T>>(Errc::closed);
-    auto slot = transport_->receive(Lane::primary, 0, deadline);
-    if (!slot) return Result<Sample<T>>(slot.error());
-    return Sample<T>(SampleHandle(transport_, *slot));
+    for (;;) {
+      auto slot = transport_->receive(Lane::primary, 0, deadline);
+      if (!slot) return Result<Sample<T>>(slot.error());
+      if (auto sample = make_sample(transport_, *slot)) return sample;
+    }
   }
   std::unique_ptr<HandlerThread> handler_thread_;  // on_message() on inproc and shm
 };

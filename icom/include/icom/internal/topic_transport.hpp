@@ -12,6 +12,7 @@
 #include <cstring>
 #include <functional>
 #include <string>
+#include <string_view>
 
 #include "icom/frame.hpp"
 #include "icom/result.hpp"
@@ -28,11 +29,16 @@ enum class Lane : std::uint32_t { primary = 0, reply = 1 };
 /// What an endpoint is; the transport needs it for the pattern's bookkeeping.
 enum class Role : std::uint32_t { writer = 1, subscriber = 2, puller = 3, requester = 4, replier = 5 };
 
+struct TypeOps;  // icom/internal/type_ops.hpp
+
 /// The message type(s) of a topic as the transport sees them: a name and message sizes.
 struct TopicSpec {
   std::string identity;                  ///< type name(s), e.g. "Pose" or "Query -> Answer"
   std::size_t message_size[2] = {0, 0};  ///< largest message per lane, bytes
   bool frame = false;                    ///< lane 0 carries FrameHeader + payload
+  /// Per lane: the generated (IDL) type it carries, null for other structs and frames; what
+  /// its slots then hold is documented in icom/internal/type_ops.hpp.
+  const TypeOps* ops[2] = {nullptr, nullptr};
 };
 
 /// A slot owned by one endpoint: loaned for writing, or received for reading.
@@ -78,6 +84,12 @@ class TopicTransport {
                                    Clock::time_point deadline) noexcept = 0;
   /// Gives back a received slot.
   virtual void release(SlotView& slot) noexcept = 0;
+  /// Gives back a received slot whose message the endpoint could not read (a generated type's
+  /// CDR that does not decode): counted in `dropped` and logged with `why`.
+  virtual void refuse(SlotView& slot, std::string_view why) noexcept {
+    (void)why;
+    release(slot);
+  }
   /// A requester that gave up on `correlation`: takes back its request if still queued.
   virtual void withdraw(std::uint64_t correlation) noexcept = 0;
 

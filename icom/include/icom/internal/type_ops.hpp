@@ -15,9 +15,11 @@
 #include <memory>
 #include <new>
 #include <span>
+#include <string>
 #include <type_traits>
 
 #include "icom/idl/message.hpp"
+#include "icom/internal/topic_transport.hpp"
 
 namespace icom::internal {
 
@@ -35,6 +37,25 @@ struct TypeOps {
   idl::CdrStatus (*cdr_check)(std::span<const std::byte> in) noexcept;
   void (*destroy)(void* object) noexcept;
 };
+
+/// A type hash as 16 hex digits (a topic's identity carries it).
+inline std::string hex_hash(std::uint64_t hash) {
+  static constexpr char digits[] = "0123456789abcdef";
+  std::string text(16, '0');
+  for (int i = 15; i >= 0; --i, hash >>= 4) text[static_cast<std::size_t>(i)] = digits[hash & 15];
+  return text;
+}
+
+/// The largest message of each lane of `spec` carrying a generated type with strings or
+/// sequences, on `transport` (resolved): an object on inproc, at most max_payload CDR bytes
+/// elsewhere. Lanes of other types keep their size.
+inline void size_variable_lanes(TopicSpec& spec, Transport transport, std::size_t max_payload) noexcept {
+  for (int lane = 0; lane < 2; ++lane) {
+    const TypeOps* ops = spec.ops[lane];
+    if (ops == nullptr || ops->fixed) continue;
+    spec.message_size[lane] = transport == Transport::inproc ? ops->object_size : max_payload;
+  }
+}
 
 template <idl::Struct T>
 const TypeOps& type_ops() noexcept {
