@@ -34,6 +34,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 
 include(CompageComponent)    # compage_add_component()
+include(IcomMessages)        # icom_add_messages(): C++ message types from IDL
+set(ICOM_MESSAGES_IDL_DIR "${CMAKE_CURRENT_SOURCE_DIR}/icom/msg")  # the shipped ROS 2 IDL
 
 add_subdirectory(icom)       # usable on its own; compage builds on it
 add_subdirectory(compage)
@@ -58,4 +60,5 @@ install(FILES
   "${CMAKE_BINARY_DIR}/compageConfig.cmake"
   "${CMAKE_BINARY_DIR}/compageConfigVersion.cmake"
   cmake/CompageComponent.cmake
+  cmake/IcomMessages.cmake
   DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/compage")

@@ -59,3 +59,7 @@ foreach(example pub_sub push_pull req_rep)
   target_link_libraries(icom_example_${example} PRIVATE icom::icom)
   compage_target_warnings(icom_example_${example})
 endforeach()
+
+# Generated message types (issue 16): the idlc plugin, then the shipped ROS 2 messages.
+add_subdirectory(idlc)
+add_subdirectory(msg)

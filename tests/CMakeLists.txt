@@ -8,6 +8,7 @@ include_directories(${CMAKE_CURRENT_SOURCE_DIR}/support)  # helpers shared by th
 
 add_subdirectory(compage)
 add_subdirectory(icom)
+add_subdirectory(idl/generator)  # icom_add_messages, the idlc plugin, the shipped messages
 if(TARGET stereo_core)
   add_subdirectory(stereo)           # the pixel-processing library
   add_subdirectory(stereo_pipeline)  # the components, tools and configs, end to end
