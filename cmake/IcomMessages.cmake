@@ -60,9 +60,8 @@ if(CMAKE_SCRIPT_MODE_FILE AND ICOM_MESSAGES_RUN)
 endif()
 
 # ---- configure mode ---------------------------------------------------------------------------
-set(_ICOM_MESSAGES_SCRIPT "${CMAKE_CURRENT_LIST_FILE}")
-
 function(icom_add_messages target)
+  set(script "${CMAKE_CURRENT_FUNCTION_LIST_FILE}")  # this file, the build rule's wrapper
   cmake_parse_arguments(ARG "NO_INSTALL" "BASE_DIR" "FILES;INCLUDES" ${ARGN})
   if(ARG_UNPARSED_ARGUMENTS)
     message(FATAL_ERROR "icom_add_messages(${target}): unknown arguments ${ARG_UNPARSED_ARGUMENTS}")
@@ -128,8 +127,8 @@ function(icom_add_messages target)
   add_custom_command(OUTPUT ${headers}
     COMMAND "${CMAKE_COMMAND}" -DICOM_MESSAGES_RUN=1 "-DIDLC=${ICOM_IDLC_EXECUTABLE}" "-DPLUGIN=${plugin}"
             "-DBASE=${base}" "-DOUT=${out}" "-DFILES=${files_arg}" "-DINCLUDES=${includes_arg}"
-            -P "${_ICOM_MESSAGES_SCRIPT}"
-    DEPENDS ${depends} ${plugin_depends} "${_ICOM_MESSAGES_SCRIPT}"
+            -P "${script}"
+    DEPENDS ${depends} ${plugin_depends} "${script}"
     COMMENT "icom_add_messages(${target}): generating ${count} C++ header(s) with idlc"
     VERBATIM)
   add_library(${target} INTERFACE ${headers})

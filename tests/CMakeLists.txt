@@ -26,7 +26,7 @@ add_subdirectory(dds)
 # tests/docs/check_doc_examples.py), in a scratch folder with the shipped configs renamed per run.
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 set(COMPAGE_DOC_PAGES README.md docs/getting-started.md docs/components.md docs/configuration.md
-    docs/icom.md docs/placement.md docs/stereo.md docs/benchmarks.md)
+    docs/icom.md docs/messages.md docs/placement.md docs/stereo.md docs/benchmarks.md)
 add_test(NAME docs_examples
   COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_doc_examples.py
           --source ${PROJECT_SOURCE_DIR} --build ${PROJECT_BINARY_DIR} --cxx ${CMAKE_CXX_COMPILER}

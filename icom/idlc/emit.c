@@ -13,7 +13,7 @@ static const char* extensibility_name(idl_extensibility_t e) {
 static void emit_const(icom_gen_t* gen, FILE* out, const char* indent, const char* prefix,
                        const idl_const_t* c) {
   icom_resolved_t type;
-  if (!icom_resolve(gen, c, c->type_spec, NULL, &type)) return;
+  if (!icom_check_name(gen, c) || !icom_resolve(gen, c, c->type_spec, NULL, &type)) return;
   fprintf(out, "%s%s ", indent, prefix);
   if (idl_is_string(type.base))
     fputs("std::string_view", out);
@@ -47,6 +47,7 @@ static idl_retcode_t on_module(const idl_pstate_t* pstate, bool revisit, const i
     fprintf(gen->types, "}  // namespace %s\n", idl_identifier(node));
     return IDL_RETCODE_OK;
   }
+  icom_check_name(gen, node);
   fprintf(gen->types, "namespace %s {\n", idl_identifier(node));
   return IDL_VISIT_REVISIT;
 }
@@ -70,7 +71,7 @@ static idl_retcode_t on_typedef(const idl_pstate_t* pstate, bool revisit, const 
   const idl_declarator_t* d;
   IDL_FOREACH(d, t->declarators) {
     icom_resolved_t type;
-    if (!icom_resolve(gen, d, t->type_spec, d, &type)) continue;
+    if (!icom_check_name(gen, d) || !icom_resolve(gen, d, t->type_spec, d, &type)) continue;
     fprintf(gen->types, "using %s = ", idl_identifier(d));
     icom_print_cpp_type(gen->types, &type);
     fputs(";\n", gen->types);
@@ -97,6 +98,9 @@ static idl_retcode_t on_enum(const idl_pstate_t* pstate, bool revisit, const idl
   }
   const idl_enumerator_t* en;
   size_t count = 0;
+  bool names_ok = icom_check_name(gen, e);
+  IDL_FOREACH(en, e->enumerators) names_ok = icom_check_name(gen, en) && names_ok;
+  if (!names_ok) return IDL_RETCODE_OK;
   fprintf(gen->types, "enum class %s : std::uint32_t {", idl_identifier(e));
   IDL_FOREACH(en, e->enumerators) {
     fprintf(gen->types, "%s %s = %" PRIu32, count ? "," : "", idl_identifier(en), en->value.value);
@@ -130,9 +134,11 @@ static bool check_struct(icom_gen_t* gen, const idl_struct_t* s) {
                idl_identifier(s), extensibility_name(s->extensibility.value));
     return false;
   }
-  bool ok = true;
+  bool ok = icom_check_name(gen, s);
   const idl_member_t* m;
   IDL_FOREACH(m, s->members) {
+    const idl_declarator_t* d;
+    IDL_FOREACH(d, m->declarators) ok = icom_check_name(gen, d) && ok;
     if (m->optional.value) {
       icom_error(gen, m, "@optional members are not supported (needs XCDR2; icom speaks XCDR1)");
       ok = false;

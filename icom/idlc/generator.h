@@ -36,6 +36,8 @@ typedef struct icom_resolved {
 
 /* names.c: scoped names and the C++ spelling of types and values. */
 void icom_error(icom_gen_t* gen, const void* node, const char* fmt, ...) idl_attribute_format_printf(3, 4);
+/* false (after an error) when the node's name is a C++ keyword or std/icom. */
+bool icom_check_name(icom_gen_t* gen, const void* node);
 /* "a::b::Name" (sep "::") or "a__b__Name" (sep "__"): the node's modules, then its name. */
 void icom_print_scoped(FILE* out, const void* node, const char* sep);
 /* true when the struct sits in exactly two modules `pkg::msg` or `pkg::srv`. */

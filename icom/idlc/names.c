@@ -24,6 +24,33 @@ static size_t module_chain(const void* node, const void** chain, size_t max) {
   return n;
 }
 
+bool icom_check_name(icom_gen_t* gen, const void* node) {
+  static const char* const keywords[] = {
+      "alignas",     "alignof",   "and",        "and_eq",    "asm",      "auto",         "bitand",
+      "bitor",       "bool",      "break",      "case",      "catch",    "char",         "char8_t",
+      "char16_t",    "char32_t",  "class",      "compl",     "concept",  "const",        "consteval",
+      "constexpr",   "constinit", "const_cast", "continue",  "co_await", "co_return",    "co_yield",
+      "decltype",    "default",   "delete",     "do",        "double",   "dynamic_cast", "else",
+      "enum",        "explicit",  "export",     "extern",    "false",    "float",        "for",
+      "friend",      "goto",      "if",         "inline",    "int",      "long",         "mutable",
+      "namespace",   "new",       "noexcept",   "not",       "not_eq",   "nullptr",      "operator",
+      "or",          "or_eq",     "private",    "protected", "public",   "register",     "reinterpret_cast",
+      "requires",    "return",    "short",      "signed",    "sizeof",   "static",       "static_assert",
+      "static_cast", "struct",    "switch",     "template",  "this",     "thread_local", "throw",
+      "true",        "try",       "typedef",    "typeid",    "typename", "union",        "unsigned",
+      "using",       "virtual",   "void",       "volatile",  "wchar_t",  "while",        "xor",
+      "xor_eq",      "std",       "icom"};
+  const char* name = idl_identifier(node);
+  for (size_t i = 0; i < sizeof keywords / sizeof keywords[0]; i++) {
+    if (strcmp(name, keywords[i]) == 0) {
+      icom_error(gen, node,
+                 "'%s' cannot be a name in C++ (a keyword, or a namespace the generated code uses)", name);
+      return false;
+    }
+  }
+  return true;
+}
+
 void icom_print_scoped(FILE* out, const void* node, const char* sep) {
   const void* chain[32];
   size_t n = module_chain(node, chain, 32);

@@ -35,6 +35,9 @@ step "install $build_dir into $prefix"
 quiet install "$cmake" --install "$build_dir" --prefix "$prefix"
 test -x "$prefix/bin/compage" || fail "no $prefix/bin/compage"
 test -f "$prefix/include/compage/component.hpp" || fail "headers not installed"
+test -f "$prefix/share/icom/msg/geometry_msgs/msg/PoseStamped.idl" || fail "the shipped IDL is not installed"
+test -f "$prefix/include/icom_messages/geometry_msgs/msg/PoseStamped.hpp" || fail "the shipped message headers are not installed"
+test -n "$(find "$prefix" -name libcycloneddsidlicom.so)" || fail "the idlc plugin is not installed"
 
 step "configure and build the consumer against the installed package (no CMAKE_BUILD_TYPE)"
 # Without a build type CMake compiles with no optimisation; find_package(compage) defaults it.
@@ -50,6 +53,11 @@ quiet configure-debug "$cmake" -S "$project_dir" -B "$work/build-debug" -G "$gen
   -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE=Debug
 grep -q '^CMAKE_BUILD_TYPE:STRING=Debug$' "$work/build-debug/CMakeCache.txt" || fail "CMAKE_BUILD_TYPE=Debug was overridden"
 quiet build "$cmake" --build "$work/build"
+# icom_add_messages ran idlc with the installed plugin on the consumer's IDL, which includes a
+# shipped type from the installed IDL folder; messages.cpp compiled against the result.
+test -f "$work/build/consumer_messages_idl/consumer_msgs/msg/Greeting.hpp" || fail "Greeting.hpp not generated"
+grep -q '#include "std_msgs/msg/Header.hpp"' "$work/build/consumer_messages_idl/consumer_msgs/msg/Greeting.hpp" \
+  || fail "Greeting.hpp does not include the shipped Header.hpp"
 quiet install-consumer "$cmake" --install "$work/build" --prefix "$prefix"
 plugin=$(find "$prefix" -name hello.so -path '*/compage/*' | head -n 1)
 test -n "$plugin" || fail "hello.so was not installed into the prefix's plugin directory"
