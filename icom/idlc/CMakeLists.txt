@@ -10,6 +10,10 @@ set_target_properties(icom_idlc_plugin PROPERTIES
   C_VISIBILITY_PRESET hidden             # only generate() is exported
   LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/icom"
   EXPORT_NAME icom_idlc_plugin)
+# A build tool that idlc (not sanitised) loads: none of the folder-wide options. With
+# COMPAGE_SANITIZE's flags idlc cannot load it ("ASan runtime does not come first") and every
+# icom_add_messages rule fails (the asan and tsan presets did).
+set_target_properties(icom_idlc_plugin PROPERTIES COMPILE_OPTIONS "" LINK_OPTIONS "")
 target_compile_options(icom_idlc_plugin PRIVATE -Wall -Wextra -Wconversion -Wshadow
   -Werror=implicit-function-declaration $<$<BOOL:${COMPAGE_WERROR}>:-Werror>)
 target_link_libraries(icom_idlc_plugin PRIVATE CycloneDDS::idl m)
