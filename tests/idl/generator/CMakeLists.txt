@@ -39,16 +39,10 @@ add_test(NAME idl.generator.missing_plugin_fails_the_rule
           -P ${CMAKE_CURRENT_SOURCE_DIR}/generator_check.cmake)
 set_tests_properties(idl.generator.missing_plugin_fails_the_rule PROPERTIES TIMEOUT 60 LABELS idl)
 
-# Run-time checks (registration, the 96-byte vector) need icom's IDL runtime (describe<T>, the
-# registry: icom/src/idl/, issue 16 task R) and, for the codec, the static codec (cdr_impl.hpp).
-# Until they are on this branch, only the checks above run.
-if(EXISTS ${PROJECT_SOURCE_DIR}/icom/src/idl/registry.cpp)
-  add_executable(icom_idl_generator_tests generated_types_test.cpp generated_shape.cpp)
-  target_link_libraries(icom_idl_generator_tests PRIVATE idl_generator_sample idl_generator_features
-    GTest::gtest_main)
-  if(EXISTS ${PROJECT_SOURCE_DIR}/icom/include/icom/idl/cdr_impl.hpp)
-    target_compile_definitions(icom_idl_generator_tests PRIVATE ICOM_IDL_STATIC_CODEC)
-  endif()
-  compage_target_warnings(icom_idl_generator_tests)
-  gtest_discover_tests(icom_idl_generator_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 30 LABELS idl)
-endif()
+# Run-time checks: registration by both names, descriptions, and the 96-byte vector through the
+# static codec (compiled in once icom/idl/cdr_codec.hpp exists).
+add_executable(icom_idl_generator_tests generated_types_test.cpp generated_shape.cpp)
+target_link_libraries(icom_idl_generator_tests PRIVATE idl_generator_sample idl_generator_features
+  GTest::gtest_main)
+compage_target_warnings(icom_idl_generator_tests)
+gtest_discover_tests(icom_idl_generator_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 30 LABELS idl)
