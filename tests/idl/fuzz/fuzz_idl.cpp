@@ -6,8 +6,9 @@
 // and write the same bytes for what it accepted.
 //
 // The input's first byte picks the type (modulo the number of types): 0 t::Sample, 1 t::Inner,
-// 2 t::Wide, 3 pkg::msg::Point, then every other registered type (by name); the rest is the
-// body. Built with clang (-fsanitize=fuzzer,address,undefined) as idl_fuzz_cdr when clang is
+// 2 t::Wide, 3 pkg::msg::Point, then the shipped ROS 2 types (as known_types() lists them), then
+// every other registered type (by name); the rest is the body. Built with clang
+// (-fsanitize=fuzzer,address,undefined) as idl_fuzz_cdr when clang is
 // installed; run: build/tests/idl/fuzz/idl_fuzz_cdr tests/idl/fuzz/corpus -max_total_time=60
 // The same entry point runs in the normal test suite over the corpus (fuzz_corpus_test.cpp).
 // Seeds: tests/idl/fuzz/make_corpus.py.
@@ -22,9 +23,31 @@
 #include "handwritten_sample.hpp"
 #include "test_types.hpp"
 #include "test_values.hpp"
-// HOOK (generator, task G): include the shipped ROS 2 types' generated headers here (or link
-// their registration into this target); they register themselves and are fuzzed with the
-// dynamic codec below; add them to known_types() to fuzz their static codec too.
+// The shipped ROS 2 types (icom::messages, generated from icom/msg): fuzzed with both codecs.
+#include <builtin_interfaces/msg/Time.hpp>
+#include <example_interfaces/srv/AddTwoInts.hpp>
+#include <geometry_msgs/msg/Point.hpp>
+#include <geometry_msgs/msg/Pose.hpp>
+#include <geometry_msgs/msg/PoseStamped.hpp>
+#include <geometry_msgs/msg/PoseWithCovariance.hpp>
+#include <geometry_msgs/msg/Quaternion.hpp>
+#include <geometry_msgs/msg/Transform.hpp>
+#include <geometry_msgs/msg/TransformStamped.hpp>
+#include <geometry_msgs/msg/Twist.hpp>
+#include <geometry_msgs/msg/TwistStamped.hpp>
+#include <geometry_msgs/msg/TwistWithCovariance.hpp>
+#include <geometry_msgs/msg/Vector3.hpp>
+#include <nav_msgs/msg/Odometry.hpp>
+#include <sensor_msgs/msg/CameraInfo.hpp>
+#include <sensor_msgs/msg/Image.hpp>
+#include <sensor_msgs/msg/Imu.hpp>
+#include <sensor_msgs/msg/PointCloud2.hpp>
+#include <sensor_msgs/msg/PointField.hpp>
+#include <sensor_msgs/msg/RegionOfInterest.hpp>
+#include <std_msgs/msg/Header.hpp>
+#include <std_msgs/msg/String.hpp>
+#include <std_srvs/srv/SetBool.hpp>
+#include <stereo_msgs/msg/DisparityImage.hpp>
 
 // The static codec (idl/cdr_codec.hpp, included by idl/cdr.hpp) is compared when present.
 #if __has_include("icom/idl/cdr_codec.hpp")
@@ -75,7 +98,36 @@ Target known() {
 }
 
 std::vector<Target> known_types() {
-  return {known<t::Sample>(), known<t::Inner>(), known<t::Wide>(), known<pkg::msg::Point>()};
+  return {known<t::Sample>(),
+          known<t::Inner>(),
+          known<t::Wide>(),
+          known<pkg::msg::Point>(),
+          known<builtin_interfaces::msg::Time>(),
+          known<std_msgs::msg::Header>(),
+          known<std_msgs::msg::String>(),
+          known<geometry_msgs::msg::Point>(),
+          known<geometry_msgs::msg::Vector3>(),
+          known<geometry_msgs::msg::Quaternion>(),
+          known<geometry_msgs::msg::Pose>(),
+          known<geometry_msgs::msg::PoseStamped>(),
+          known<geometry_msgs::msg::Twist>(),
+          known<geometry_msgs::msg::TwistStamped>(),
+          known<geometry_msgs::msg::Transform>(),
+          known<geometry_msgs::msg::TransformStamped>(),
+          known<geometry_msgs::msg::PoseWithCovariance>(),
+          known<geometry_msgs::msg::TwistWithCovariance>(),
+          known<sensor_msgs::msg::Image>(),
+          known<sensor_msgs::msg::CameraInfo>(),
+          known<sensor_msgs::msg::RegionOfInterest>(),
+          known<sensor_msgs::msg::Imu>(),
+          known<sensor_msgs::msg::PointField>(),
+          known<sensor_msgs::msg::PointCloud2>(),
+          known<stereo_msgs::msg::DisparityImage>(),
+          known<nav_msgs::msg::Odometry>(),
+          known<example_interfaces::srv::AddTwoInts_Request>(),
+          known<example_interfaces::srv::AddTwoInts_Response>(),
+          known<std_srvs::srv::SetBool_Request>(),
+          known<std_srvs::srv::SetBool_Response>()};
 }
 
 const std::vector<Target>& targets() {
