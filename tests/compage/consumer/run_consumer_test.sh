@@ -81,4 +81,6 @@ grep -q '\[greeter\] \[info\] hello from outside the tree #1$' "$work/run.err" |
 grep -q '\[greeter\] \[info\] hello from outside the tree #5$' "$work/run.err" || fail "fewer than 5 greetings in 1 s at 20 Hz"
 grep -Eq "\[greeter\] \[info\] said 'hello from outside the tree' [0-9]+ times" "$work/run.err" || fail "the destructor did not run"
 grep -q 'greeter: [0-9]* iterations' "$work/run.err" || fail "no statistics at shutdown"
+grep -q '\[greeter\] \[info\] consumer_msgs::msg::Greeting is registered: true$' "$work/run.err" \
+  || fail "the plugin's generated type did not register itself"
 echo "consumer test passed"

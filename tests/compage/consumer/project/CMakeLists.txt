@@ -9,10 +9,10 @@ foreach(dir COMPAGE_PLUGIN_DIR ICOM_MESSAGES_IDL_DIR)  # in the installed prefix
     message(FATAL_ERROR "${dir} is ${${dir}}: no such folder")
   endif()
 endforeach()
-compage_add_component(hello SOURCES hello.cpp)
 
 # Message types of its own, from IDL that includes a shipped type (docs/messages.md).
 icom_add_messages(consumer_messages BASE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/msg
   FILES msg/consumer_msgs/msg/Greeting.idl NO_INSTALL)
+compage_add_component(hello SOURCES hello.cpp LINK consumer_messages)
 add_library(consumer_message_check OBJECT messages.cpp)
 target_link_libraries(consumer_message_check PRIVATE consumer_messages icom::messages)
