@@ -14,6 +14,7 @@ add_library(icom SHARED
   src/channel/transport.cpp
   src/channel/wait.cpp
   src/dds/cyclone_domain.cpp
+  src/dds/cdr_serdata.cpp
   src/dds/decode.cpp
   src/dds/envelope_format.cpp
   src/dds/envelope_serdata.cpp
@@ -21,6 +22,7 @@ add_library(icom SHARED
   src/dds/receive_sockets.cpp
   src/dds/recycler.cpp
   src/dds/ros2_image_format.cpp
+  src/dds/ros2_typed_format.cpp
   src/dds/router.cpp
   src/dds/slot_pool.cpp
   src/dds/transport.cpp

@@ -220,7 +220,9 @@ void TopicOptions::validate() const {
   if (block_timeout < std::chrono::nanoseconds::zero()) fail("block_timeout is negative");
   if (deadline < std::chrono::nanoseconds::zero()) fail("deadline is negative");
   if (ros2_frame_id.size() > 255) fail("ros2_frame_id is longer than 255 characters");
-  if (ros2 && pattern != Pattern::pub_sub) fail("ros2 = true is for PUB-SUB topics of frames");
+  if (ros2 && pattern == Pattern::push_pull) fail("ros2 = true is for PUB-SUB topics (ROS 2 has no PUSH-PULL)");
+  if (ros2 && pattern == Pattern::req_rep)
+    fail("ros2 = true is for PUB-SUB topics (REQ-REP as ROS 2 services is not supported yet)");
   if (bridge_dds && pattern != Pattern::pub_sub) {
     fail(std::string("bridge_dds = true is for PUB-SUB topics, not ") + std::string(to_string(pattern)) +
          " (a " + std::string(to_string(pattern)) + " topic with ends on other hosts uses transport = dds)");

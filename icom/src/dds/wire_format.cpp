@@ -5,6 +5,7 @@
 namespace icom::internal::dds {
 
 std::unique_ptr<WireFormat> WireFormat::of(const EndpointContext& endpoint, const TopicSpec& spec) {
+  if (endpoint.options.ros2 && spec.ops[0] != nullptr) return make_ros2_typed_format(endpoint, spec);
   if (endpoint.options.ros2) return make_ros2_image_format(endpoint, spec);
   return make_envelope_format(endpoint);
 }

@@ -10,6 +10,9 @@
 //    loaned message goes out from its slot and a large received one becomes the reader's slot.
 //  - the ROS 2 image (ros2_image_format.cpp): `rt/<name>` of type sensor_msgs::msg::dds_::Image_
 //    in the default partition; PUB-SUB frames; Cyclone's serdata from the idlc descriptor.
+//  - ROS 2 messages of generated types (ros2_typed_format.cpp): `rt/<name>` of the type's ROS 2
+//    name (`pkg::msg::dds_::Name_`), XCDR1, default partition; PUB-SUB; a serdata of bytes
+//    (cdr_serdata.hpp) over the CDR the slot holds or ops->cdr_write makes.
 // A format decides: the DDS topic's name prefix and type (type name, the descriptor or
 // sertype, and with it whether the type has a key and how Cyclone serialises it), its part of
 // the endpoints' QoS (partition, data representation), how one message is written from icom's
@@ -112,6 +115,9 @@ class WireFormat {
   // Writes a decoded message into `slot` (`in.size` bytes): a frame's header and its payload,
   // or the message. `adopted`: the slot is the received block, `in.data` is in place already.
   virtual void place(const Incoming& in, std::byte* slot, bool adopted) const noexcept;
+  // More about the last refusal of decode() on this thread, for the log line after the
+  // DecodeError's text (" (what, where)"); empty when the error says it all.
+  virtual std::string refusal_detail() const { return {}; }
 };
 
 // What a dds_write() or dds_writecdr() of topic `topic` returned, as icom's result.
@@ -120,5 +126,6 @@ Result<void> write_result(dds_return_t written, const std::string& topic) noexce
 // The formats, for WireFormat::of. @throws Error as WireFormat::of.
 std::unique_ptr<WireFormat> make_envelope_format(const EndpointContext& endpoint);
 std::unique_ptr<WireFormat> make_ros2_image_format(const EndpointContext& endpoint, const TopicSpec& spec);
+std::unique_ptr<WireFormat> make_ros2_typed_format(const EndpointContext& endpoint, const TopicSpec& spec);
 
 }  // namespace icom::internal::dds

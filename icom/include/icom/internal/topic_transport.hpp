@@ -28,11 +28,16 @@ enum class Lane : std::uint32_t { primary = 0, reply = 1 };
 /// What an endpoint is; the transport needs it for the pattern's bookkeeping.
 enum class Role : std::uint32_t { writer = 1, subscriber = 2, puller = 3, requester = 4, replier = 5 };
 
+struct TypeOps;  // internal/type_ops.hpp
+
 /// The message type(s) of a topic as the transport sees them: a name and message sizes.
 struct TopicSpec {
   std::string identity;                  ///< type name(s), e.g. "Pose" or "Query -> Answer"
   std::size_t message_size[2] = {0, 0};  ///< largest message per lane, bytes
   bool frame = false;                    ///< lane 0 carries FrameHeader + payload
+  // wt-ros2: the lead's declaration of issue 16 (generated types per lane; null for plain
+  // structs and frames), added here so the ros2 format builds before it lands on main.
+  const TypeOps* ops[2] = {nullptr, nullptr};
 };
 
 /// A slot owned by one endpoint: loaned for writing, or received for reading.
