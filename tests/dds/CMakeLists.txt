@@ -42,6 +42,16 @@ add_test(NAME dds_ros2_interop
                  ${DDS_PYTHON_VENV} ${CMAKE_CURRENT_SOURCE_DIR}/ros2_interop_test.py $<TARGET_FILE:dds_test_peer>)
 set_tests_properties(dds_ros2_interop PROPERTIES FIXTURES_REQUIRED dds_python TIMEOUT 120 SKIP_RETURN_CODE 77
                      LABELS "dds;ros2")
+# Generated types on ros2 topics, both ways, with the same client (icom's side: ros2_typed_peer).
+add_executable(ros2_typed_peer ros2_typed_peer.cpp)
+target_include_directories(ros2_typed_peer PRIVATE ${DDS_TEST_INCLUDES})
+target_link_libraries(ros2_typed_peer PRIVATE icom::icom CycloneDDS::ddsc)
+compage_target_warnings(ros2_typed_peer)
+add_test(NAME dds_ros2_typed_interop
+         COMMAND sh -c "[ -x \"$0/bin/python3\" ] || { echo 'SKIP: no venv with PyPI cyclonedds'; exit 77; }; exec \"$0/bin/python3\" \"$1\" \"$2\" auto"
+                 ${DDS_PYTHON_VENV} ${CMAKE_CURRENT_SOURCE_DIR}/ros2_typed_interop_test.py $<TARGET_FILE:ros2_typed_peer>)
+set_tests_properties(dds_ros2_typed_interop PROPERTIES FIXTURES_REQUIRED dds_python TIMEOUT 150 SKIP_RETURN_CODE 77
+                     LABELS "dds;ros2")
 # The stereo pipeline's results on a ros2 topic (compage + the stereo plugin), read by the same
 # independent client: one valid sensor_msgs/Image per message, wall-clock stamps.
 if(TARGET stereo AND TARGET compage_cli)
