@@ -147,8 +147,7 @@ class CdrIn {
   template <class V>
   bool get(V& value, const char* path) {
     if (!status) return false;
-    std::size_t at = (at_ + sizeof(V) - 1) / sizeof(V) * sizeof(V);
-    if (sizeof(V) > 8) at = (at_ + 7) / 8 * 8;
+    const std::size_t at = (at_ + sizeof(V) - 1) / sizeof(V) * sizeof(V);  // V: at most 8 bytes
     if (at > in_.size() || in_.size() - at < sizeof(V)) return fail(icom::idl::CdrError::truncated, path);
     std::memcpy(&value, in_.data() + at, sizeof(V));
     at_ = at + sizeof(V);
