@@ -16,7 +16,8 @@ set(DDS_TEST_INCLUDES ${PROJECT_SOURCE_DIR}/icom/src)
 # pattern between Cyclone participants of one process.
 # The wire type before icom_dds::Envelope2, for the test of a peer with the old layout.
 idlc_generate(TARGET dds_test_old_envelope FILES icom_dds_v1.idl NO_TYPE_INFO)
-add_executable(dds_unit_tests patterns_test.cpp publish_copy_test.cpp serdata_test.cpp decode_test.cpp typed_test.cpp fuzz/fuzz_decode.cpp)
+add_executable(dds_unit_tests patterns_test.cpp publish_copy_test.cpp ros2_typed_test.cpp serdata_test.cpp decode_test.cpp
+               typed_test.cpp fuzz/fuzz_decode.cpp)
 target_include_directories(dds_unit_tests PRIVATE ${DDS_TEST_INCLUDES})
 # The generated wire types come from libicom (linking their sources again would define them twice).
 target_include_directories(dds_unit_tests PRIVATE $<TARGET_PROPERTY:icom_dds_types,INTERFACE_INCLUDE_DIRECTORIES>)
@@ -40,6 +41,16 @@ add_test(NAME dds_ros2_interop
          COMMAND sh -c "[ -x \"$0/bin/python3\" ] || { echo 'SKIP: no venv with PyPI cyclonedds'; exit 77; }; exec \"$0/bin/python3\" \"$1\" \"$2\" auto"
                  ${DDS_PYTHON_VENV} ${CMAKE_CURRENT_SOURCE_DIR}/ros2_interop_test.py $<TARGET_FILE:dds_test_peer>)
 set_tests_properties(dds_ros2_interop PROPERTIES FIXTURES_REQUIRED dds_python TIMEOUT 120 SKIP_RETURN_CODE 77
+                     LABELS "dds;ros2")
+# Generated types on ros2 topics, both ways, with the same client (icom's side: ros2_typed_peer).
+add_executable(ros2_typed_peer ros2_typed_peer.cpp)
+target_include_directories(ros2_typed_peer PRIVATE ${DDS_TEST_INCLUDES})
+target_link_libraries(ros2_typed_peer PRIVATE icom::icom CycloneDDS::ddsc)
+compage_target_warnings(ros2_typed_peer)
+add_test(NAME dds_ros2_typed_interop
+         COMMAND sh -c "[ -x \"$0/bin/python3\" ] || { echo 'SKIP: no venv with PyPI cyclonedds'; exit 77; }; exec \"$0/bin/python3\" \"$1\" \"$2\" auto"
+                 ${DDS_PYTHON_VENV} ${CMAKE_CURRENT_SOURCE_DIR}/ros2_typed_interop_test.py $<TARGET_FILE:ros2_typed_peer>)
+set_tests_properties(dds_ros2_typed_interop PROPERTIES FIXTURES_REQUIRED dds_python TIMEOUT 150 SKIP_RETURN_CODE 77
                      LABELS "dds;ros2")
 # The stereo pipeline's results on a ros2 topic (compage + the stereo plugin), read by the same
 # independent client: one valid sensor_msgs/Image per message, wall-clock stamps.
