@@ -19,7 +19,7 @@ if(IDL_FUZZ_CLANG AND NOT COMPAGE_SANITIZE)
   set(_fuzz ${CMAKE_CURRENT_BINARY_DIR}/fuzz/idl_fuzz_cdr)
   set(_sources ${PROJECT_SOURCE_DIR}/icom/src/idl/dynamic.cpp ${PROJECT_SOURCE_DIR}/icom/src/idl/registry.cpp
                ${PROJECT_SOURCE_DIR}/icom/src/idl/type_info.cpp)
-  file(GLOB _headers ${PROJECT_SOURCE_DIR}/icom/include/icom/idl/*.hpp ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp
+  file(GLOB _headers CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/icom/include/icom/idl/*.hpp ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp
                      ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/*.hpp)
   file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/fuzz)
   add_custom_command(OUTPUT ${_fuzz}
