@@ -8,6 +8,7 @@
 
 #include "peer_process.hpp"
 #include "test_support.hpp"
+#include "typed_values.hpp"
 
 namespace {
 
@@ -49,6 +50,37 @@ TEST_F(MultiProcess, PubSubFromAnotherProcessInOrder) {
     ASSERT_EQ(sample.value()->id, i);
   }
   EXPECT_EQ(publisher.wait(), 0);
+}
+
+// A generated type with strings and sequences, serialised by one process into the segment
+// and decoded by the other.
+TEST_F(MultiProcess, TypedPubSubFromAnotherProcessInOrder) {
+  auto options = topic("typed");
+  options.max_payload = 1u << 20;
+  auto sub = domain.subscriber<t::Sample>(options);
+  PeerProcess publisher(peer("typed_publish", "typed", {"count=50", "policy=block", "depth=4"}));
+  for (std::uint64_t i = 1; i <= 50; ++i) {
+    auto sample = sub.receive(10s);
+    ASSERT_TRUE(sample) << sample.error().message();
+    ASSERT_EQ(**sample, icom_test::typed_value(i)) << "message " << i;
+  }
+  EXPECT_EQ(sub.statistics().dropped, 0u);
+  EXPECT_EQ(publisher.wait(), 0);
+}
+
+TEST_F(MultiProcess, TypedRequestReplyAcrossProcesses) {
+  auto options = topic("typed-rr");
+  options.max_payload = 1u << 20;
+  PeerProcess replier(peer("typed_reply", "typed-rr", {"count=20", "policy=block", "depth=4"}));
+  ASSERT_TRUE(replier.expect("ready"));
+  auto requester = domain.requester<t::Sample, t::Sample>(options);
+  for (std::uint64_t i = 1; i <= 20; ++i) {
+    const t::Sample request = icom_test::typed_value(i * 13);
+    auto reply = requester.request(request, 10s);
+    ASSERT_TRUE(reply) << reply.error().message();
+    EXPECT_EQ(**reply, icom_test::typed_reply(request));
+  }
+  EXPECT_EQ(replier.wait(), 0);
 }
 
 // Latency across processes: both sides' clocks are CLOCK_MONOTONIC (the publisher's maybe

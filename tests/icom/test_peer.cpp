@@ -3,7 +3,8 @@
 //   icom_test_peer ROLE key=value...
 //   keys: system, topic, count (default 1), interval_us (0), policy (keep_latest|block),
 //         depth (2), delay_ms (0), idle_ms (1000), loans (1)
-//   roles: publish, subscribe, hold, loan_hold, push, pull, reply, request, request_hang
+//   roles: publish, subscribe, hold, loan_hold, push, pull, reply, request, request_hang,
+//          typed_publish, typed_reply (the generated t::Sample of typed_values.hpp)
 //
 // It prints one line per event ("ready", "got 7", "reply 14", "done") and flushes, so the
 // test can follow it through a pipe. Exit status: 0 done, 2 bad usage, 3 an operation failed.
@@ -20,6 +21,7 @@
 
 #include "icom/icom.hpp"
 #include "test_support.hpp"
+#include "typed_values.hpp"
 
 namespace {
 
@@ -86,6 +88,29 @@ int main(int argc, char** argv) {
         auto writer = domain.pusher<Pose>(options);
         publish(writer);
       }
+      return 0;
+    }
+    if (role == "typed_publish") {
+      options.max_payload = 1u << 20;
+      auto writer = domain.publisher<t::Sample>(options);
+      say("ready");
+      for (std::uint64_t i = 1; i <= count; ++i) {
+        if (auto result = writer.publish(icom_test::typed_value(i)); !result) fail(result.error().message());
+      }
+      say("done");
+      std::this_thread::sleep_for(std::chrono::milliseconds(number("delay_ms")));  // still attached
+      return 0;
+    }
+    if (role == "typed_reply") {
+      options.max_payload = 1u << 20;
+      auto replier = domain.replier<t::Sample, t::Sample>(options);
+      say("ready");
+      for (std::uint64_t served = 0; served < count; ++served) {
+        auto served_one =
+            replier.serve([](const t::Sample& request) { return icom_test::typed_reply(request); }, 10s);
+        if (!served_one) fail(served_one.error().message());
+      }
+      say("done");
       return 0;
     }
     if (role == "subscribe" || role == "hold") {
