@@ -123,6 +123,25 @@ static idl_retcode_t on_enum(const idl_pstate_t* pstate, bool revisit, const idl
   return IDL_RETCODE_OK;
 }
 
+/* The inside of a member's braces for an enum, or an array of them, all set to `first`:
+ * `E x[2][3]` is std::array<std::array<E, 3>, 2> x{{{{f, f, f}}, {{f, f, f}}}}. */
+static void print_enum_elements(FILE* out, const icom_resolved_t* type, const idl_enumerator_t* first,
+                                size_t level) {
+  if (level == type->ndims) {
+    icom_print_element_type(out, type->base);
+    fprintf(out, "::%s", idl_identifier(first));
+    return;
+  }
+  fputs("{", out); /* the std::array's C array */
+  for (uint32_t i = 0; i < type->dims[level]; i++) {
+    if (i > 0) fputs(", ", out);
+    if (level + 1 < type->ndims) fputs("{", out); /* a nested std::array */
+    print_enum_elements(out, type, first, level + 1);
+    if (level + 1 < type->ndims) fputs("}", out);
+  }
+  fputs("}", out);
+}
+
 static bool check_struct(icom_gen_t* gen, const idl_struct_t* s) {
   if (s->inherit_spec != NULL) {
     icom_error(gen, s, "struct '%s': inheritance is not supported (ROS 2 and XCDR1 types are flat)",
@@ -192,13 +211,10 @@ static idl_retcode_t on_struct(const idl_pstate_t* pstate, bool revisit, const i
           icom_error(gen, m, "@default on an array or a sequence is not supported");
         else
           icom_print_value(gen, ty, m, type.base, m->value.value);
-      } else if (idl_is_enum(type.base) && !type.sequence && type.ndims == 0) {
+      } else if (idl_is_enum(type.base) && !type.sequence) {
         /* an IDL enum defaults to its first (or @default_literal) enumerator, which need not be 0 */
         const idl_enumerator_t* first = ((const idl_enum_t*)type.base)->default_enumerator;
-        if (first != NULL && first->value.value != 0) {
-          icom_print_element_type(ty, type.base);
-          fprintf(ty, "::%s", idl_identifier(first));
-        }
+        if (first != NULL && first->value.value != 0) print_enum_elements(ty, &type, first, 0);
       }
       fputs("};\n", ty);
 

@@ -137,6 +137,9 @@ static_assert(icom::idl::EnumTraits<gen_test::msg::Level>::values[1].value == 10
 // defaults: @default(value=...), and an enum's first enumerator when it is not 0
 static_assert(Features{}.seven == 7 && Features{}.half == 0.5F && Features{}.yes && Features{}.i32 == 0);
 static_assert(gen_test::msg::WithOdd{}.odd == gen_test::msg::Odd::FIVE);
+static_assert(gen_test::msg::WithOdd{}.odds[1] == gen_test::msg::Odd::FIVE);
+static_assert(gen_test::msg::WithOdd{}.grid[1][2] == gen_test::msg::Odd::FIVE);
+static_assert(same<decltype(gen_test::msg::WithOdd::grid), std::array<std::array<gen_test::msg::Odd, 3>, 2>>);
 
 // ---- the shipped ROS 2 types -------------------------------------------------------------------
 static_assert(sensor_msgs::msg::PointField::FLOAT32 == 7);
