@@ -61,6 +61,14 @@ if(TARGET stereo AND TARGET compage_cli)
                    $<TARGET_FILE_DIR:stereo>)
   set_tests_properties(dds_ros2_stereo_results PROPERTIES FIXTURES_REQUIRED dds_python TIMEOUT 120
                        SKIP_RETURN_CODE 77 LABELS "dds;ros2")
+  # configs/stereo-ros2.ini (synthetic pair, a calibration of the test's): the rectified left
+  # Image, its CameraInfo, the DisparityImage and the PointCloud2, each checked by the same client.
+  add_test(NAME dds_ros2_stereo_outputs
+           COMMAND sh -c "[ -x \"$0/bin/python3\" ] || { echo 'SKIP: no venv with PyPI cyclonedds'; exit 77; }; exec \"$0/bin/python3\" \"$1\" \"$2\" \"$3\" \"$4\""
+                   ${DDS_PYTHON_VENV} ${CMAKE_CURRENT_SOURCE_DIR}/ros2_stereo_outputs_test.py $<TARGET_FILE:compage_cli>
+                   $<TARGET_FILE_DIR:stereo> ${PROJECT_SOURCE_DIR}/configs/stereo-ros2.ini)
+  set_tests_properties(dds_ros2_stereo_outputs PROPERTIES FIXTURES_REQUIRED dds_python TIMEOUT 120
+                       SKIP_RETURN_CODE 77 LABELS "dds;ros2")
 endif()
 
 # Multi-process tests: real processes over loopback, and two network namespaces + veth.

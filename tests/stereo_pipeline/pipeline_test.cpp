@@ -227,7 +227,7 @@ TEST(Pipeline, SideBySideVideoFile) {
 
 TEST(Pipeline, ShippedConfigsAreValid) {
   for (const char* name : {"stereo.ini", "stereo-replicated.ini", "stereo-raw.ini", "stereo-processes-acquisition.ini",
-                           "stereo-processes-processing.ini"}) {
+                           "stereo-processes-processing.ini", "stereo-ros2.ini"}) {
     SCOPED_TRACE(name);
     EXPECT_NO_THROW(compage::load_system_config(std::filesystem::path(CONFIG_DIR) / name, stereo_test::registry()));
   }

@@ -12,7 +12,7 @@ compage_target_warnings(stereo_pipeline_io)
 
 compage_add_component(stereo
   SOURCES acquisition.cpp pair_source.cpp file_source.cpp video_source.cpp synthetic_source.cpp raw_source.cpp recorded_raw_source.cpp
-          stereo_driver.cpp transfer.cpp
-  LINK stereo::core stereo_pipeline_io fmt::fmt ${OpenCV_LIBS})
+          stereo_driver.cpp transfer.cpp ros_messages.cpp
+  LINK stereo::core stereo_pipeline_io icom::messages fmt::fmt ${OpenCV_LIBS})
 # The per-pixel helpers (lightness.hpp) are plain loops for the auto-vectoriser.
 target_compile_options(stereo PRIVATE $<$<CONFIG:RelWithDebInfo,Release>:-O3>)

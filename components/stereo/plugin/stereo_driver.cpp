@@ -299,6 +299,8 @@ class StereoDriver : public compage::Component {
     info.num_disparities = matcher_->parameters().num_disparities;
     info.times = t;
     set_backend(info, matcher_->name());
+    // census refines to 1/256 px (the KITTI unit), OpenCV's matchers to 1/16 px.
+    info.delta_d = !matcher_->parameters().subpixel ? 1.0f : census_ != nullptr ? 1.0f / 256 : 1.0f / 16;
     if (rectifier_ && !rectifier_->calibration().Q.empty()) {
       const cv::Mat& q = rectifier_->calibration().Q;
       for (int i = 0; i < 16; ++i) info.q[i] = q.at<double>(i / 4, i % 4);

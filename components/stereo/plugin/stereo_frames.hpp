@@ -90,6 +90,7 @@ struct alignas(64) ResultInfo {
   std::uint32_t reserved = 0;
   double q[16] = {};              ///< cv::stereoRectify's Q, row major
   char backend[16] = {};          ///< "census", "opencv-bm", "opencv-sgbm"
+  float delta_d = 0;              ///< smallest disparity step, px (1/256, 1/16 or 1); 0 = unknown
 };
 static_assert(sizeof(ResultInfo) == 256);
 

@@ -14,6 +14,7 @@
 
 #include "disparity_image.hpp"
 #include "reorder_buffer.hpp"
+#include "ros_messages.hpp"
 #include "stereo/error.hpp"
 #include "stereo/stereo_calibration.hpp"
 #include "stereo_frames.hpp"
@@ -53,19 +54,33 @@ class Transfer : public compage::Component {
         Parameter::real("color_max", 0,
                         "disparity shown as the top colour; 0 = min + num disparities of the frame")
             .min(0),
+        Parameter::string("frame_id", "camera_left_optical",
+                          "header frame_id of out.image, out.camera_info, out.disparity_image and out.points"),
         Parameter::string("frames_csv", "",
                           "append one line per frame (sequence, replica, latency, stage times) to this file"),
     };
   }
   static compage::Ports ports() {
     return {compage::Port::puller<icom::Frame>("disparity", "result frames of the stereo replicas"),
-            compage::Port::publisher<icom::Frame>("results", "result frames in sequence order")};
+            compage::Port::publisher<icom::Frame>("results", "result frames in sequence order"),
+            // Published only while they have readers: unwired (or unread), they cost nothing.
+            compage::Port::publisher<sensor_msgs::msg::Image>("image", "the rectified left image (mono8)"),
+            compage::Port::publisher<sensor_msgs::msg::CameraInfo>("camera_info", "the rectified left camera"),
+            compage::Port::publisher<stereo_msgs::msg::DisparityImage>("disparity_image",
+                                                                        "the disparity in pixels (32FC1)"),
+            compage::Port::publisher<sensor_msgs::msg::PointCloud2>("points",
+                                                                     "the reprojected points (x y z rgb)")};
   }
 
   explicit Transfer(compage::Context& ctx)
       : Component(ctx),
         in_(ctx.puller<icom::Frame>("disparity")),
         out_(ctx.publisher<icom::Frame>("results")),
+        image_out_(ctx.publisher<sensor_msgs::msg::Image>("image")),
+        camera_info_out_(ctx.publisher<sensor_msgs::msg::CameraInfo>("camera_info")),
+        disparity_out_(ctx.publisher<stereo_msgs::msg::DisparityImage>("disparity_image")),
+        points_out_(ctx.publisher<sensor_msgs::msg::PointCloud2>("points")),
+        frame_id_(param<std::string>("frame_id")),
         output_dir_(param<std::string>("output_dir")),
         every_(param<std::uint64_t>("every")),
         expect_(param<std::uint64_t>("expect")),
@@ -135,6 +150,9 @@ class Transfer : public compage::Component {
     return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
   }
   static std::int64_t monotonic_ns() { return clock_ns(CLOCK_MONOTONIC); }
+  // The acquisition time (CLOCK_MONOTONIC) on the wall clock (CLOCK_REALTIME), what ROS 2
+  // stamps mean, not the time since boot.
+  static std::int64_t realtime_of(std::int64_t monotonic) { return clock_ns(CLOCK_REALTIME) - (monotonic_ns() - monotonic); }
 
   // A ROS 2 image topic carries one image per message, as ROS 2 tools read it: the disparity
   // rows alone (mono16, KITTI scale d * 256, 0 = invalid; no result header, no left rows),
@@ -145,7 +163,7 @@ class Transfer : public compage::Component {
     icom::FrameHeader image = h;
     image.stride = h.width * 2;
     image.pixel_format = icom::PixelFormat::gray16;
-    image.timestamp_ns = clock_ns(CLOCK_REALTIME) - (monotonic_ns() - h.timestamp_ns);
+    image.timestamp_ns = realtime_of(h.timestamp_ns);
     const auto* rows = reinterpret_cast<const std::byte*>(layout.disparity());
     return out_.publish(image, std::span<const std::byte>(rows, std::size_t{image.stride} * h.height));
   }
@@ -185,6 +203,7 @@ class Transfer : public compage::Component {
         log().warn("frame {} not forwarded: {}", h.sequence, published.error().message());
       }
     }
+    publish_ros_outputs(h, *layout);
     if (write_.empty()) return;
     // Views of the slot; only written files (or the kept last frame) touch the pixels.
     const cv::Mat disparity(ht, w, CV_16UC1, const_cast<std::uint16_t*>(layout->disparity()));
@@ -200,6 +219,40 @@ class Transfer : public compage::Component {
       last_range_ = range;
     } else if ((delivered_ - 1) % every_ == 0) {
       write_files(h.sequence, disparity, left, q, range);
+    }
+  }
+
+  // The typed outputs, each built only while its topic has a reader; one stamp and frame_id.
+  void publish_ros_outputs(const icom::FrameHeader& h, const ResultLayout<const std::byte>& layout) {
+    const bool image = image_out_.readers() > 0, camera = camera_info_out_.readers() > 0;
+    const bool disparity = disparity_out_.readers() > 0, points = points_out_.readers() > 0;
+    if (!image && !camera && !disparity && !points) return;
+    const int w = static_cast<int>(h.width), ht = static_cast<int>(h.height);
+    const ResultInfo& info = *layout.info();
+    const auto header = ros_header(realtime_of(h.timestamp_ns), frame_id_);
+    const Eigen::Matrix4d q = reprojection(info, {w, ht});
+    const auto cam = RectifiedCamera::from_q(q);
+    const auto* gray = reinterpret_cast<const std::uint8_t*>(layout.left());
+    const auto report = [&](const char* port, const icom::Result<void>& published) {
+      if (!published) log().warn("frame {}: out.{} not published: {}", h.sequence, port, published.error().message());
+    };
+    if (image) {
+      fill_image(image_msg_, header, gray, w, ht);
+      report("image", image_out_.publish(image_msg_));
+    }
+    if (camera) {
+      fill_camera_info(camera_info_msg_, header, w, ht, cam);
+      report("camera_info", camera_info_out_.publish(camera_info_msg_));
+    }
+    if (disparity) {
+      const float delta_d = info.delta_d > 0 ? info.delta_d : 1.0f;
+      fill_disparity_image(disparity_msg_, header, layout.disparity(), w, ht, info.min_disparity, info.num_disparities,
+                           delta_d, cam);
+      report("disparity_image", disparity_out_.publish(disparity_msg_));
+    }
+    if (points) {
+      fill_point_cloud(points_msg_, header, layout.disparity(), gray, w, ht, q, max_depth_);
+      report("points", points_out_.publish(points_msg_));
     }
   }
 
@@ -265,6 +318,16 @@ class Transfer : public compage::Component {
 
   icom::Puller<icom::Frame> in_;
   icom::Publisher<icom::Frame> out_;
+  icom::Publisher<sensor_msgs::msg::Image> image_out_;
+  icom::Publisher<sensor_msgs::msg::CameraInfo> camera_info_out_;
+  icom::Publisher<stereo_msgs::msg::DisparityImage> disparity_out_;
+  icom::Publisher<sensor_msgs::msg::PointCloud2> points_out_;
+  std::string frame_id_;
+  // Kept from frame to frame: their buffers are reused.
+  sensor_msgs::msg::Image image_msg_;
+  sensor_msgs::msg::CameraInfo camera_info_msg_;
+  stereo_msgs::msg::DisparityImage disparity_msg_;
+  sensor_msgs::msg::PointCloud2 points_msg_;
   std::filesystem::path output_dir_;
   std::set<std::string> write_;
   std::uint64_t every_;
