@@ -8,11 +8,13 @@ add_executable(stereo_pipeline_tests
   bad_input_test.cpp
   process_test.cpp
   tools_test.cpp
-  reorder_buffer_test.cpp)
+  reorder_buffer_test.cpp
+  ros_messages_test.cpp
+  ${PROJECT_SOURCE_DIR}/components/stereo/plugin/ros_messages.cpp)
 target_include_directories(stereo_pipeline_tests PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/components/stereo/plugin)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
-target_link_libraries(stereo_pipeline_tests PRIVATE compage::compage stereo::core ${OpenCV_LIBS} GTest::gmock GTest::gtest_main)
+target_link_libraries(stereo_pipeline_tests PRIVATE compage::compage stereo::core stereo_pipeline_io icom::messages ${OpenCV_LIBS} GTest::gmock GTest::gtest_main)
 target_compile_definitions(stereo_pipeline_tests PRIVATE
   STEREO_PLUGIN="$<TARGET_FILE:stereo>"
   COMPAGE_CLI="$<TARGET_FILE:compage_cli>"
