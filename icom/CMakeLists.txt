@@ -30,6 +30,9 @@ add_library(icom SHARED
   src/dds/wire_format.cpp
   src/domain.cpp
   src/futex.cpp
+  src/idl/dynamic.cpp
+  src/idl/registry.cpp
+  src/idl/type_info.cpp
   src/inproc/transport.cpp
   src/process_identity.cpp
   src/result.cpp
@@ -61,3 +64,7 @@ foreach(example pub_sub push_pull req_rep)
   target_link_libraries(icom_example_${example} PRIVATE icom::icom)
   compage_target_warnings(icom_example_${example})
 endforeach()
+
+# Generated message types (issue 16): the idlc plugin, then the shipped ROS 2 messages.
+add_subdirectory(idlc)
+add_subdirectory(msg)
