@@ -54,22 +54,24 @@ class Transfer : public compage::Component {
         Parameter::real("color_max", 0,
                         "disparity shown as the top colour; 0 = min + num disparities of the frame")
             .min(0),
-        Parameter::string("frame_id", "camera_left_optical",
-                          "header frame_id of out.image, out.camera_info, out.disparity_image and out.points"),
+        Parameter::string(
+            "frame_id", "camera_left_optical",
+            "header frame_id of out.image, out.camera_info, out.disparity_image and out.points"),
         Parameter::string("frames_csv", "",
                           "append one line per frame (sequence, replica, latency, stage times) to this file"),
     };
   }
   static compage::Ports ports() {
-    return {compage::Port::puller<icom::Frame>("disparity", "result frames of the stereo replicas"),
-            compage::Port::publisher<icom::Frame>("results", "result frames in sequence order"),
-            // Published only while they have readers: unwired (or unread), they cost nothing.
-            compage::Port::publisher<sensor_msgs::msg::Image>("image", "the rectified left image (mono8)"),
-            compage::Port::publisher<sensor_msgs::msg::CameraInfo>("camera_info", "the rectified left camera"),
-            compage::Port::publisher<stereo_msgs::msg::DisparityImage>("disparity_image",
-                                                                        "the disparity in pixels (32FC1)"),
-            compage::Port::publisher<sensor_msgs::msg::PointCloud2>("points",
-                                                                     "the reprojected points (x y z rgb)")};
+    return {
+        compage::Port::puller<icom::Frame>("disparity", "result frames of the stereo replicas"),
+        compage::Port::publisher<icom::Frame>("results", "result frames in sequence order"),
+        // Published only while they have readers: unwired (or unread), they cost nothing.
+        compage::Port::publisher<sensor_msgs::msg::Image>("image", "the rectified left image (mono8)"),
+        compage::Port::publisher<sensor_msgs::msg::CameraInfo>("camera_info", "the rectified left camera"),
+        compage::Port::publisher<stereo_msgs::msg::DisparityImage>("disparity_image",
+                                                                   "the disparity in pixels (32FC1)"),
+        compage::Port::publisher<sensor_msgs::msg::PointCloud2>("points",
+                                                                "the reprojected points (x y z rgb)")};
   }
 
   explicit Transfer(compage::Context& ctx)
@@ -152,7 +154,9 @@ class Transfer : public compage::Component {
   static std::int64_t monotonic_ns() { return clock_ns(CLOCK_MONOTONIC); }
   // The acquisition time (CLOCK_MONOTONIC) on the wall clock (CLOCK_REALTIME), what ROS 2
   // stamps mean, not the time since boot.
-  static std::int64_t realtime_of(std::int64_t monotonic) { return clock_ns(CLOCK_REALTIME) - (monotonic_ns() - monotonic); }
+  static std::int64_t realtime_of(std::int64_t monotonic) {
+    return clock_ns(CLOCK_REALTIME) - (monotonic_ns() - monotonic);
+  }
 
   // A ROS 2 image topic carries one image per message, as ROS 2 tools read it: the disparity
   // rows alone (mono16, KITTI scale d * 256, 0 = invalid; no result header, no left rows),
@@ -234,7 +238,8 @@ class Transfer : public compage::Component {
     const auto cam = RectifiedCamera::from_q(q);
     const auto* gray = reinterpret_cast<const std::uint8_t*>(layout.left());
     const auto report = [&](const char* port, const icom::Result<void>& published) {
-      if (!published) log().warn("frame {}: out.{} not published: {}", h.sequence, port, published.error().message());
+      if (!published)
+        log().warn("frame {}: out.{} not published: {}", h.sequence, port, published.error().message());
     };
     if (image) {
       fill_image(image_msg_, header, gray, w, ht);
@@ -246,8 +251,8 @@ class Transfer : public compage::Component {
     }
     if (disparity) {
       const float delta_d = info.delta_d > 0 ? info.delta_d : 1.0f;
-      fill_disparity_image(disparity_msg_, header, layout.disparity(), w, ht, info.min_disparity, info.num_disparities,
-                           delta_d, cam);
+      fill_disparity_image(disparity_msg_, header, layout.disparity(), w, ht, info.min_disparity,
+                           info.num_disparities, delta_d, cam);
       report("disparity_image", disparity_out_.publish(disparity_msg_));
     }
     if (points) {
