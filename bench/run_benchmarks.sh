@@ -71,10 +71,11 @@ for area in "${areas[@]}"; do
     icom)     # the full run (iceoryx included), then busy-poll alone, aggregated by the plot
       run icom.txt "$bin/bench_icom" 2000
       for i in 1 2 3 4 5 6; do run "icom_busy_poll-$i.txt" "$bin/bench_icom" 10000 --only busy_poll; done ;;
-    dds)      # icom and ddsperf in turn, pair by pair (slices); the pair over three transports
+    dds)      # icom and ddsperf in turn, pair by pair (slices); the pair over three transports; typed
       run dds.txt "$bin/bench_dds" seconds=1 sizes=64,4096,65536,1500000,9437184 slices=6 \
         receive=handler policy=keep_latest
-      run transports.txt "$bin/bench_transports" seconds=1.5 ;;
+      run transports.txt "$bin/bench_transports" seconds=1.5
+      run typed.txt "$bin/bench_typed" seconds=1 slices=5 ;;  # generated types; against plain Cyclone
     stereo)   # three runs of the chain, the matcher alone, the chain through compage
       for i in 1 2 3; do run "stereo-$i.txt" "$bin/bench_stereo" --frames 5; done
       run matcher.txt "$bin/bench_matcher" --frames 10
