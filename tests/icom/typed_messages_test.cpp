@@ -116,6 +116,28 @@ TEST(CdrCodec, RefusesBadBoolsEnumsAndStrings) {
   EXPECT_EQ(patched(16, 0).error, icom::idl::CdrError::bad_string);    // name's length 0
 }
 
+// The check transports make on receipt gives cdr_read's verdict, without decoding: for every
+// truncation and every value of every byte of the Cyclone vector.
+TEST(CdrCodec, ValidateGivesReadsVerdictWithoutDecoding) {
+  const auto body = body_of(kCycloneSample);
+  const auto same = [](std::span<const std::byte> bytes) {
+    t::Sample read;
+    const auto decoded = icom::idl::cdr_read(bytes, read);
+    const auto checked = icom::idl::cdr_validate<t::Sample>(bytes);
+    return decoded.error == checked.error && decoded.offset == checked.offset && decoded.path == checked.path;
+  };
+  for (std::size_t length = 0; length <= body.size(); ++length) EXPECT_TRUE(same(body.first(length))) << length;
+  std::vector<std::byte> bytes(body.begin(), body.end());
+  for (std::size_t at = 0; at < bytes.size(); ++at) {
+    const std::byte kept = bytes[at];
+    for (int value : {0x00, 0x01, 0x02, 0x7f, 0x80, 0xff}) {
+      bytes[at] = static_cast<std::byte>(value);
+      EXPECT_TRUE(same(bytes)) << "byte " << at << " = " << value;
+    }
+    bytes[at] = kept;
+  }
+}
+
 // ---- transports ----
 
 t::Sample value_with(std::size_t text, std::size_t count, std::uint8_t seed) {

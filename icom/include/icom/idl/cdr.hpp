@@ -72,6 +72,12 @@ CdrStatus cdr_write(const T& value, std::span<std::byte> out, std::size_t& writt
 template <Struct T>
 CdrStatus cdr_read(std::span<const std::byte> in, T& out);
 
+/// @brief Whether `in` is a body cdr_read() would accept, with its verdict (error, offset, path),
+/// without decoding it: no object is made, nothing is allocated. What a transport checks on
+/// receipt, where the refusal can be logged with the peer, before the reader decodes.
+template <Struct T>
+CdrStatus cdr_validate(std::span<const std::byte> in) noexcept;
+
 }  // namespace icom::idl
 
 #include "icom/idl/cdr_codec.hpp"

@@ -303,6 +303,93 @@ bool read_value(Reader& r, T& value, const Field& field) {
   }
 }
 
+// ---- checking without decoding (no object, no allocation): read_value's verdicts ----
+
+template <class T>
+const T& probe() {  // a value to bind Traits<T>::fields to when only the member types matter
+  static const T value{};
+  return value;
+}
+
+template <class T>
+bool check_value(Reader& r, const Field& field);
+
+template <class T>
+bool check_elements(Reader& r, std::size_t count, const Field& field) {
+  if constexpr (is_plain_v<T>) {
+    if (count == 0) return true;
+    std::size_t start = 0;
+    if (!r.need(sizeof(T) * count, wire_align<T>(), start)) return false;
+    r.pos = start + sizeof(T) * count;
+    return true;
+  } else {
+    for (std::size_t i = 0; i < count; ++i) {
+      if (!check_value<T>(r, field)) {
+        prefix_path(r.status.path, index_segment(i));
+        return false;
+      }
+    }
+    return true;
+  }
+}
+
+template <class T>
+bool check_value(Reader& r, const Field& field) {
+  if constexpr (std::is_same_v<T, bool>) {
+    bool value = false;
+    return read_bool(r, value);
+  } else if constexpr (std::is_enum_v<T>) {
+    T value{};
+    return read_value(r, value, field);
+  } else if constexpr (is_plain_v<T>) {
+    return check_elements<T>(r, 1, field);
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    std::uint32_t length = 0;
+    const std::size_t at = align_up(r.pos, 4);
+    if (!r.get_u32(length)) return false;
+    if (length == 0) return r.fail(CdrError::bad_string, at);
+    if (length > r.left()) return r.fail(CdrError::truncated, at);
+    if (field.string_bound != 0 && length - 1 > field.string_bound) return r.fail(CdrError::over_bound, at);
+    if (r.in[r.pos + length - 1] != std::byte{0}) return r.fail(CdrError::bad_string, at);
+    r.pos += length;
+    return true;
+  } else if constexpr (is_std_array<T>::value) {
+    return check_elements<typename T::value_type>(r, std::tuple_size_v<T>, field);
+  } else if constexpr (is_vector<T>::value) {
+    using Element = typename T::value_type;
+    std::uint32_t count = 0;
+    const std::size_t at = align_up(r.pos, 4);
+    if (!r.get_u32(count)) return false;
+    if (field.sequence_bound != 0 && count > field.sequence_bound) return r.fail(CdrError::over_bound, at);
+    if (count > r.left() / min_wire_size<Element>()) return r.fail(CdrError::truncated, at);
+    if constexpr (std::is_same_v<Element, bool>) {
+      for (std::uint32_t i = 0; i < count; ++i) {
+        bool element = false;
+        if (!read_bool(r, element)) {
+          prefix_path(r.status.path, index_segment(i));
+          return false;
+        }
+      }
+      return true;
+    } else {
+      return check_elements<Element>(r, count, field);
+    }
+  } else {
+    static_assert(Struct<T>, "not a type of idl/traits.hpp's mapping");
+    bool ok = true;
+    Traits<T>::fields(
+        [&](const Field& member, const auto& member_value) {
+          if (!ok) return;
+          if (!check_value<std::remove_cvref_t<decltype(member_value)>>(r, member)) {
+            prefix_path(r.status.path, member.name);
+            ok = false;
+          }
+        },
+        probe<T>());
+    return ok;
+  }
+}
+
 }  // namespace icom::idl::cdr
 
 namespace icom::idl {
@@ -355,6 +442,19 @@ CdrStatus cdr_write(const T& value, std::span<std::byte> out, std::size_t& writt
     return CdrStatus{CdrError::too_large, writer.pos, {}};
   }
   written = writer.pos;
+  return {};
+}
+
+template <Struct T>
+CdrStatus cdr_validate(std::span<const std::byte> in) noexcept {
+  cdr::Reader reader;
+  reader.in = in.data();
+  reader.size = in.size();
+  try {
+    if (!cdr::check_value<T>(reader, Field{})) return std::move(reader.status);
+  } catch (...) {  // only the error path's string can throw
+    return CdrStatus{reader.status.error, reader.status.offset, {}};
+  }
   return {};
 }
 

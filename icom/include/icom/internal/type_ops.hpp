@@ -32,8 +32,7 @@ struct TypeOps {
   idl::CdrStatus (*cdr_write)(const void* object, std::span<std::byte> out, std::size_t& written) noexcept;
   // Reads `in` into the object at `object` (an existing T). Throws std::bad_alloc only.
   idl::CdrStatus (*cdr_read)(std::span<const std::byte> in, void* object);
-  // Whether `in` is a valid body (reads it into a temporary; never throws: an allocation
-  // failure is reported as too_large).
+  // Whether `in` is a valid body (idl::cdr_validate: no object, no allocation).
   idl::CdrStatus (*cdr_check)(std::span<const std::byte> in) noexcept;
   void (*destroy)(void* object) noexcept;
 };
@@ -69,14 +68,7 @@ const TypeOps& type_ops() noexcept {
         return idl::cdr_write(*static_cast<const T*>(object), out, written);
       },
       [](std::span<const std::byte> in, void* object) { return idl::cdr_read(in, *static_cast<T*>(object)); },
-      [](std::span<const std::byte> in) noexcept {
-        try {
-          T scratch{};
-          return idl::cdr_read(in, scratch);
-        } catch (...) {
-          return idl::CdrStatus{idl::CdrError::too_large, 0, {}};
-        }
-      },
+      [](std::span<const std::byte> in) noexcept { return idl::cdr_validate<T>(in); },
       [](void* object) noexcept { static_cast<T*>(object)->~T(); },
   };
   return ops;
