@@ -21,7 +21,7 @@ add_executable(dds_unit_tests patterns_test.cpp publish_copy_test.cpp ros2_typed
 target_include_directories(dds_unit_tests PRIVATE ${DDS_TEST_INCLUDES})
 # The generated wire types come from libicom (linking their sources again would define them twice).
 target_include_directories(dds_unit_tests PRIVATE $<TARGET_PROPERTY:icom_dds_types,INTERFACE_INCLUDE_DIRECTORIES>)
-target_link_libraries(dds_unit_tests PRIVATE icom::icom CycloneDDS::ddsc GTest::gtest_main dds_test_old_envelope)
+target_link_libraries(dds_unit_tests PRIVATE icom::icom icom::messages CycloneDDS::ddsc GTest::gtest_main dds_test_old_envelope)
 target_compile_definitions(dds_unit_tests PRIVATE DDS_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus")
 compage_target_warnings(dds_unit_tests)
 gtest_discover_tests(dds_unit_tests DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 120 ${DDS_TEST_ENV})
@@ -44,8 +44,7 @@ set_tests_properties(dds_ros2_interop PROPERTIES FIXTURES_REQUIRED dds_python TI
                      LABELS "dds;ros2")
 # Generated types on ros2 topics, both ways, with the same client (icom's side: ros2_typed_peer).
 add_executable(ros2_typed_peer ros2_typed_peer.cpp)
-target_include_directories(ros2_typed_peer PRIVATE ${DDS_TEST_INCLUDES})
-target_link_libraries(ros2_typed_peer PRIVATE icom::icom CycloneDDS::ddsc)
+target_link_libraries(ros2_typed_peer PRIVATE icom::icom icom::messages)
 compage_target_warnings(ros2_typed_peer)
 add_test(NAME dds_ros2_typed_interop
          COMMAND sh -c "[ -x \"$0/bin/python3\" ] || { echo 'SKIP: no venv with PyPI cyclonedds'; exit 77; }; exec \"$0/bin/python3\" \"$1\" \"$2\" auto"

@@ -1,55 +1,59 @@
 // icom's side of the ROS 2 interop test of generated types (ros2_typed_interop_test.py):
-// a `ros2 = true` DDS endpoint of std_msgs/String or geometry_msgs/PoseStamped
-// (tests/dds/ros2_test_types.hpp), opened as typed endpoints of generated types open theirs.
+// a `ros2 = true` typed endpoint of std_msgs/String or geometry_msgs/PoseStamped (the shipped
+// generated types, icom::messages).
 //   ros2_typed_peer pub|sub domain=N system=S topic=T type=string|pose [seconds=S]
 // Both first print `body I HEX` for each of the agreed values (below; the Python side has
-// the same ones): icom's CDR body of value I. pub then publishes the values in turn every
-// 20 ms until `seconds` pass; sub prints `got I HEX` for every received message (I: the value
-// it equals, `?` when none; HEX: the body as received) and exits once it got every value.
+// the same ones): icom's CDR body of value I (idl::cdr_write). pub then publishes the values
+// in turn every 20 ms until `seconds` pass; sub prints `got I HEX` for every received message
+// (I: the value it equals, `?` when none; HEX: the body as received, Sample::serialized()),
+// then `dropped N`, and exits once it got every value.
 
 #include <cstdio>
+#include <geometry_msgs/msg/PoseStamped.hpp>
 #include <map>
+#include <std_msgs/msg/String.hpp>
 #include <string>
 #include <thread>
 #include <vector>
 
-#include "dds/transport.hpp"
-#include "ros2_test_types.hpp"
+#include <icom/icom.hpp>
 
 namespace {
 
 using namespace std::chrono_literals;
-using icom::internal::Lane;
-using icom::internal::Role;
 
 std::vector<std_msgs::msg::String> strings() {
   return {{"hello ROS 2"}, {""}, {"caf\xc3\xa9 \xe2\x9c\x93"}, {std::string(300, 'z')}};
 }
 
-std::vector<geometry_msgs::msg::PoseStamped> poses() {
-  geometry_msgs::msg::PoseStamped a;
-  a.header.stamp = {1700000000, 123456789};
-  a.header.frame_id = "map";
-  a.pose.position = {1.5, -2.25, 3.0};
-  a.pose.orientation = {0.0, 0.0, 0.7071067811865476, 0.7071067811865476};
-  geometry_msgs::msg::PoseStamped b;
-  b.header.stamp = {-1, 0};
-  b.header.frame_id = "";
-  b.pose.position = {0.0, 0.0, 0.0};
-  b.pose.orientation = {0.0, 0.0, 0.0, 1.0};
-  geometry_msgs::msg::PoseStamped c;
-  c.header.stamp = {7, 999999999};
-  c.header.frame_id = "base_link_with_odd_len";
-  c.pose.position = {-1e-9, 1e300, 42.0};
-  c.pose.orientation = {0.5, -0.5, 0.5, -0.5};
-  return {a, b, c};
+geometry_msgs::msg::PoseStamped pose(std::int32_t sec, std::uint32_t nanosec, const std::string& frame,
+                                     std::array<double, 3> p, std::array<double, 4> q) {
+  geometry_msgs::msg::PoseStamped value;
+  value.header.stamp.sec = sec;
+  value.header.stamp.nanosec = nanosec;
+  value.header.frame_id = frame;
+  value.pose.position.x = p[0];
+  value.pose.position.y = p[1];
+  value.pose.position.z = p[2];
+  value.pose.orientation.x = q[0];
+  value.pose.orientation.y = q[1];
+  value.pose.orientation.z = q[2];
+  value.pose.orientation.w = q[3];
+  return value;
 }
 
-std::string hex(const std::byte* data, std::size_t size) {
+std::vector<geometry_msgs::msg::PoseStamped> poses() {
+  return {pose(1700000000, 123456789, "map", {1.5, -2.25, 3.0},
+               {0.0, 0.0, 0.7071067811865476, 0.7071067811865476}),
+          pose(-1, 0, "", {0.0, 0.0, 0.0}, {0.0, 0.0, 0.0, 1.0}),
+          pose(7, 999999999, "base_link_with_odd_len", {-1e-9, 1e300, 42.0}, {0.5, -0.5, 0.5, -0.5})};
+}
+
+std::string hex(std::span<const std::byte> bytes) {
   std::string text;
   char two[3];
-  for (std::size_t i = 0; i < size; ++i) {
-    std::snprintf(two, sizeof two, "%02x", std::to_integer<unsigned>(data[i]));
+  for (const std::byte b : bytes) {
+    std::snprintf(two, sizeof two, "%02x", std::to_integer<unsigned>(b));
     text += two;
   }
   return text.empty() ? "-" : text;
@@ -61,51 +65,37 @@ void say(const std::string& line) {
 }
 
 template <class T>
-int run(const std::string& mode, const std::shared_ptr<icom::internal::DdsParticipant>& participant,
-        const icom::TopicOptions& options, const std::vector<T>& values, int seconds) {
-  icom::internal::TopicSpec spec;
-  spec.identity = std::string(icom::idl::Traits<T>::name);
-  spec.message_size[0] = 4096;
-  spec.ops[0] = &ros2_test::ops_of<T>();
-  std::vector<std::vector<std::byte>> bodies;
+int run(const std::string& mode, icom::Domain& domain, const icom::TopicOptions& options,
+        const std::vector<T>& values, int seconds) {
   for (std::size_t i = 0; i < values.size(); ++i) {
-    bodies.push_back(ros2_test::body_of(values[i]));
-    say("body " + std::to_string(i) + " " + hex(bodies[i].data(), bodies[i].size()));
+    std::vector<std::byte> body(icom::idl::cdr_size(values[i]));
+    std::size_t written = 0;
+    if (!icom::idl::cdr_write(values[i], body, written)) return 1;
+    say("body " + std::to_string(i) + " " + hex({body.data(), written}));
   }
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
   if (mode == "pub") {
-    auto writer =
-        icom::internal::DdsTransport::open(participant, options, icom::Pattern::pub_sub, Role::writer, spec);
+    auto pub = domain.publisher<T>(options);
     for (std::size_t n = 0; std::chrono::steady_clock::now() < end; ++n) {
-      const auto& body = bodies[n % bodies.size()];
-      auto slot = writer->loan(Lane::primary, body.size());
-      if (!slot) return 1;
-      std::memcpy(slot->data, body.data(), body.size());
-      slot->size = body.size();
-      if (!writer->publish(*slot)) return 1;
+      if (!pub.publish(values[n % values.size()])) return 1;
       std::this_thread::sleep_for(20ms);
     }
     return 0;
   }
-  auto reader = icom::internal::DdsTransport::open(participant, options, icom::Pattern::pub_sub,
-                                                   Role::subscriber, spec);
+  auto sub = domain.subscriber<T>(options);
   std::map<std::size_t, bool> seen;
   while (seen.size() < values.size() && std::chrono::steady_clock::now() < end) {
-    auto slot = reader->receive(Lane::primary, 0, icom::internal::Clock::now() + 200ms);
-    if (!slot) continue;
-    T value{};
+    auto sample = sub.receive(200ms);
+    if (!sample) continue;
     std::string index = "?";
-    if (ros2_test::read_body(std::span<const std::byte>(slot->data, slot->size), value)) {
-      for (std::size_t i = 0; i < values.size(); ++i)
-        if (values[i] == value) {
-          index = std::to_string(i);
-          seen[i] = true;
-        }
-    }
-    say("got " + index + " " + hex(slot->data, slot->size));
-    reader->release(*slot);
+    for (std::size_t i = 0; i < values.size(); ++i)
+      if (values[i] == **sample) {
+        index = std::to_string(i);
+        seen[i] = true;
+      }
+    say("got " + index + " " + hex(sample->serialized()));
   }
-  say("dropped " + std::to_string(reader->statistics().dropped));
+  say("dropped " + std::to_string(sub.statistics().dropped));
   return seen.size() == values.size() ? 0 : 1;
 }
 
@@ -127,18 +117,17 @@ int main(int argc, char** argv) {
   try {
     icom::DdsSettings settings;
     settings.domain_id = std::stoi(args.at("domain"));
-    auto participant = icom::internal::DdsParticipant::create(args.at("system"), settings);
+    icom::Domain domain(args.at("system"), icom::Transport::dds, settings);
     icom::TopicOptions options;
     options.name = args.at("topic");
     options.transport = icom::Transport::dds;
     options.ros2 = true;
-    options.pattern = icom::Pattern::pub_sub;
     options.policy = icom::Policy::block;
     options.depth = 16;
     options.block_timeout = 5s;
     const int seconds = args.count("seconds") != 0 ? std::stoi(args["seconds"]) : 30;
-    if (args.at("type") == "string") return run(mode, participant, options, strings(), seconds);
-    if (args.at("type") == "pose") return run(mode, participant, options, poses(), seconds);
+    if (args.at("type") == "string") return run(mode, domain, options, strings(), seconds);
+    if (args.at("type") == "pose") return run(mode, domain, options, poses(), seconds);
     std::fprintf(stderr, "ros2_typed_peer: unknown type '%s'\n", args["type"].c_str());
     return 2;
   } catch (const std::exception& error) {

@@ -1,108 +1,69 @@
-// `ros2 = true` for generated types (dds/ros2_typed_format.cpp): icom <-> icom over real DDS
-// (participants of one process, Cyclone's own discovery and delivery), the bytes on the wire
-// (read by a plain Cyclone reader), the refusals, and malformed samples from a raw writer.
-// The transports are opened directly with a TopicSpec that carries TypeOps, as typed
-// endpoints of generated types do; the types are tests/dds/ros2_test_types.hpp.
+// `ros2 = true` for generated types (dds/ros2_typed_format.cpp): typed endpoints of the
+// shipped ROS 2 messages (icom::messages) icom <-> icom over real DDS (two Domains, so two
+// Cyclone participants, of one process), the bytes on the wire (read by a plain Cyclone
+// reader), the refusals, and malformed samples from a raw writer.
 
 #include <gtest/gtest.h>
 
+#include <geometry_msgs/msg/Point.hpp>
+#include <geometry_msgs/msg/PoseStamped.hpp>
 #include <mutex>
+#include <sensor_msgs/msg/PointCloud2.hpp>
+#include <std_msgs/msg/String.hpp>
 #include <string>
 #include <vector>
 
+#include "../idl/handwritten_sample.hpp"
 #include "dds/cdr_serdata.hpp"
 #include "dds/transport.hpp"
 #include "dds_test_support.hpp"
 #include "icom/error.hpp"
-#include "ros2_test_types.hpp"
+#include "icom/internal/type_ops.hpp"
 
 namespace {
 
 using namespace std::chrono_literals;
 using dds_test::eventually;
 using dds_test::unique;
-using icom::internal::DdsParticipant;
-using icom::internal::DdsTransport;
-using icom::internal::Lane;
-using icom::internal::Role;
-using icom::internal::SlotView;
-using icom::internal::TopicSpec;
 namespace d = icom::internal::dds;
 
-template <class T>
-TopicSpec spec_of(std::size_t max_body = 4096) {
-  TopicSpec spec;
-  spec.identity = std::string(icom::idl::Traits<T>::name);
-  spec.message_size[0] = std::is_trivially_copyable_v<T> ? sizeof(T) : max_body;
-  spec.ops[0] = &ros2_test::ops_of<T>();
-  return spec;
-}
-
-icom::TopicOptions ros2_topic(const std::string& name, icom::Pattern pattern = icom::Pattern::pub_sub) {
+icom::TopicOptions ros2_topic(const std::string& name) {
   auto options = dds_test::topic(name);
   options.ros2 = true;
-  options.pattern = pattern;
   options.policy = icom::Policy::block;  // KEEP_ALL, reliable: every sample, in order
   options.depth = 16;
   options.block_timeout = 5s;
   return options;
 }
 
-struct Pair {
-  std::shared_ptr<DdsTransport> writer, reader;
-};
-
-Pair open_pair(const std::shared_ptr<DdsParticipant>& a, const std::shared_ptr<DdsParticipant>& b,
-               const icom::TopicOptions& options, const TopicSpec& spec) {
-  Pair pair;
-  pair.reader = DdsTransport::open(b, options, icom::Pattern::pub_sub, Role::subscriber, spec);
-  pair.writer = DdsTransport::open(a, options, icom::Pattern::pub_sub, Role::writer, spec);
-  return pair;
+// A Domain on this test's DDS domain id; `log` gets its DDS log lines when given.
+icom::Domain domain(const std::string& system, std::function<void(std::string_view)> log = {}) {
+  auto settings = dds_test::settings();
+  settings.log = std::move(log);
+  return icom::Domain(system, icom::Transport::dds, settings);
 }
 
-// Publishes `bytes` (what a slot of the type holds) from a loaned slot.
-void publish(DdsTransport& writer, const std::vector<std::byte>& bytes) {
-  auto slot = writer.loan(Lane::primary, bytes.size());
-  ASSERT_TRUE(slot) << slot.error().message();
-  std::memcpy(slot->data, bytes.data(), bytes.size());
-  slot->size = bytes.size();
-  const auto published = writer.publish(*slot);
-  ASSERT_TRUE(published) << published.error().message();
-}
-
+// icom's CDR body of `value` (idl/cdr.hpp).
 template <class T>
-std::vector<std::byte> object_bytes(const T& value) {
-  std::vector<std::byte> bytes(sizeof(T));
-  std::memcpy(bytes.data(), &value, sizeof(T));
-  return bytes;
+std::vector<std::byte> body_of(const T& value) {
+  std::vector<std::byte> body(icom::idl::cdr_size(value));
+  std::size_t written = 0;
+  EXPECT_TRUE(icom::idl::cdr_write(value, body, written));
+  body.resize(written);
+  return body;
 }
 
-// The next message's bytes, or empty after `timeout`.
-std::vector<std::byte> receive(DdsTransport& reader, std::chrono::milliseconds timeout = 5s) {
-  auto slot = reader.receive(Lane::primary, 0, icom::internal::Clock::now() + timeout);
-  if (!slot) return {};
-  std::vector<std::byte> bytes(slot->data, slot->data + slot->size);
-  reader.release(*slot);
-  return bytes;
-}
-
-// Publishes `bytes` until one arrives (discovery done both ways), then drains the reader.
-void match(DdsTransport& writer, DdsTransport& reader, const std::vector<std::byte>& bytes) {
+// Publishes `first` until the subscriber got one (discovery done both ways), then drains it.
+template <class T>
+void match(icom::Publisher<T>& pub, icom::Subscriber<T>& sub, const T& first) {
   ASSERT_TRUE(eventually([&] {
-    publish(writer, bytes);
-    return !receive(reader, 20ms).empty();
+    EXPECT_TRUE(pub.publish(first));
+    return sub.receive(20ms).ok();
   }));
-  while (!receive(reader, 100ms).empty()) {
+  while (sub.receive(100ms)) {
   }
 }
 
-std::shared_ptr<DdsParticipant> participant(const std::string& system,
-                                            icom::DdsSettings settings = dds_test::settings()) {
-  return DdsParticipant::create(system, settings);
-}
-
-// A plain Cyclone participant with a topic of the CDR sertype: reads or writes the raw
-// samples of `rt/<name>` (dds_takecdr / dds_writecdr), as a foreign peer's bytes.
 struct RawPeer {
   dds_entity_t participant = 0;
   dds_entity_t endpoint = 0;
@@ -183,170 +144,186 @@ std::vector<std::uint8_t> wire(std::initializer_list<std::uint8_t> header,
   return bytes;
 }
 
+geometry_msgs::msg::PoseStamped a_pose() {
+  geometry_msgs::msg::PoseStamped pose;
+  pose.header.stamp.sec = -7;
+  pose.header.stamp.nanosec = 999999999;
+  pose.header.frame_id = "map";
+  pose.pose.position.x = 1.5;
+  pose.pose.position.y = -2.25;
+  pose.pose.position.z = 3e10;
+  pose.pose.orientation.z = 0.7071067811865476;
+  pose.pose.orientation.w = 0.7071067811865476;
+  return pose;
+}
+
 TEST(DdsRos2Typed, StringAndPoseStampedGoIcomToIcomOnRtTopics) {
   const auto system = unique("ros2typed");
-  auto a = participant(system);
-  auto b = participant(system + "-other");  // another icom system: ROS topics have no partition
+  auto a = domain(system);
+  auto b = domain(system + "-other");  // another icom system: ROS topics have no partition
   {
     const auto options = ros2_topic(unique("chatter"));
-    auto [writer, reader] = open_pair(a, b, options, spec_of<std_msgs::msg::String>());
-    match(*writer, *reader, ros2_test::body_of(std_msgs::msg::String{"hello"}));
+    auto sub = b.subscriber<std_msgs::msg::String>(options);
+    auto pub = a.publisher<std_msgs::msg::String>(options);
+    match(pub, sub, std_msgs::msg::String{"hello"});
     for (const std::string& text :
          std::vector<std::string>{"", "x", "hello, ROS 2", std::string(1000, 'q')}) {
-      publish(*writer, ros2_test::body_of(std_msgs::msg::String{text}));
-      const auto got = receive(*reader);
-      ASSERT_FALSE(got.empty()) << "'" << text << "' did not arrive";
-      std_msgs::msg::String value;
-      ASSERT_TRUE(ros2_test::read_body(got, value));
-      EXPECT_EQ(value.data, text);
+      ASSERT_TRUE(pub.publish(std_msgs::msg::String{text}));
+      auto sample = sub.receive(5s);
+      ASSERT_TRUE(sample) << "'" << text << "': " << sample.error().message();
+      EXPECT_EQ((*sample)->data, text);
+      const auto body = body_of(std_msgs::msg::String{text});
+      ASSERT_GE(sample->serialized().size(), body.size());
+      EXPECT_TRUE(std::equal(body.begin(), body.end(), sample->serialized().begin()));
     }
-    EXPECT_EQ(reader->statistics().dropped, 0u);
+    EXPECT_EQ(sub.statistics().dropped, 0u);
   }
   {
     const auto options = ros2_topic(unique("pose"));
-    auto [writer, reader] = open_pair(a, b, options, spec_of<geometry_msgs::msg::PoseStamped>());
-    geometry_msgs::msg::PoseStamped pose;
-    pose.header.stamp = {-7, 999999999};
-    pose.header.frame_id = "map";
-    pose.pose.position = {1.5, -2.25, 3e10};
-    pose.pose.orientation = {0.0, 0.0, 0.7071067811865476, 0.7071067811865476};
-    match(*writer, *reader, ros2_test::body_of(pose));
+    auto sub = b.subscriber<geometry_msgs::msg::PoseStamped>(options);
+    auto pub = a.publisher<geometry_msgs::msg::PoseStamped>(options);
+    auto pose = a_pose();
+    match(pub, sub, pose);
     for (const std::string frame : {"", "base_link", "odom/with/a/longer/name"}) {
       pose.header.frame_id = frame;
       pose.pose.position.x += 1;
-      publish(*writer, ros2_test::body_of(pose));
-      const auto got = receive(*reader);
-      ASSERT_FALSE(got.empty());
-      geometry_msgs::msg::PoseStamped value;
-      ASSERT_TRUE(ros2_test::read_body(got, value));
-      EXPECT_EQ(value, pose);
+      ASSERT_TRUE(pub.publish(pose));
+      auto sample = sub.receive(5s);
+      ASSERT_TRUE(sample) << sample.error().message();
+      EXPECT_EQ(**sample, pose);
     }
   }
 }
 
 TEST(DdsRos2Typed, TheWireIsHeaderBodyAndZeroPaddingUnderTheRosNames) {
-  const auto system = unique("ros2wire");
-  auto a = participant(system);
-  const std::string name = plain_unique("wire/chatter");
-  const auto options = ros2_topic(name);
+  auto a = domain(unique("ros2wire"));
   {
-    auto writer = DdsTransport::open(a, options, icom::Pattern::pub_sub, Role::writer,
-                                     spec_of<std_msgs::msg::String>());
+    const std::string name = plain_unique("wire/chatter");
+    auto pub = a.publisher<std_msgs::msg::String>(ros2_topic(name));
     RawPeer raw("rt/" + name, "std_msgs::msg::dds_::String_", false);
     ASSERT_GT(raw.endpoint, 0);
     ASSERT_TRUE(raw.matched());
-    ASSERT_TRUE(eventually([&] { return writer->readers() == 1; }));
-    const auto body = ros2_test::body_of(std_msgs::msg::String{"hi"});  // 03 00 00 00 'h' 'i' 00
-    publish(*writer, body);
+    ASSERT_TRUE(pub.wait_for_readers(1, 10s));
+    ASSERT_TRUE(pub.publish(std_msgs::msg::String{"hi"}));  // body 03 00 00 00 'h' 'i' 00
     EXPECT_EQ(raw.take(), (std::vector<std::uint8_t>{0, 1, 0, 0, 3, 0, 0, 0, 'h', 'i', 0, 0}));
+    // A loaned message, serialised into its slot by the loan, goes out the same way.
+    const std::string large(300000, 'L');
+    ASSERT_TRUE(pub.publish(std_msgs::msg::String{large}));
+    auto expected = wire({0, 1, 0, 0}, body_of(std_msgs::msg::String{large}));
+    expected.resize((expected.size() + 3) / 4 * 4, 0);  // zero padding to 4
+    EXPECT_EQ(raw.take(), expected);
   }
   {
     // A fixed type's slot holds the object; the wire holds its CDR.
-    const std::string point_name = plain_unique("wire/point");
-    auto writer = DdsTransport::open(a, ros2_topic(point_name), icom::Pattern::pub_sub, Role::writer,
-                                     spec_of<geometry_msgs::msg::Point>());
-    RawPeer raw("rt/" + point_name, "geometry_msgs::msg::dds_::Point_", false);
+    const std::string name = plain_unique("wire/point");
+    auto pub = a.publisher<geometry_msgs::msg::Point>(ros2_topic(name));
+    RawPeer raw("rt/" + name, "geometry_msgs::msg::dds_::Point_", false);
     ASSERT_TRUE(raw.matched());
-    ASSERT_TRUE(eventually([&] { return writer->readers() == 1; }));
-    const geometry_msgs::msg::Point point{1.0, -2.0, 0.5};
-    publish(*writer, object_bytes(point));
-    EXPECT_EQ(raw.take(), wire({0, 1, 0, 0}, ros2_test::body_of(point)));
+    ASSERT_TRUE(pub.wait_for_readers(1, 10s));
+    geometry_msgs::msg::Point point;
+    point.x = 1.0;
+    point.y = -2.0;
+    point.z = 0.5;
+    ASSERT_TRUE(pub.publish(point));
+    EXPECT_EQ(raw.take(), wire({0, 1, 0, 0}, body_of(point)));
   }
 }
 
 TEST(DdsRos2Typed, AFixedTypeArrivesAsTheObject) {
   const auto system = unique("ros2fixed");
-  auto a = participant(system);
-  auto b = participant(system);
+  auto a = domain(system);
+  auto b = domain(system);
   const auto options = ros2_topic(unique("point"));
-  auto [writer, reader] = open_pair(a, b, options, spec_of<geometry_msgs::msg::Point>());
-  match(*writer, *reader, object_bytes(geometry_msgs::msg::Point{}));
-  const geometry_msgs::msg::Point point{-1.25, 1e-300, 42.0};
-  publish(*writer, object_bytes(point));
-  const auto got = receive(*reader);
-  ASSERT_EQ(got.size(), sizeof(geometry_msgs::msg::Point));
-  geometry_msgs::msg::Point value;
-  std::memcpy(&value, got.data(), sizeof value);
-  EXPECT_EQ(value, point);
+  auto sub = b.subscriber<geometry_msgs::msg::Point>(options);
+  auto pub = a.publisher<geometry_msgs::msg::Point>(options);
+  match(pub, sub, geometry_msgs::msg::Point{});
+  geometry_msgs::msg::Point point;
+  point.x = -1.25;
+  point.y = 1e-300;
+  point.z = 42.0;
+  ASSERT_TRUE(pub.publish(point));
+  auto sample = sub.receive(5s);
+  ASSERT_TRUE(sample) << sample.error().message();
+  EXPECT_EQ(**sample, point);
 }
 
-TEST(DdsRos2Typed, ALargeMessageGoesOutFromItsSlotIntact) {
+TEST(DdsRos2Typed, LargeMessagesGoOutFromTheirSlotsIntact) {
   const auto system = unique("ros2large");
-  auto a = participant(system);
-  auto b = participant(system);
+  auto a = domain(system);
+  auto b = domain(system);
   auto options = ros2_topic(unique("large"));
   options.max_payload = 1u << 20;
-  auto [writer, reader] = open_pair(a, b, options, spec_of<std_msgs::msg::String>(1u << 20));
-  match(*writer, *reader, ros2_test::body_of(std_msgs::msg::String{"m"}));
-  for (const std::size_t size : {300000u, 300001u, 300002u, 700003u}) {  // every padding, from the slot
+  auto sub = b.subscriber<std_msgs::msg::String>(options);
+  auto pub = a.publisher<std_msgs::msg::String>(options);
+  match(pub, sub, std_msgs::msg::String{"m"});
+  for (const std::size_t size : {300000u, 300001u, 300002u, 700003u}) {  // every padding
     std::string text(size, 'a');
     for (std::size_t i = 0; i < size; ++i) text[i] = static_cast<char>('a' + i % 26);
-    publish(*writer, ros2_test::body_of(std_msgs::msg::String{text}));
-    const auto got = receive(*reader);
-    ASSERT_FALSE(got.empty()) << size;
-    std_msgs::msg::String value;
-    ASSERT_TRUE(ros2_test::read_body(got, value)) << size;
-    EXPECT_EQ(value.data, text) << size;
+    ASSERT_TRUE(pub.publish(std_msgs::msg::String{text}));
+    auto sample = sub.receive(5s);
+    ASSERT_TRUE(sample) << size << ": " << sample.error().message();
+    EXPECT_EQ((*sample)->data, text) << size;
   }
-  EXPECT_EQ(reader->statistics().dropped, 0u);
+  EXPECT_EQ(sub.statistics().dropped, 0u);
+}
+
+// The message of the icom::Error that `make` throws, or "(no error)".
+template <class Make>
+std::string error_of(Make&& make) {
+  try {
+    make();
+  } catch (const icom::Error& error) {
+    return error.what();
+  }
+  return "(no error)";
 }
 
 TEST(DdsRos2Typed, PushPullReqRepAndTypesWithoutARosNameAreRefused) {
-  auto a = participant(unique("ros2refuse"));
-  const auto spec = spec_of<std_msgs::msg::String>();
-  auto message_of = [&](const icom::TopicOptions& options, icom::Pattern pattern, Role role,
-                        const TopicSpec& s) {
-    try {
-      DdsTransport::open(a, options, pattern, role, s);
-    } catch (const icom::Error& error) {
-      return std::string(error.what());
-    }
-    return std::string("(no error)");
-  };
-  const auto push =
-      message_of(ros2_topic("jobs", icom::Pattern::push_pull), icom::Pattern::push_pull, Role::writer, spec);
-  EXPECT_NE(push.find("topic 'jobs'"), std::string::npos) << push;
+  auto a = domain(unique("ros2refuse"));
+  const auto push = error_of([&] { a.pusher<std_msgs::msg::String>(ros2_topic("jobs")); });
   EXPECT_NE(push.find("ROS 2 has no PUSH-PULL"), std::string::npos) << push;
-  const auto rpc =
-      message_of(ros2_topic("rpc", icom::Pattern::req_rep), icom::Pattern::req_rep, Role::replier, spec);
-  EXPECT_NE(rpc.find("REQ-REP"), std::string::npos) << rpc;
-  EXPECT_NE(rpc.find("not supported yet"), std::string::npos) << rpc;
-  TopicSpec plain = spec;
-  plain.identity = "ros2_test::Plain";
-  plain.ops[0] = &ros2_test::ops_of<ros2_test::Plain>();
-  const auto unnamed = message_of(ros2_topic("plain"), icom::Pattern::pub_sub, Role::writer, plain);
-  EXPECT_NE(unnamed.find("'ros2_test::Plain' has none"), std::string::npos) << unnamed;
-  // The options' own check says the same to every transport.
-  auto options = ros2_topic("jobs", icom::Pattern::push_pull);
-  EXPECT_THROW(options.validate(), icom::Error);
+  const auto unnamed = error_of([&] { a.publisher<t::Sample>(ros2_topic("plain")); });
+  EXPECT_NE(unnamed.find("topic 'plain'"), std::string::npos) << unnamed;
+  EXPECT_NE(unnamed.find("'t::Sample' has none"), std::string::npos) << unnamed;
+  // The format itself refuses what the options' check lets through to it.
+  auto participant = icom::internal::DdsParticipant::create(unique("ros2refuse"), dds_test::settings());
+  icom::internal::TopicSpec spec;
+  spec.identity = "std_msgs::msg::String";
+  spec.message_size[0] = 4096;
+  spec.ops[0] = spec.ops[1] = &icom::internal::type_ops<std_msgs::msg::String>();
+  auto open = [&](icom::Pattern pattern, icom::internal::Role role) {
+    auto options = ros2_topic("rpc");
+    options.pattern = pattern;
+    return error_of([&] { icom::internal::DdsTransport::open(participant, options, pattern, role, spec); });
+  };
+  const auto pull = open(icom::Pattern::push_pull, icom::internal::Role::puller);
+  EXPECT_NE(pull.find("ROS 2 has no PUSH-PULL"), std::string::npos) << pull;
+  const auto rpc = open(icom::Pattern::req_rep, icom::internal::Role::replier);
+  EXPECT_NE(rpc.find("topic 'rpc'"), std::string::npos) << rpc;
+  EXPECT_NE(rpc.find("REQ-REP (ROS 2 services) is not supported yet"), std::string::npos) << rpc;
 }
 
 // A hostile or broken peer's samples on the topic: refused (counted in `dropped`, logged with
 // the reason and where in the body), and the good samples after them still arrive.
 TEST(DdsRos2Typed, MalformedSamplesAreDroppedCountedAndLogged) {
-  const auto system = unique("ros2bad");
   std::mutex mutex;
   std::vector<std::string> logged;
-  auto settings = dds_test::settings();
-  settings.log = [&](std::string_view line) {
+  auto a = domain(unique("ros2bad"), [&](std::string_view line) {
     std::lock_guard lock(mutex);
     logged.emplace_back(line);
-  };
-  auto a = participant(system, settings);
+  });
   struct Bad {
     std::vector<std::uint8_t> sample;
     const char* reason;  // in the log line
   };
   const std::string chatter = plain_unique("bad/chatter");
-  const std::string polygon = plain_unique("bad/polygon");
-  auto strings = DdsTransport::open(a, ros2_topic(chatter), icom::Pattern::pub_sub, Role::subscriber,
-                                    spec_of<std_msgs::msg::String>());
-  auto polygons = DdsTransport::open(a, ros2_topic(polygon), icom::Pattern::pub_sub, Role::subscriber,
-                                     spec_of<geometry_msgs::msg::Polygon>());
+  const std::string cloud = plain_unique("bad/cloud");
+  auto strings = a.subscriber<std_msgs::msg::String>(ros2_topic(chatter));
+  auto clouds = a.subscriber<sensor_msgs::msg::PointCloud2>(ros2_topic(cloud));
   RawPeer raw_strings("rt/" + chatter, "std_msgs::msg::dds_::String_", true);
-  RawPeer raw_polygons("rt/" + polygon, "geometry_msgs::msg::dds_::Polygon_", true);
+  RawPeer raw_clouds("rt/" + cloud, "sensor_msgs::msg::dds_::PointCloud2_", true);
   ASSERT_TRUE(raw_strings.matched());
-  ASSERT_TRUE(raw_polygons.matched());
+  ASSERT_TRUE(raw_clouds.matched());
   std::this_thread::sleep_for(100ms);  // the icom side matched too
   const std::vector<Bad> bad_strings = {
       {{0, 1, 0, 0, 100, 0, 0, 0, 'a', 'b', 'c'}, "truncated sample"},       // length beyond the bytes
@@ -356,42 +333,55 @@ TEST(DdsRos2Typed, MalformedSamplesAreDroppedCountedAndLogged) {
       {{0, 0, 0, 0, 0, 0, 0, 3, 'a', 'b', 0}, "unknown CDR encapsulation"},  // big-endian
       {{0, 7, 0, 0, 3, 0, 0, 0, 'a', 'b', 0}, "unknown CDR encapsulation"},  // XCDR2
   };
-  const std::vector<Bad> bad_polygons = {
-      {{0, 1, 0, 0, 0xf0, 0xff, 0xff, 0xff}, "truncated sample"},        // a huge count, no elements
-      {{0, 1, 0, 0, 2, 0, 0, 0, 0, 0, 0x80, 0x3f}, "truncated sample"},  // 2 points in 4 bytes
+  // PointCloud2: header (stamp 8, frame_id "" 5), pad to 16, height, width, then `fields`.
+  const std::vector<std::uint8_t> cloud_start = {0, 1, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0, 1, 0,
+                                                 0, 0, 0, 0, 0, 0, 4, 0, 0, 0, 8, 0, 0, 0};
+  auto with = [&](std::initializer_list<std::uint8_t> tail) {
+    auto bytes = cloud_start;
+    bytes.insert(bytes.end(), tail);
+    return bytes;
   };
+  const std::vector<Bad> bad_clouds = {
+      {with({0xf0, 0xff, 0xff, 0xff}), "truncated sample"},          // a huge count of fields
+      {with({2, 0, 0, 0, 2, 0, 0, 0, 'x', 0}), "truncated sample"},  // 2 fields in 6 bytes
+      {with({0, 0, 0, 0, 2}), "does not decode"},                    // is_bigendian = 2
+  };
+  const std::vector<std::string> cloud_paths = {"'fields'", "'fields", "'is_bigendian'"};
   for (const auto& bad : bad_strings) ASSERT_TRUE(raw_strings.write(bad.sample));
   // A good one after them, with options and trailing bytes a peer may send.
   ASSERT_TRUE(raw_strings.write({0, 1, 0, 3, 3, 0, 0, 0, 'o', 'k', 0, 0xee}));
-  const auto got = receive(*strings);
-  std_msgs::msg::String text;
-  ASSERT_TRUE(ros2_test::read_body(got, text));
-  EXPECT_EQ(text.data, "ok");
-  EXPECT_EQ(strings->statistics().dropped, bad_strings.size());
+  auto text = strings.receive(5s);
+  ASSERT_TRUE(text) << text.error().message();
+  EXPECT_EQ((*text)->data, "ok");
+  EXPECT_EQ(strings.statistics().dropped, bad_strings.size());
 
-  for (const auto& bad : bad_polygons) ASSERT_TRUE(raw_polygons.write(bad.sample));
-  ASSERT_TRUE(
-      raw_polygons.write(wire({0, 1, 0, 0}, ros2_test::body_of(geometry_msgs::msg::Polygon{{{1, 2, 3}}}))));
-  const auto got_polygon = receive(*polygons);
-  geometry_msgs::msg::Polygon shape;
-  ASSERT_TRUE(ros2_test::read_body(got_polygon, shape));
-  EXPECT_EQ(shape, (geometry_msgs::msg::Polygon{{{1, 2, 3}}}));
-  EXPECT_EQ(polygons->statistics().dropped, bad_polygons.size());
+  for (const auto& bad : bad_clouds) ASSERT_TRUE(raw_clouds.write(bad.sample));
+  sensor_msgs::msg::PointCloud2 good;
+  good.header.frame_id = "cam";
+  good.height = 1;
+  good.width = 2;
+  good.fields.resize(1);
+  good.fields[0].name = "x";
+  good.data = {1, 2, 3};
+  ASSERT_TRUE(raw_clouds.write(wire({0, 1, 0, 0}, body_of(good))));
+  auto shape = clouds.receive(5s);
+  ASSERT_TRUE(shape) << shape.error().message();
+  EXPECT_EQ(**shape, good);
+  EXPECT_EQ(clouds.statistics().dropped, bad_clouds.size());
 
   std::lock_guard lock(mutex);
-  ASSERT_EQ(logged.size(), bad_strings.size() + bad_polygons.size());
+  ASSERT_EQ(logged.size(), bad_strings.size() + bad_clouds.size());
   for (std::size_t i = 0; i < bad_strings.size(); ++i) {
     EXPECT_NE(logged[i].find("rt/" + chatter), std::string::npos) << logged[i];
     EXPECT_NE(logged[i].find(bad_strings[i].reason), std::string::npos) << i << ": " << logged[i];
   }
   // The codec's status reaches the log: the type, what, and the member's path.
-  EXPECT_NE(logged[1].find("std_msgs::msg::dds_::String_: bad string (length 0 or no NUL) in 'data'"),
-            std::string::npos)
-      << logged[1];
-  for (std::size_t i = 0; i < bad_polygons.size(); ++i) {
+  EXPECT_NE(logged[1].find("(std_msgs::msg::dds_::String_: "), std::string::npos) << logged[1];
+  EXPECT_NE(logged[1].find("'data'"), std::string::npos) << logged[1];
+  for (std::size_t i = 0; i < bad_clouds.size(); ++i) {
     const auto& line = logged[bad_strings.size() + i];
-    EXPECT_NE(line.find(bad_polygons[i].reason), std::string::npos) << line;
-    EXPECT_NE(line.find("in 'points'"), std::string::npos) << line;
+    EXPECT_NE(line.find(bad_clouds[i].reason), std::string::npos) << line;
+    EXPECT_NE(line.find(cloud_paths[i]), std::string::npos) << line;
   }
 }
 

@@ -20,6 +20,7 @@
 #include "dds/cdr_serdata.hpp"
 #include "dds/wire_format.hpp"
 #include "icom/error.hpp"
+#include "icom/idl/cdr_codec.hpp"
 #include "icom/internal/type_ops.hpp"
 #include "publish_clock.hpp"
 
@@ -37,31 +38,9 @@ DecodeError decode_error_of(idl::CdrError error) noexcept {
     case idl::CdrError::ok: return DecodeError::ok;
     case idl::CdrError::truncated: return DecodeError::truncated;
     case idl::CdrError::bad_string: return DecodeError::bad_string;
-    case idl::CdrError::over_bound: return DecodeError::too_large;
     case idl::CdrError::too_large: return DecodeError::too_large;  // cdr_check: out of memory
-    case idl::CdrError::trailing: return DecodeError::trailing;
-    case idl::CdrError::bad_bool:
-    case idl::CdrError::bad_enum:
-    case idl::CdrError::bad_value: break;
+    default: return DecodeError::bad_cdr;  // bool, enum, bound, value: the detail says which
   }
-  return DecodeError::type_mismatch;  // a value the type cannot hold: not a sample of this type
-}
-
-// The words of idl::to_string(CdrError), here so that libicom links before that function's
-// definition (issue 16's codec, another branch) lands.
-std::string_view cdr_error_text(idl::CdrError error) noexcept {
-  switch (error) {
-    case idl::CdrError::ok: return "ok";
-    case idl::CdrError::truncated: return "truncated";
-    case idl::CdrError::bad_string: return "bad string (length 0 or no NUL)";
-    case idl::CdrError::bad_bool: return "boolean other than 0 or 1";
-    case idl::CdrError::bad_enum: return "unknown enumerator";
-    case idl::CdrError::over_bound: return "above its bound";
-    case idl::CdrError::too_large: return "too large";
-    case idl::CdrError::trailing: return "trailing bytes";
-    case idl::CdrError::bad_value: return "bad value";
-  }
-  return "?";
 }
 
 std::size_t padded(std::size_t size) noexcept {
@@ -142,9 +121,8 @@ class Ros2TypedFormat final : public WireFormat {
     // 00 01: CDR little-endian (XCDR1). 00 00 is big-endian, 00 06 ... 00 0b XCDR2: refused.
     if (cdr[0] != std::byte{0x00} || cdr[1] != std::byte{0x01}) return DecodeError::encoding;
     const auto body = cdr.subspan(kEncapsulation);
-    // A body is never above the slots of the topic (the largest message), nor above max_payload.
-    const std::size_t limit = ops_.fixed ? endpoint_.options.max_payload : max_body();
-    if (body.size() > limit + 3) return DecodeError::too_large;  // + a peer's padding to 4
+    // A variable type's body is at most max_payload (its slots' limit), + a peer's padding to 4.
+    if (body.size() > endpoint_.options.max_payload + 3) return DecodeError::too_large;
     idl::CdrStatus status = ops_.cdr_check(body);
     if (!status) {
       const DecodeError error = decode_error_of(status.error);
@@ -174,20 +152,13 @@ class Ros2TypedFormat final : public WireFormat {
   std::string refusal_detail() const override {
     if (last_refusal.error == idl::CdrError::ok) return {};
     std::string detail =
-        " (" + std::string(type_name_) + ": " + std::string(cdr_error_text(last_refusal.error));
+        " (" + std::string(type_name_) + ": " + std::string(idl::to_string(last_refusal.error));
     if (!last_refusal.path.empty()) detail += " in '" + last_refusal.path + "'";
     detail += " at body byte " + std::to_string(last_refusal.offset) + ")";
     return detail;
   }
 
  private:
-  // The largest body a reader's slot takes: the topic's message size for the lane when the
-  // transport gives one, else max_payload.
-  std::size_t max_body() const noexcept {
-    const std::size_t size = endpoint_.expect[0].message_size;
-    return size != 0 ? size : endpoint_.options.max_payload;
-  }
-
   Result<void> write_object(const Writer& writer, const Outgoing& message) noexcept {
     const auto& name = endpoint_.options.name;
     if (message.size != ops_.object_size) return Result<void>(Errc::type_mismatch, name);
@@ -212,7 +183,7 @@ class Ros2TypedFormat final : public WireFormat {
     if (!participant.next_log()) return;
     try {
       participant.emit("topic '" + endpoint_.options.name + "' (ros2, " + type_name_ +
-                       "): not sent: " + std::string(cdr_error_text(status.error)) +
+                       "): not sent: " + std::string(idl::to_string(status.error)) +
                        (status.path.empty() ? std::string() : " in '" + status.path + "'"));
     } catch (...) {
     }
