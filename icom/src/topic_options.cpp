@@ -159,7 +159,7 @@ const std::array<OptionKey<TopicOptions>, 16> topic_key_table{{
      [](TopicOptions& o, std::string_view v) { o.durability = parse_durability(v); }},
     {"deadline", "DDS deadline period (a duration); 0 = none",
      [](TopicOptions& o, std::string_view v) { o.deadline = parse_duration(v); }},
-    {"ros2", "DDS: true/false, the topic is rt/NAME of sensor_msgs/Image for ROS 2",
+    {"ros2", "DDS: true/false, the topic is rt/NAME for ROS 2 (frames: sensor_msgs/Image; generated types: their ROS 2 type; PUB-SUB)",
      [](TopicOptions& o, std::string_view v) { o.ros2 = parse_bool(v); }},
     {"ros2_frame_id", "DDS, ros2: the header frame_id of published images",
      [](TopicOptions& o, std::string_view v) { o.ros2_frame_id = std::string(trim(v)); }},
