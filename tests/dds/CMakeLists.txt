@@ -17,7 +17,7 @@ set(DDS_TEST_INCLUDES ${PROJECT_SOURCE_DIR}/icom/src)
 # The wire type before icom_dds::Envelope2, for the test of a peer with the old layout.
 idlc_generate(TARGET dds_test_old_envelope FILES icom_dds_v1.idl NO_TYPE_INFO)
 add_executable(dds_unit_tests patterns_test.cpp publish_copy_test.cpp ros2_typed_test.cpp serdata_test.cpp decode_test.cpp
-               typed_test.cpp fuzz/fuzz_decode.cpp)
+               typed_test.cpp shipped_types_test.cpp fuzz/fuzz_decode.cpp)
 target_include_directories(dds_unit_tests PRIVATE ${DDS_TEST_INCLUDES})
 # The generated wire types come from libicom (linking their sources again would define them twice).
 target_include_directories(dds_unit_tests PRIVATE $<TARGET_PROPERTY:icom_dds_types,INTERFACE_INCLUDE_DIRECTORIES>)
