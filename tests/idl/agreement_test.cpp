@@ -8,8 +8,6 @@
 #include "test_types.hpp"
 #include "test_values.hpp"
 
-#if __has_include("icom/idl/cdr_codec.hpp")
-
 namespace {
 
 namespace idl = icom::idl;
@@ -140,5 +138,3 @@ TEST(IdlAgreement, SameVerdictOnEveryTruncationAndByteChange) {
 }
 
 }  // namespace
-
-#endif

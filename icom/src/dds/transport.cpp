@@ -577,7 +577,7 @@ DdsTransport::Take DdsTransport::consume(ddsi_serdata* data, const dds_sample_in
         participant_->emit("topic '" + options_.name + "' (DDS '" + dds_topic_[index] +
                            "'): rejected a sample from " + writer_name(reader_, info.publication_handle) +
                            ": " + std::string(dds::to_string(error)) +
-                           format_->refusal_detail());  // wt-ros2: the CDR path of a typed ROS sample
+                           format_->refusal_detail());  // a typed body: the member and the byte
       } catch (...) {
       }
     }

@@ -7,8 +7,8 @@
 // constructor, which needs ~Value, hence ~vector<pair<...>>, while that pair is still
 // incomplete ("template argument must be a complete class"). GCC accepts it. Value is
 // implicitly default-constructible (an aggregate whose first alternative is std::monostate),
-// so the answer is given up front. The contract's fix (a Value that clang accepts as is) is
-// the lead's call; see the task report.
+// so the answer is given up front. The real fix (a Value that clang accepts as is) is open
+// work of issue 16 (the `compage topic` tools, which will use Value).
 #include <type_traits>
 
 namespace icom::idl {

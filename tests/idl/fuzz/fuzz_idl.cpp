@@ -49,12 +49,6 @@
 #include <std_srvs/srv/SetBool.hpp>
 #include <stereo_msgs/msg/DisparityImage.hpp>
 
-// The static codec (idl/cdr_codec.hpp, included by idl/cdr.hpp) is compared when present.
-#if __has_include("icom/idl/cdr_codec.hpp")
-#define IDL_FUZZ_STATIC_CODEC 1
-#else
-#define IDL_FUZZ_STATIC_CODEC 0
-#endif
 
 namespace {
 
@@ -71,7 +65,6 @@ struct Target {
 template <class T>
 void check_static(std::span<const std::byte> in, const idl::CdrStatus& dynamic,
                   const std::vector<std::byte>& dynamic_written) {
-#if IDL_FUZZ_STATIC_CODEC
   T object{};
   const idl::CdrStatus status = idl::cdr_read(in, object);
   if (status.error != dynamic.error || status.offset != dynamic.offset || status.path != dynamic.path) {
@@ -85,11 +78,6 @@ void check_static(std::span<const std::byte> in, const idl::CdrStatus& dynamic,
   std::size_t size = 0;
   if (!idl::cdr_write(object, written, size) || size != written.size()) std::abort();
   if (written != dynamic_written) std::abort();
-#else
-  (void)in;
-  (void)dynamic;
-  (void)dynamic_written;
-#endif
 }
 
 template <class T>

@@ -21,9 +21,7 @@
 #include <std_msgs/msg/String.hpp>
 #include <std_srvs/srv/SetBool.hpp>
 #include <stereo_msgs/msg/DisparityImage.hpp>
-#if __has_include("icom/idl/cdr_codec.hpp")  // the static codec's templates (issue 16, the lead's)
-#include "icom/idl/cdr_codec.hpp"
-#endif
+#include "icom/idl/cdr.hpp"
 
 namespace {
 
@@ -88,7 +86,6 @@ TEST(IdlGeneratorTest, GeneratedTypesDescribeThemselves) {
   EXPECT_NE(icom::idl::find_type("gen_test::deep::er::Fixed"), nullptr);
 }
 
-#if __has_include("icom/idl/cdr_codec.hpp")  // the static codec (the lead's, issue 16)
 // Research §3: Cyclone DDS 0.10.2's XCDR1 of this value (4-byte header, 89-byte body, 3 bytes
 // of padding to 4 counted in the header's options).
 const std::array<unsigned, 96> kSampleXcdr1 = {
@@ -126,6 +123,5 @@ TEST(IdlGeneratorTest, GeneratedSampleSerialisesAsCycloneDoes) {
   ASSERT_TRUE(icom::idl::cdr_read(wire, back));
   EXPECT_EQ(back, value);
 }
-#endif
 
 }  // namespace
